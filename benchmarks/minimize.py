@@ -1,0 +1,90 @@
+"""Minimizer benchmark on the shared anchor configurations (side by side with LAMMPS and jax-md).
+
+    python benchmarks/minimize.py [--repeat 3]
+
+Prints wall time, iterations and final residual from the exact starting positions on which
+LAMMPS's FIRE and jax-md were timed (../shared/anchors), to max |F| < 1e-12 (eps/d_small,
+their criterion) and separately to relative residual 1e-12; also ns per particle per FIRE
+iteration (FIRE alone, neighbor-list builds excluded) and numba compile/cache-load time.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+ANCHORS = Path(__file__).resolve().parents[1].parent / "shared" / "anchors"
+REFERENCE = {  # README of ../shared/anchors: LAMMPS min_style fire (1 core), seconds and iterations
+    "ic_2d_N1024_phi0.8600": (0.39, 7596), "ic_2d_N1024_phi0.8450": (1.34, 28542),
+    "ic_2d_N1024_phi0.8425": (1.48, 21626), "ic_3d_N1000_phi0.6500": (1.77, 13319),
+    "ic_3d_N1000_phi0.6410": (1.64, 20179)}
+
+
+def load(name):
+    from jamrepro import Box, Packing
+    z = np.load(ANCHORS / f"{name}.npz")
+    d = z["positions"].shape[1]
+    return Packing(z["positions"], z["diameters"] / 2, Box.cubic(float(z["box_length"]), d))
+
+
+def fire_ns_per_particle_step(p, steps=2000):
+    """Time of FIRE iterations alone (no rebuilds, no Newton) from the anchor start."""
+    from jamrepro.model.spheres import flat_energy_forces
+    from jamrepro.solvers import fire
+    from jamrepro.solvers.neighbors import NeighborList
+    x = p.positions.copy()
+    nl = NeighborList(2 * p.radii.max(), 0.3)
+    pi, pj = nl.build(x, p.box.lengths, 0.0)
+    prm = fire.FireParameters()
+    q = x.ravel()
+    v, st = fire.new_state(prm, q.size)
+    done, t = 0, 0.0
+    while done < steps:
+        t0 = time.perf_counter()
+        s, e, fm, k = fire.fire_run(flat_energy_forces, (p.radii, p.box.lengths, 0.0, pi, pj, 2.0, 1.0), q, v,
+                                    st, np.ones(q.size), q.size, p.dim, nl.x_ref.ravel(), 0.15, 0.0, -1.0,
+                                    steps - done, prm.array())
+        t += time.perf_counter() - t0
+        done += k
+        if s == fire.REBUILD:
+            pi, pj = nl.build(x, p.box.lengths, 0.0)
+    return t / done / p.n * 1e9
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs")
+    a = ap.parse_args()
+    t0 = time.perf_counter()
+    from jamrepro import minimize
+    t_import = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    minimize(load("ic_2d_N1024_phi0.8600"), tol=1e-6)        # compile / load the numba cache
+    minimize(load("ic_3d_N1000_phi0.6500"), tol=1e-6)
+    t_jit = time.perf_counter() - t0
+    print(f"import {t_import:.2f} s; numba compile or cache load + first two runs {t_jit:.2f} s\n")
+    head = (f"{'configuration':24} {'criterion':>16} {'time s':>7} {'FIRE it':>8} {'Newton':>6} "
+            f"{'max|F|':>9} {'rel res':>9} {'floor':>9} {'LAMMPS s':>8} {'speed-up':>8}")
+    print(head)
+    print("-" * len(head))
+    for name, (t_ref, it_ref) in REFERENCE.items():
+        p = load(name)
+        for crit, label in (("absolute", "max|F|<1e-12"), ("relative", "rel res<1e-12")):
+            best = None
+            for _ in range(a.repeat):
+                r = minimize(p, tol=1e-12, criterion=crit)
+                if best is None or r.wall_time < best.wall_time:
+                    best = r
+            print(f"{name:24} {label:>16} {best.wall_time:7.3f} {best.fire_steps:8d} {best.newton_steps:6d} "
+                  f"{best.fmax:9.2e} {best.residual:9.2e} {best.floor:9.2e} {t_ref:8.2f} "
+                  f"{t_ref / best.wall_time:7.1f}x")
+    print("\nFIRE iteration cost (force + FIRE update, 2000 steps from the anchor start):")
+    for name in ("ic_2d_N1024_phi0.8600", "ic_3d_N1000_phi0.6500"):
+        ns = min(fire_ns_per_particle_step(load(name)) for _ in range(a.repeat))
+        print(f"  {name:24} {ns:6.1f} ns per particle-iteration (LAMMPS ~50 ns in 2D)")
+
+
+if __name__ == "__main__":
+    main()

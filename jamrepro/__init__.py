@@ -1,0 +1,25 @@
+"""jamrepro: jamming of soft particles, reproduced figure by figure.
+
+M. van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010).  Public API:
+
+    Box, Packing                      the model (periodic box, soft spheres)
+    random_packing, quench            protocol (a): T = infinity start, minimized at fixed phi
+    find_phi_c, compress_to, at_pressure   protocols (b)-(d)
+    minimize                          FIRE 2.0 + Newton polish
+    contact_network, stress_tensor, pressure   observables
+    make_ensemble, write_ensemble, open_dataset, packing_from_dataset   datasets
+"""
+__version__ = "0.1.0"
+
+from .model.box import Box  # noqa: E402
+from .model.packing import Packing  # noqa: E402
+from .solvers.minimize import minimize, NotConvergedError  # noqa: E402
+from .protocols.jamming import random_packing, quench, find_phi_c, compress_to, at_pressure  # noqa: E402
+from .observables.contacts import contact_network  # noqa: E402
+from .observables.stress import stress_tensor, pressure  # noqa: E402
+from .io.ensemble import make_ensemble, write_ensemble, packing_from_dataset  # noqa: E402
+from .io.netcdf import open_dataset  # noqa: E402
+
+__all__ = ["Box", "Packing", "minimize", "NotConvergedError", "random_packing", "quench", "find_phi_c",
+           "compress_to", "at_pressure", "contact_network", "stress_tensor", "pressure", "make_ensemble",
+           "write_ensemble", "packing_from_dataset", "open_dataset"]

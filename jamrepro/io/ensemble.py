@@ -1,0 +1,170 @@
+"""Ensembles of packings as one netCDF dataset each (fixed N, d, alpha, size distribution, protocol).
+
+Dimensions ``packing``, ``particle``, ``dim``.  Protocols:
+
+* ``"phi_c"``     the band packing at each seed's own phi_c only;
+* ``"delta_phi"`` every seed compressed to each requested Delta phi above its phi_c;
+* ``"pressure"``  every seed brought to each requested pressure;
+* ``"fixed_phi"`` the quench at ``phi_start`` alone (no phi_c search).
+
+Each seed's random start and minimizations are deterministic: the same seed gives the
+same positions to the last bit.
+"""
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+import xarray as xr
+
+from ..model import particles
+from ..model.box import Box
+from ..model.packing import Packing
+from ..model.potentials import check_alpha
+from ..observables.contacts import contact_network
+from ..protocols.jamming import ENERGY_BAND, at_pressure, compress_to, find_phi_c, random_packing
+from ..solvers.minimize import MinimizeResult, minimize
+from .netcdf import write_atomic
+from .provenance import provenance
+
+PROTOCOLS = ("phi_c", "delta_phi", "pressure", "fixed_phi")
+DEFAULT_PHI_START = {("2", "bidisperse"): 0.86, ("3", "monodisperse"): 0.66, ("3", "bidisperse"): 0.68,
+                     ("2", "monodisperse"): 0.91}
+log = logging.getLogger(__name__)
+
+# (long_name, units) of every per-packing variable
+VARIABLES = {
+    "position": ("particle centre (cell centred on the origin, as minimized: folding would re-round)", "d_small"),
+    "radius": ("particle radius", "d_small"),
+    "box_length": ("periodic box edge length", "d_small"),
+    "phi": ("packing fraction (rattlers included)", "1"),
+    "phi_c": ("jamming packing fraction of this packing (band phi minus its Delta phi estimate)", "1"),
+    "phi_band": ("packing fraction of the state with E/N in the energy band (O'Hern 2003 phi_c)", "1"),
+    "delta_phi": ("excess packing fraction phi - phi_c", "1"),
+    "delta_phi_target": ("requested excess packing fraction", "1"),
+    "pressure_target": ("requested pressure", "eps d_small^-d"),
+    "pressure": ("virial pressure (1/(d V)) sum f_ij r_ij", "eps d_small^-d"),
+    "stress": ("virial stress tensor", "eps d_small^-d"),
+    "energy": ("total elastic energy", "eps"),
+    "z": ("mean contact number of non-rattlers", "1"),
+    "n_contacts": ("contacts between non-rattlers", "1"),
+    "isostatic_excess": ("N_c - [d(N'-1)+1] over non-rattlers (Goodrich 2012)", "1"),
+    "n_rattlers": ("number of rattlers", "1"),
+    "is_rattler": ("particle is a rattler (fewer than d+1 contacts, iterated)", "1"),
+    "force_residual": ("max net force on non-rattlers / mean contact force", "1"),
+    "float64_floor": ("float64 floor of the force residual, eps_mach L / <sigma delta>", "1"),
+    "convergence_target": ("residual the minimization converged to, max(tol, factor*floor)", "1"),
+    "iterations": ("FIRE iterations of the final minimization", "1"),
+    "newton_steps": ("Newton polish steps of the final minimization", "1"),
+    "wall_time": ("wall time of the final minimization", "s"),
+    "wall_time_phi_c": ("wall time of this seed's phi_c search (shared by its packings)", "s"),
+    "converged": ("minimization converged (1) or not (0)", "1"),
+    "jammed": ("state has finite energy (1) or relaxed to zero energy (0)", "1"),
+    "in_band": ("phi_c search ended in the energy band (1) or across a jump (0)", "1"),
+    "seed": ("random seed of the initial positions", "1"),
+}
+
+
+def _record(res: MinimizeResult, phi_c: float, phi_band: float, wall_c: float, in_band: bool,
+            target_dphi: float, target_p: float, seed: int) -> dict:
+    p = res.packing
+    net = contact_network(p)
+    return dict(
+        position=p.positions, box_length=p.box.lengths.copy(), phi=p.phi, phi_c=phi_c,
+        phi_band=phi_band, delta_phi=p.phi - phi_c, delta_phi_target=target_dphi,
+        pressure_target=target_p, pressure=res.pressure, stress=res.stress, energy=res.energy,
+        z=net.z if res.jammed else 0.0, n_contacts=net.n_backbone_contacts,
+        isostatic_excess=net.isostatic_excess, n_rattlers=net.n_rattlers,
+        is_rattler=net.is_rattler.astype(np.int8), force_residual=res.residual,
+        float64_floor=res.floor, convergence_target=res.target, iterations=res.fire_steps,
+        newton_steps=res.newton_steps, wall_time=res.wall_time, wall_time_phi_c=wall_c,
+        converged=int(res.converged), jammed=int(res.jammed), in_band=int(in_band), seed=seed)
+
+
+def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(), alpha: float = 2.0,
+                  size_distribution: str | None = None, phi_start: float | None = None,
+                  tol: float = 1e-12, band=ENERGY_BAND, progress=None) -> xr.Dataset:
+    """Make the packings of one ensemble and return them as a dataset (see module docstring).
+
+    ``values`` are the Delta phi (protocol "delta_phi") or pressures ("pressure") per seed.
+    ``progress`` is an optional callable(done, total) for logging.
+    """
+    dim = particles.check_dim(dim)
+    n = particles.check_n(n)
+    alpha = check_alpha(alpha)
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
+    dist = size_distribution or particles.default_size_distribution(dim)
+    particles.radii(2, dist)  # validates the name
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("seeds must be a non-empty sequence of integers")
+    values = [float(v) for v in values]
+    if protocol in ("delta_phi", "pressure") and not values:
+        raise ValueError(f"protocol {protocol!r} needs a non-empty list of values")
+    phi0 = float(phi_start or DEFAULT_PHI_START[(str(dim), dist)])
+    records = []
+    t0 = time.perf_counter()
+    for k, seed in enumerate(seeds):
+        start = random_packing(n, dim, phi0, seed, alpha, dist)
+        nan = float("nan")
+        if protocol == "fixed_phi":
+            res = minimize(start, tol=tol)
+            records.append(_record(res, nan, nan, 0.0, False, nan, nan, seed))
+        else:
+            jam = find_phi_c(start, band=band, tol=tol)
+            args = (jam.phi_c, jam.phi_band, jam.wall_time, jam.in_band)
+            if protocol == "phi_c":
+                records.append(_record(jam.result, *args, nan, nan, seed))
+            for v in values:
+                if protocol == "delta_phi":
+                    res = compress_to(jam, v, tol=tol)
+                    records.append(_record(res, *args, v, nan, seed))
+                elif protocol == "pressure":
+                    res = at_pressure(jam, v, tol=tol)
+                    records.append(_record(res, *args, nan, v, seed))
+        if progress:
+            progress(k + 1, len(seeds))
+        log.info("seed %d done (%d/%d), %.1f s", seed, k + 1, len(seeds), time.perf_counter() - t0)
+    params = dict(n=n, dim=dim, alpha=alpha, eps=1.0, size_distribution=dist, protocol=protocol,
+                  values=values, seeds=seeds, phi_start=phi0, tol=tol, energy_band=list(band))
+    return _dataset(records, particles.radii(n, dist), params)
+
+
+def _dataset(records: list[dict], radius: np.ndarray, params: dict) -> xr.Dataset:
+    def stack(key):
+        return np.stack([r[key] for r in records])
+
+    dims = {"position": ("packing", "particle", "dim"), "box_length": ("packing", "dim"),
+            "stress": ("packing", "dim", "dim_b"), "is_rattler": ("packing", "particle")}
+    data = {}
+    for key in records[0]:
+        data[key] = (dims.get(key, ("packing",)), stack(key))
+    data["radius"] = (("particle",), radius)
+    ds = xr.Dataset(data, coords={"packing": np.arange(len(records))})
+    for key, (long_name, units) in VARIABLES.items():
+        if key in ds:
+            ds[key].attrs.update(long_name=long_name, units=units)
+    ds["is_rattler"].attrs.update(flag_values=np.array([0, 1], np.int8), flag_meanings="backbone rattler")
+    ds.attrs.update(
+        title=f"jamrepro ensemble: {params['dim']}D {params['size_distribution']} N={params['n']} "
+              f"alpha={params['alpha']} protocol={params['protocol']}",
+        dimension=params["dim"], alpha=params["alpha"], eps=1.0,
+        size_distribution=params["size_distribution"], protocol=params["protocol"],
+        tolerance=params["tol"], seed=np.array(params["seeds"], dtype=np.int64),
+        energy_band=np.array(params["energy_band"]), units_note="lengths in small diameters, energies in eps",
+        **provenance(params))
+    return ds
+
+
+def write_ensemble(ds: xr.Dataset, path) -> None:
+    write_atomic(ds, path)
+
+
+def packing_from_dataset(ds: xr.Dataset, index: int) -> Packing:
+    """Rebuild the :class:`Packing` of entry ``index`` of an ensemble dataset."""
+    e = ds.isel(packing=index)
+    box = Box(np.asarray(e["box_length"].values, dtype=float))
+    return Packing(np.asarray(e["position"].values, dtype=float), np.asarray(ds["radius"].values, float),
+                   box, float(ds.attrs["alpha"]), float(ds.attrs["eps"]))

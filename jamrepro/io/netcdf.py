@@ -1,0 +1,34 @@
+"""Atomic netCDF writing and reading through xarray."""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import xarray as xr
+
+
+def write_atomic(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to a temporary file beside ``path``, then rename it into place.
+
+    An interrupted run leaves either the old file or none, never a truncated one.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        encoding = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars
+                    if ds[v].dtype.kind in "fiu" and ds[v].size > 1024}
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def open_dataset(path: str | os.PathLike) -> xr.Dataset:
+    """Load a jamrepro dataset fully into memory (the file is closed on return)."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()

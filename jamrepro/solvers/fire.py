@@ -1,0 +1,158 @@
+"""FIRE 2.0 minimizer (Guénolé et al., Comput. Mater. Sci. 175, 109584 (2020), Algorithm 2).
+
+Generic over the degrees of freedom: the kernel sees a flat coordinate
+vector ``q``, per-coordinate inverse masses, and a force callback
+``force_fn(q, args, f) -> energy`` (any numba-jitted function).  The first
+``n_pos`` entries of ``q`` are particle positions in blocks of ``d``; they
+decide convergence (largest per-particle force norm) and when the neighbor
+list is stale; a run also stops once the energy falls below ``e_stop``
+(an unjammed state).  Any further entries (orientations, spins) use their own
+absolute value.  A run returns when it converges, when the neighbor list must
+be rebuilt, when it hits ``max_steps``, or when the power stays negative for
+``n_neg_max`` steps; the FIRE state (``v`` and ``state``) carries over calls.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+CONVERGED, REBUILD, MAX_STEPS, STALLED, ZERO_ENERGY = 0, 1, 2, 3, 4
+
+
+@dataclass(frozen=True)
+class FireParameters:
+    """Guénolé et al. (2020), Table 1; ``dt`` is the MD step in units of sqrt(m sigma^2/eps)."""
+
+    dt: float = 0.05
+    dt_max_factor: float = 10.0
+    dt_min_factor: float = 0.02
+    n_delay: int = 20
+    f_inc: float = 1.1
+    f_dec: float = 0.5
+    alpha_start: float = 0.25
+    f_alpha: float = 0.99
+    n_neg_max: int = 2000
+
+    def array(self) -> np.ndarray:
+        return np.array([self.dt * self.dt_max_factor, self.dt * self.dt_min_factor, self.n_delay,
+                         self.f_inc, self.f_dec, self.alpha_start, self.f_alpha, self.n_neg_max])
+
+
+def new_state(params: FireParameters, n_dof: int):
+    """Zero velocities and the state vector [dt, alpha, n_pos, n_neg, steps]."""
+    return np.zeros(n_dof), np.array([params.dt, params.alpha_start, 0.0, 0.0, 0.0])
+
+
+@nb.njit(cache=True)
+def max_force(f, n_pos, d):
+    """Largest per-particle force norm over positions, and largest |f| over other coordinates."""
+    m = 0.0
+    for i in range(n_pos // d):
+        s = 0.0
+        for a in range(d):
+            s += f[i * d + a] ** 2
+        if s > m:
+            m = s
+    m = math.sqrt(m)
+    for k in range(n_pos, f.shape[0]):
+        if abs(f[k]) > m:
+            m = abs(f[k])
+    return m
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _power_and_fmax(f, v, n_pos, d):
+    """P = F.v and the convergence measure of :func:`max_force`, in one pass."""
+    P = 0.0
+    m = 0.0
+    for i in range(n_pos // d):
+        s = 0.0
+        for a in range(d):
+            k = i * d + a
+            s += f[k] * f[k]
+            P += f[k] * v[k]
+        if s > m:
+            m = s
+    m = math.sqrt(m)
+    for k in range(n_pos, f.shape[0]):
+        P += f[k] * v[k]
+        if abs(f[k]) > m:
+            m = abs(f[k])
+    return P, m
+
+
+# not cached: numba cannot reliably cache functions that take a jitted function as an
+# argument (the cache index holds a weak reference to the dispatcher type); compiling it costs ~1 s
+@nb.njit(error_model="numpy")
+def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol,
+             e_stop, max_steps, p):
+    """Run FIRE 2.0 from (q, v, state) in place; returns (status, energy, fmax, steps taken)."""
+    dt_max, dt_min, n_delay, f_inc, f_dec, a_start, f_a, n_neg_max = (
+        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
+    dt, a, n_p, n_n, total = state[0], state[1], state[2], state[3], state[4]
+    n_dof = q.shape[0]
+    f = np.empty_like(q)
+    e = force_fn(q, args, f)
+    P, fm = _power_and_fmax(f, v, n_pos, d)
+    disp2 = max_disp * max_disp
+    status = MAX_STEPS
+    steps = 0
+    while steps < max_steps:
+        if fm <= fmax_tol:
+            status = CONVERGED
+            break
+        if e < e_stop:
+            status = ZERO_ENERGY
+            break
+        if P > 0.0:
+            n_p += 1
+            n_n = 0
+            if n_p > n_delay:
+                dt = min(dt * f_inc, dt_max)
+                a *= f_a
+        else:
+            n_p = 0
+            n_n += 1
+            if n_n > n_neg_max:
+                status = STALLED
+                break
+            if total >= n_delay:  # "initial delay": no dt decrease during the first steps
+                if dt * f_dec >= dt_min:
+                    dt *= f_dec
+                a = a_start
+            for k in range(n_dof):  # half step back, then stop
+                q[k] -= 0.5 * dt * v[k]
+                v[k] = 0.0
+        # semi-implicit Euler with FIRE mixing of v toward F
+        vn = 0.0
+        fn = 0.0
+        for k in range(n_dof):
+            v[k] += dt * f[k] * inv_mass[k]
+            vn += v[k] * v[k]
+            fn += f[k] * f[k]
+        mix = a * math.sqrt(vn / fn) if fn > 0.0 else 0.0
+        far = False
+        for i in range(n_pos // d):
+            s = 0.0
+            for b in range(d):
+                k = i * d + b
+                v[k] = (1.0 - a) * v[k] + mix * f[k]
+                q[k] += dt * v[k]
+                u = q[k] - q_ref[k]
+                s += u * u
+            far = far or s > disp2
+        for k in range(n_pos, n_dof):
+            v[k] = (1.0 - a) * v[k] + mix * f[k]
+            q[k] += dt * v[k]
+        e = force_fn(q, args, f)
+        P, fm = _power_and_fmax(f, v, n_pos, d)
+        steps += 1
+        total += 1
+        if far:  # neighbor list must be rebuilt before the next step
+            status = REBUILD
+            break
+    state[0], state[1], state[2], state[3], state[4] = dt, a, n_p, n_n, total
+    return status, e, fm, steps

@@ -1,0 +1,249 @@
+"""Energy minimization of a soft-sphere packing: FIRE 2.0, then a Newton polish.
+
+Convergence is judged by the force residual
+
+    residual = max_{i not rattler} |F_i| / <|f_ij|>_contacts ,
+
+or, with ``criterion="absolute"``, by max_i |F_i| (all particles, units eps/d_small).
+Float64 cannot balance forces better than the rounding of the overlaps: with
+coordinates of size L each overlap carries an absolute error ~ eps_mach*L, so
+
+    floor = eps_mach * L / <sigma_ij delta_ij>
+
+(relative).  The minimizer converges to ``max(tol, floor_factor*floor)`` and
+records both; it never loops on an unreachable target.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..model.packing import Packing
+from ..model.potentials import pair_stiffness
+from ..model.spheres import flat_energy_forces, stress_sum
+from . import fire
+from .neighbors import NeighborList
+from .newton import backbone_state, newton_step
+
+EPS_MACH = np.finfo(np.float64).eps
+CRITERIA = ("relative", "absolute")
+log = logging.getLogger(__name__)
+CHUNK = 20_000  # FIRE steps between re-evaluations of the convergence target
+
+
+class NotConvergedError(RuntimeError):
+    """Raised when a minimization hits its iteration limit (unless ``raise_on_fail=False``)."""
+
+
+@dataclass
+class MinimizeResult:
+    packing: Packing
+    energy: float
+    residual: float            # relative force residual on non-rattlers
+    fmax: float                # largest |F_i| over all particles (eps/d_small)
+    floor: float               # float64 floor estimate of the relative residual
+    target: float              # what the run converged to: max(tol, floor_factor*floor)
+    converged: bool
+    jammed: bool               # False when the energy vanished (E/N below energy_zero)
+    fire_steps: int
+    newton_steps: int
+    list_builds: int
+    wall_time: float
+    stress: np.ndarray = None  # virial stress tensor (d, d), eps/d_small^d; P = trace/d
+    message: str = ""
+
+    @property
+    def pressure(self) -> float:
+        return float(np.trace(self.stress)) / self.stress.shape[0]
+
+
+def float64_floor(packing: Packing, delta: np.ndarray, ci, cj) -> float:
+    """eps_mach * L / <sigma delta> over contacts (inf without contacts)."""
+    if delta.size == 0:
+        return np.inf
+    h = np.mean((packing.radii[ci] + packing.radii[cj]) * delta)
+    return EPS_MACH * float(packing.box.lengths.max()) / h
+
+
+def _measures(p: Packing, x, pi, pj):
+    e, f, cdata, ratt = backbone_state(x, p.radii, p.box.lengths, p.box.shear, pi, pj, p.alpha, p.eps)
+    ci, cj, delta, r, nvec = cdata
+    fnorm = np.sqrt(np.sum(f * f, axis=1))
+    fmax = float(fnorm.max())
+    if delta.size:
+        sig = p.radii[ci] + p.radii[cj]
+        fbar = float(np.mean(p.eps / sig * delta ** (p.alpha - 1.0)))
+        # without a backbone (all rattlers) nothing is balanced yet: judge every particle
+        res = float(fnorm[~ratt].max() if not ratt.all() else fmax) / fbar
+        floor = float64_floor(p, delta, ci, cj)
+    else:
+        fbar, res, floor = 0.0, 0.0, np.inf
+    return dict(e=e, f=f, cdata=cdata, ratt=ratt, fmax=fmax, fbar=fbar, res=res, floor=floor,
+                fnorm=fnorm)
+
+
+def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
+             floor_factor: float = 10.0, max_steps: int = 1_000_000, newton: bool = True,
+             newton_switch: float = 1e-4, skin: float = 0.3, energy_zero: float | None = None,
+             params: fire.FireParameters | None = None, raise_on_fail: bool = True) -> MinimizeResult:
+    """Minimize the energy of ``packing`` at fixed box.
+
+    tol        : target force residual (relative, or absolute per ``criterion``)
+    floor_factor : converge to max(tol, floor_factor * float64 floor) (relative criterion)
+    newton_switch : FIRE runs until the relative residual is below this, then Newton polishes
+    energy_zero : energy per particle below which the state counts as unjammed
+                  (default (eps/alpha) * (1e-13)^alpha, an overlap at round-off level)
+    """
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be > 0, got {tol!r}")
+    if not floor_factor >= 1:
+        raise ValueError(f"floor_factor must be >= 1, got {floor_factor!r}")
+    if int(max_steps) < 1:
+        raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
+    params = params or fire.FireParameters()
+    t0 = time.perf_counter()
+    p = packing
+    n, d = p.n, p.dim
+    L, shear = p.box.lengths, p.box.shear
+    if energy_zero is None:
+        energy_zero = p.eps / p.alpha * 1e-13 ** p.alpha
+    e_stop = energy_zero * n
+    x = p.box.wrap_centered(p.positions)
+    nl = NeighborList(2.0 * p.radii.max(), skin)
+    pi, pj = nl.build(x, L, shear)
+    m = _measures(p, x, pi, pj)
+    # MD time step scaled by the typical contact stiffness k(<delta>): the softer Hertzian
+    # contacts near J allow larger steps, the stiffer alpha < 2 contacts need smaller ones
+    if m["cdata"][2].size:
+        k = pair_stiffness(float(np.mean(m["cdata"][2])), 2.0 * np.mean(p.radii), p.alpha, p.eps)
+        params = replace(params, dt=float(np.clip(params.dt / np.sqrt(k), 1e-3, 10.0)))
+    q = x.ravel()
+    v, state = fire.new_state(params, q.size)
+    pv = params.array()
+    inv_mass = np.ones(q.size)
+    fire_steps = newton_steps = 0
+    switch = newton_switch
+    status_msg = ""
+    converged = jammed = False
+    # convergence target depends on the configuration (floor), re-evaluated at each stop
+    while True:
+        if criterion == "relative":
+            target = max(tol, floor_factor * m["floor"]) if np.isfinite(m["floor"]) else tol
+            fire_tol = max(switch, target) * m["fbar"] if newton else target * m["fbar"]
+        else:
+            target = tol
+            fire_tol = max(tol, switch * m["fbar"]) if newton else tol
+        fire_tol = max(fire_tol, 1e-300)
+        remaining = max_steps - fire_steps
+        if remaining <= 0:
+            status_msg = f"FIRE hit max_steps={max_steps}"
+            break
+        status, e, fm, steps = fire.fire_run(
+            flat_energy_forces, (p.radii, L, shear, pi, pj, p.alpha, p.eps), q, v, state, inv_mass,
+            q.size, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
+        fire_steps += steps
+        log.debug("FIRE status %d after %d steps: fmax %.3e (tol %.3e), E/N %.3e", status, fire_steps,
+                  fm, fire_tol, e / n)
+        if status == fire.REBUILD:
+            pi, pj = nl.build(x, L, shear)
+            continue
+        m = _measures(p, x, pi, pj)
+        if status == fire.ZERO_ENERGY or m["e"] < e_stop:
+            converged, jammed = True, False
+            break
+        if status == fire.MAX_STEPS:   # end of a chunk: refresh the tolerance from the new state
+            continue
+        if status == fire.STALLED:
+            switch = min(switch, 1e-3)
+        if newton and not _done(m, criterion, tol, 1.0):
+            x_new, m_new, k = polish(p, x, pi, pj, m, criterion, tol, nl)
+            newton_steps += k
+            log.debug("Newton: %d steps, residual %.3e -> %.3e (target %.3e)", k, m["res"], m_new["res"],
+                      max(tol, floor_factor * m_new["floor"]))
+            if k:
+                x[:] = x_new
+                if nl.stale(x, L, shear):
+                    pi, pj = nl.build(x, L, shear)
+                m = _measures(p, x, pi, pj)
+                v[:] = 0.0  # FIRE restarts from the polished state
+        if _done(m, criterion, tol, floor_factor):
+            converged, jammed = True, True
+            break
+        if _at_floor(m, criterion, tol, floor_factor):
+            converged, jammed = True, True
+            status_msg = "stopped at the float64 floor"
+            break
+        switch = max(switch * 1e-2, 1e-300)
+    wall = time.perf_counter() - t0
+    res_p = Packing(x.copy(), p.radii, p.box, p.alpha, p.eps)
+    floor = m["floor"]
+    target = max(tol, floor_factor * floor) if (criterion == "relative" and np.isfinite(floor)) else tol
+    ci, cj, delta, r, nvec = m["cdata"]
+    stress = stress_sum(ci, cj, p.radii, delta, r, nvec, p.alpha, p.eps) / p.box.volume
+    out = MinimizeResult(res_p, float(m["e"]), m["res"], m["fmax"], floor, target, converged, jammed,
+                         fire_steps, newton_steps, nl.builds, wall, stress, status_msg)
+    if not converged and raise_on_fail:
+        raise NotConvergedError(f"minimization did not converge: {status_msg}; residual {m['res']:.3g}, "
+                                f"fmax {m['fmax']:.3g}, target {target:.3g}")
+    return out
+
+
+def _done(m, criterion, tol, floor_factor) -> bool:
+    if criterion == "relative":
+        return m["res"] <= max(tol, floor_factor * m["floor"])
+    return m["fmax"] <= tol
+
+
+def _at_floor(m, criterion, tol, floor_factor) -> bool:
+    """Absolute criterion below what float64 allows: accept the floor, flagged in the message."""
+    return criterion == "absolute" and m["fbar"] > 0 and m["fmax"] <= floor_factor * m["floor"] * m["fbar"] \
+        and m["res"] <= floor_factor * m["floor"]
+
+
+def polish(p: Packing, x, pi, pj, m, criterion, tol, nl, max_steps: int = 40):
+    """Newton iterations from x toward ``tol``; returns (x, measures, accepted steps).
+
+    Stops when a step no longer halves the backbone force norm twice in a row (round-off floor).
+    """
+    x = x.copy()
+    L, shear = p.box.lengths, p.box.shear
+    key = "res" if criterion == "relative" else "fmax"
+    best = (m[key], x, m)        # near the floor, round-off makes steps noisy: keep the best iterate
+    k = 0
+    stall = 0
+    for _ in range(max_steps):
+        # polish toward tol itself (not the floor-relaxed target): extra steps are cheap and
+        # stop by themselves at the round-off floor
+        if _done(m, criterion, tol, 1.0) or m["ratt"].all():
+            break
+        dx = newton_step(x, p.radii, L, shear, pi, pj, p.alpha, p.eps, m["cdata"], m["ratt"], m["f"])
+        if dx is None:
+            break
+        step = np.sqrt(np.max(np.sum(dx * dx, axis=1)))
+        if step > 0.25 * nl.skin:
+            dx *= 0.25 * nl.skin / step
+        merit = np.linalg.norm(m["fnorm"])
+        lam = 1.0
+        accepted = False
+        for _ in range(6):
+            xt = x + lam * dx
+            mt = _measures(p, xt, pi, pj)
+            if np.linalg.norm(mt["fnorm"]) < merit:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            break
+        stall = stall + 1 if np.linalg.norm(mt["fnorm"]) > 0.5 * merit else 0
+        x, m = xt, mt
+        k += 1
+        if m[key] < best[0]:
+            best = (m[key], x, m)
+        if stall >= 2:   # no longer quadratic: round-off floor reached
+            break
+    return best[1], best[2], k

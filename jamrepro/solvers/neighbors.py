@@ -1,0 +1,184 @@
+"""Cell list and Verlet pair list with a skin, for periodic (optionally sheared) boxes.
+
+Cells are built in fractional coordinates s = h^-1 x, with at least ``r_list``
+of perpendicular width each, so every pair closer than ``r_list`` lies in
+adjacent cells also under shear.  The half list (i < j) is rebuilt only when
+some particle has moved more than half the skin since the last build
+(:meth:`NeighborList.stale`).
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..model.box import minimum_image
+
+
+@nb.njit(cache=True)
+def _wrapped_fractional(x, L, shear):
+    n, d = x.shape
+    s = np.empty((n, d))
+    for i in range(n):
+        s[i, 0] = (x[i, 0] - shear * x[i, 1]) / L[0]
+        for a in range(1, d):
+            s[i, a] = x[i, a] / L[a]
+        for a in range(d):
+            s[i, a] -= math.floor(s[i, a])
+            if s[i, a] >= 1.0:  # floor rounding at the upper edge
+                s[i, a] = 0.0
+    return s
+
+
+@nb.njit(cache=True)
+def _pairs_brute(x, L, shear, rc):
+    n, d = x.shape
+    dr = np.empty(d)
+    cnt = 0
+    for sweep in range(2):
+        if sweep == 1:
+            pi = np.empty(cnt, dtype=np.int64)
+            pj = np.empty(cnt, dtype=np.int64)
+            cnt = 0
+        for i in range(n):
+            for j in range(i + 1, n):
+                for a in range(d):
+                    dr[a] = x[j, a] - x[i, a]
+                minimum_image(dr, L, shear)
+                r2 = 0.0
+                for a in range(d):
+                    r2 += dr[a] * dr[a]
+                if r2 < rc * rc:
+                    if sweep == 1:
+                        pi[cnt] = i
+                        pj[cnt] = j
+                    cnt += 1
+    return pi, pj
+
+
+@nb.njit(cache=True)
+def _pairs_cells(x, L, shear, rc, nc):
+    n, d = x.shape
+    s = _wrapped_fractional(x, L, shear)
+    ncell = 1
+    for a in range(d):
+        ncell *= nc[a]
+    cell = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        c = 0
+        for a in range(d - 1, -1, -1):
+            c = c * nc[a] + min(int(s[i, a] * nc[a]), nc[a] - 1)
+        cell[i] = c
+    # counting sort of particles by cell
+    start = np.zeros(ncell + 1, dtype=np.int64)
+    for i in range(n):
+        start[cell[i] + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    order = np.empty(n, dtype=np.int64)
+    fill = start[:-1].copy()
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    noff = 3 ** d
+    ci = np.empty(d, dtype=np.int64)
+    cn = np.empty(d, dtype=np.int64)
+    dr = np.empty(d)
+    cnt = 0
+    pi = np.empty(0, dtype=np.int64)
+    pj = np.empty(0, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            pi = np.empty(cnt, dtype=np.int64)
+            pj = np.empty(cnt, dtype=np.int64)
+            cnt = 0
+        for i in range(n):
+            c = cell[i]
+            for a in range(d):
+                ci[a] = c % nc[a]
+                c //= nc[a]
+            for o in range(noff):
+                oo = o
+                cc = 0
+                for a in range(d):
+                    cn[a] = (ci[a] + (oo % 3) - 1) % nc[a]
+                    oo //= 3
+                for a in range(d - 1, -1, -1):
+                    cc = cc * nc[a] + cn[a]
+                for t in range(start[cc], start[cc + 1]):
+                    j = order[t]
+                    if j <= i:
+                        continue
+                    for a in range(d):
+                        dr[a] = x[j, a] - x[i, a]
+                    minimum_image(dr, L, shear)
+                    r2 = 0.0
+                    for a in range(d):
+                        r2 += dr[a] * dr[a]
+                    if r2 < rc * rc:
+                        if sweep == 1:
+                            pi[cnt] = i
+                            pj[cnt] = j
+                        cnt += 1
+    return pi, pj
+
+
+def cell_counts(lengths: np.ndarray, shear: float, rc: float) -> np.ndarray:
+    """Cells per dimension such that each cell is at least ``rc`` wide perpendicular to its faces."""
+    width = np.array(lengths, dtype=float)
+    width[0] /= math.sqrt(1.0 + shear * shear)
+    return np.floor(width / rc).astype(np.int64)
+
+
+def pair_list(x: np.ndarray, lengths: np.ndarray, shear: float, rc: float):
+    """All pairs i < j closer than ``rc`` (minimum image), as index arrays ``(pi, pj)``."""
+    nc = cell_counts(lengths, shear, rc)
+    if np.any(nc < 3):
+        return _pairs_brute(x, lengths, shear, rc)
+    return _pairs_cells(x, lengths, shear, rc, nc)
+
+
+@nb.njit(cache=True)
+def max_displacement2(x, x_ref):
+    """Largest squared displacement of any particle since ``x_ref`` (unwrapped coordinates)."""
+    n, d = x.shape
+    m = 0.0
+    for i in range(n):
+        s = 0.0
+        for a in range(d):
+            u = x[i, a] - x_ref[i, a]
+            s += u * u
+        if s > m:
+            m = s
+    return m
+
+
+class NeighborList:
+    """Verlet half list with cutoff ``r_cut + skin``; rebuild with :meth:`build` when :meth:`stale`."""
+
+    def __init__(self, r_cut: float, skin: float):
+        if not (r_cut > 0 and skin > 0):
+            raise ValueError(f"r_cut and skin must be > 0, got {r_cut}, {skin}")
+        self.r_cut = float(r_cut)
+        self.skin = float(skin)
+        self.builds = 0
+        self.x_ref = None
+        self.box_key = None
+
+    def build(self, x: np.ndarray, lengths: np.ndarray, shear: float):
+        self.pi, self.pj = pair_list(x, lengths, shear, self.r_cut + self.skin)
+        self.x_ref = x.copy()
+        self.box_key = (tuple(lengths), shear)
+        self.builds += 1
+        return self.pi, self.pj
+
+    def stale(self, x: np.ndarray, lengths: np.ndarray, shear: float) -> bool:
+        if self.x_ref is None or self.box_key != (tuple(lengths), shear):
+            return True
+        return max_displacement2(x, self.x_ref) > (0.5 * self.skin) ** 2
+
+    def update(self, x, lengths, shear):
+        if self.stale(x, lengths, shear):
+            self.build(x, lengths, shear)
+        return self.pi, self.pj

@@ -1,0 +1,64 @@
+"""Newton polish on the sparse Hessian of the contact network.
+
+Near jamming FIRE converges slowly; once the contact network has stopped
+changing, Newton steps ``H dx = F`` converge quadratically.  Rattlers are
+held fixed and one backbone particle is pinned, which removes the d global
+translations (the zero modes of a periodic packing) without a dense
+projector; total force vanishes by Newton's third law, so the pinned particle
+is balanced when all others are.  Rattlers are part of the step with a
+diagonal shift mu (the mean contact stiffness) on their coordinates, which turns
+their rows into damped steps: a rattler with no contact stays put, one with an
+unbalanced contact moves toward balance.  Holding rattlers fixed instead would
+leave their unbalanced forces on the pinned particle (by Newton's third law the
+backbone forces sum to minus the rattler forces).  Steps are accepted only if they lower the
+force norm on the backbone (a backtracking line search).
+"""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..model.spheres import contacts, energy_forces, hessian_blocks, sparse_hessian
+from .contacts import rattler_mask
+
+
+def backbone_state(x, R, L, shear, pi, pj, alpha, eps):
+    """Forces, energy, contacts and rattler mask of one configuration."""
+    n, d = x.shape
+    f = np.empty_like(x)
+    e = energy_forces(x, R, L, shear, pi, pj, alpha, eps, f)
+    ci, cj, delta, r, nvec = contacts(x, R, L, shear, pi, pj)
+    ratt = rattler_mask(ci, cj, n, d + 1)
+    return e, f, (ci, cj, delta, r, nvec), ratt
+
+
+def newton_step(x, R, L, shear, pi, pj, alpha, eps, contact_data, ratt, f):
+    """One Newton displacement dx (N, d); zero for the pinned backbone particle."""
+    n, d = x.shape
+    ci, cj, delta, r, nvec = contact_data
+    K = hessian_blocks(ci, cj, R, delta, r, nvec, alpha, eps)
+    H = sparse_hessian(n, ci, cj, K)
+    mu = float(np.mean(np.abs(np.trace(K, axis1=1, axis2=2)))) if K.shape[0] else 1.0
+    H = H + sp.diags(np.repeat(np.where(ratt, mu, 0.0), d))
+    pinned = np.flatnonzero(~ratt)[0]
+    keep = np.ones(n, dtype=bool)
+    keep[pinned] = False
+    free = (np.flatnonzero(keep)[:, None] * d + np.arange(d)).ravel()
+    Hf = H[free][:, free].tocsc()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", spla.MatrixRankWarning)
+        try:
+            # symmetric mode with a symmetric ordering: ~3x cheaper than the default LU
+            lu = spla.splu(Hf, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options=dict(SymmetricMode=True))
+            sol = lu.solve(f.ravel()[free])
+        except (spla.MatrixRankWarning, RuntimeError):
+            return None
+    if not np.all(np.isfinite(sol)):
+        return None
+    dx = np.zeros(n * d)
+    dx[free] = sol
+    return dx.reshape(n, d)

@@ -1,0 +1,50 @@
+"""Ensemble datasets: CF attributes, provenance, atomic write, round trip, determinism."""
+import os
+
+import numpy as np
+import pytest
+
+from jamrepro.io.ensemble import VARIABLES, make_ensemble, packing_from_dataset, write_ensemble
+from jamrepro.io.netcdf import open_dataset
+from jamrepro.observables.stress import energy_and_forces
+
+
+@pytest.fixture(scope="module")
+def ensemble(tmp_path_factory):
+    ds = make_ensemble(64, 2, [0, 1], "delta_phi", [1e-3, 1e-5])
+    path = tmp_path_factory.mktemp("ens") / "e.nc"
+    write_ensemble(ds, path)
+    return ds, path
+
+
+def test_dataset_layout_and_attributes(ensemble):
+    ds, path = ensemble
+    back = open_dataset(path)
+    assert dict(back.sizes) == {"packing": 4, "particle": 64, "dim": 2, "dim_b": 2}
+    for name in ["position", "radius", "box_length", "phi", "phi_c", "delta_phi", "pressure", "energy",
+                 "z", "n_rattlers", "is_rattler", "force_residual", "iterations", "wall_time"]:
+        assert name in back and back[name].attrs["units"] == VARIABLES[name][1]
+        assert back[name].attrs["long_name"]
+    for key in ["dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance", "seed",
+                "jamrepro_version", "git_hash", "creation_time", "Conventions"]:
+        assert key in back.attrs
+    assert back.attrs["protocol"] == "delta_phi" and back.attrs["dimension"] == 2
+    np.testing.assert_allclose(back.delta_phi, [1e-3, 1e-5, 1e-3, 1e-5], rtol=1e-9)
+    assert np.all(back.converged == 1) and np.all(back.jammed == 1)
+    assert not [f for f in os.listdir(path.parent) if f.endswith(".tmp")]
+
+
+def test_packing_round_trip(ensemble):
+    ds, path = ensemble
+    back = open_dataset(path)
+    for k in range(back.sizes["packing"]):
+        p = packing_from_dataset(back, k)
+        assert np.array_equal(p.positions, ds.position.values[k])
+        assert p.phi == pytest.approx(float(back.phi[k]), rel=1e-14)
+        assert energy_and_forces(p)[0] == pytest.approx(float(back.energy[k]), rel=1e-12)
+
+
+def test_same_seed_same_dataset(ensemble):
+    ds, _ = ensemble
+    again = make_ensemble(64, 2, [1], "delta_phi", [1e-3, 1e-5])
+    assert np.array_equal(again.position.values, ds.position.values[2:])

@@ -1,0 +1,94 @@
+"""Solvers: FIRE + Newton convergence to the float64 floor, isostatic counts, failure modes."""
+import numba as nb
+import numpy as np
+import pytest
+
+from jamrepro.observables.contacts import contact_network
+from jamrepro.protocols.jamming import compress_to, random_packing
+from jamrepro.solvers import fire
+from jamrepro.solvers.minimize import NotConvergedError, minimize
+
+FLOOR_FACTOR = 10.0   # the minimizer's default: converge to max(tol, 10 x float64 floor)
+
+
+@pytest.mark.parametrize("which", ["jammed_2d", "jammed_3d"])
+def test_delta_phi_1e6_reaches_floor_and_is_isostatic(which, request):
+    jam = request.getfixturevalue(which)
+    res = compress_to(jam, 1e-6)
+    p = res.packing
+    assert res.converged and res.jammed
+    # the residual sits within the stated factor of its own float64 floor estimate
+    assert res.residual <= FLOOR_FACTOR * res.floor
+    assert 1e-9 < res.floor < 1e-7          # eps L / <sigma delta> at delta phi = 1e-6
+    net = contact_network(p)
+    n_prime = p.n - net.n_rattlers
+    iso = p.dim * (n_prime - 1) + 1
+    assert net.n_backbone_contacts >= iso                   # rigid
+    assert net.n_backbone_contacts - iso <= 4               # and within a few contacts of isostatic
+    assert net.z == pytest.approx(2 * p.dim, abs=0.05)
+
+
+def test_delta_phi_1e2_residual_1e12_3d(jammed_3d):
+    res = compress_to(jammed_3d, 1e-2)
+    assert res.residual <= 1e-12
+
+
+def test_delta_phi_1e2_residual_2d_at_floor(jammed_2d):
+    """2D N=256 (L = 18.7): the float64 floor estimate at delta phi = 1e-2 is ~9e-13, so
+    1e-12 is at the floor; the residual must reach the floor within the stated factor."""
+    res = compress_to(jammed_2d, 1e-2)
+    assert 5e-13 < res.floor < 1.5e-12
+    assert res.residual <= max(1e-12, FLOOR_FACTOR * res.floor)
+
+
+def test_absolute_criterion():
+    p = random_packing(128, 2, 0.86, seed=2)
+    res = minimize(p, tol=1e-12, criterion="absolute")
+    assert res.converged and res.fmax < 1e-12
+
+
+def test_iteration_limit_raises_or_flags():
+    p = random_packing(64, 2, 0.86, seed=3)
+    with pytest.raises(NotConvergedError, match="max_steps"):
+        minimize(p, max_steps=50)
+    res = minimize(p, max_steps=50, raise_on_fail=False)
+    assert not res.converged and res.fire_steps == 50
+
+
+def test_unjammed_state_relaxes_to_zero_energy():
+    res = minimize(random_packing(128, 2, 0.5, seed=4))
+    assert res.converged and not res.jammed
+    assert res.energy / 128 < 1e-26
+    net = contact_network(res.packing)
+    assert net.z == 0.0 and net.n_rattlers == 128
+
+
+def test_same_seed_same_positions_bitwise():
+    a = minimize(random_packing(128, 3, 0.66, seed=11)).packing.positions
+    b = minimize(random_packing(128, 3, 0.66, seed=11)).packing.positions
+    assert np.array_equal(a, b)
+    c = minimize(random_packing(128, 3, 0.66, seed=12)).packing.positions
+    assert not np.array_equal(a, c)
+
+
+@nb.njit
+def _quadratic_forces(q, args, f):
+    """E = sum_k c_k q_k^2 / 2: a generic force callback with no particles at all."""
+    c = args[0]
+    e = 0.0
+    for k in range(q.shape[0]):
+        f[k] = -c[k] * q[k]
+        e += 0.5 * c[k] * q[k] * q[k]
+    return e
+
+
+def test_fire_kernel_is_generic_over_degrees_of_freedom():
+    """FIRE only sees flat coordinates and a force callback (rotations/orientations plug in)."""
+    c = np.linspace(0.1, 2.0, 12)
+    q = np.ones(12)
+    params = fire.FireParameters(dt=0.1)
+    v, state = fire.new_state(params, 12)
+    status, e, fm, steps = fire.fire_run(_quadratic_forces, (c,), q, v, state, np.ones(12), 6, 2,
+                                         q.copy(), 1e9, 1e-12, -1.0, 100_000, params.array())
+    assert status == fire.CONVERGED and fm <= 1e-12
+    assert np.max(np.abs(q)) < 1e-11 and steps < 5000

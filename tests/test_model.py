@@ -1,0 +1,155 @@
+"""Model layer: potentials, forces, pressure, Hessian against finite differences and closed forms."""
+import math
+
+import numpy as np
+import pytest
+
+from jamrepro.model.box import Box
+from jamrepro.model.packing import Packing
+from jamrepro.model.spheres import contacts, energy_forces, hessian_blocks, sparse_hessian, stress_sum
+from jamrepro.observables.contacts import contact_network
+from jamrepro.observables.stress import energy_and_forces, pressure
+from jamrepro.protocols.jamming import random_packing
+from jamrepro.solvers.minimize import minimize
+from jamrepro.solvers.neighbors import pair_list
+
+from conftest import numerical_forces
+
+CASES = [(d, a) for d in (2, 3) for a in (1.5, 2.0, 2.5)]
+
+
+def _kernel_inputs(p, shear=0.0):
+    pi, pj = pair_list(p.positions, p.box.lengths, shear, 2 * p.radii.max() + 0.2)
+    return p.radii, p.box.lengths, shear, pi, pj
+
+
+def _energy(p, shear=0.0):
+    R, L, s, pi, pj = _kernel_inputs(p, shear)
+    f = np.empty_like(p.positions)
+    return lambda x: energy_forces(x, R, L, s, pi, pj, p.alpha, p.eps, f)
+
+
+@pytest.mark.parametrize("dim,alpha", CASES)
+def test_forces_are_minus_gradient(dim, alpha):
+    p = random_packing(24, dim, 0.9 if dim == 2 else 0.7, seed=3, alpha=alpha)
+    R, L, s, pi, pj = _kernel_inputs(p)
+    f = np.empty_like(p.positions)
+    energy_forces(p.positions, R, L, s, pi, pj, alpha, 1.0, f)
+    fd = numerical_forces(_energy(p), p.positions)
+    assert np.max(np.abs(f - fd)) < 1e-7 * np.max(np.abs(f))
+    assert np.allclose(f.sum(axis=0), 0.0, atol=1e-13 * np.abs(f).sum())
+
+
+@pytest.mark.parametrize("dim,alpha", CASES)
+def test_forces_under_shear_are_minus_gradient(dim, alpha):
+    p = random_packing(24, dim, 0.9 if dim == 2 else 0.7, seed=4, alpha=alpha)
+    p = Packing(p.positions, p.radii, p.box.with_shear(0.13), alpha)
+    R, L, s, pi, pj = _kernel_inputs(p, 0.13)
+    f = np.empty_like(p.positions)
+    energy_forces(p.positions, R, L, s, pi, pj, alpha, 1.0, f)
+    fd = numerical_forces(_energy(p, 0.13), p.positions)
+    assert np.max(np.abs(f - fd)) < 1e-7 * np.max(np.abs(f))
+
+
+@pytest.mark.parametrize("dim,alpha", CASES)
+def test_pressure_is_minus_dE_dV(dim, alpha):
+    """P = -dE/dV under affine scaling of box and positions (virial theorem)."""
+    # the virial theorem holds for any configuration; a random one has no near-zero overlaps
+    p = random_packing(32, dim, 0.88 if dim == 2 else 0.68, seed=5, alpha=alpha)
+
+    def energy_at(scale):
+        q = Packing(p.positions * scale, p.radii, p.box.scaled(scale), alpha)
+        return energy_and_forces(q)[0], q.box.volume
+
+    # fourth-order central difference with a step well inside the smallest overlap: for alpha = 3/2
+    # V'' diverges as delta -> 0, so a step comparable to the smallest overlap is not in the Taylor regime
+    h = min(1e-5, 1e-2 * contact_network(p).delta.min())
+    ev = {k: energy_at(1 + k * h) for k in (-2, -1, 1, 2)}
+    de = 8 * (ev[1][0] - ev[-1][0]) - (ev[2][0] - ev[-2][0])
+    dv = 8 * (ev[1][1] - ev[-1][1]) - (ev[2][1] - ev[-2][1])
+    assert pressure(p) == pytest.approx(-de / dv, rel=1e-7)
+
+
+@pytest.mark.parametrize("dim,alpha", CASES)
+def test_hessian_matches_finite_differences(dim, alpha):
+    p = random_packing(24, dim, 0.9 if dim == 2 else 0.7, seed=6, alpha=alpha)
+    R, L, s, pi, pj = _kernel_inputs(p)
+    ci, cj, delta, r, n = contacts(p.positions, R, L, s, pi, pj)
+    H = sparse_hessian(p.n, ci, cj, hessian_blocks(ci, cj, R, delta, r, n, alpha, 1.0)).toarray()
+    h = min(1e-6, 1e-3 * delta.min())   # stay inside the smallest overlap (no contact switches)
+    Hn = np.zeros_like(H)
+    f = np.empty_like(p.positions)
+    for k in range(p.positions.size):
+        for sgn in (1, -1):
+            x = p.positions.copy().ravel()
+            x[k] += sgn * h
+            energy_forces(x.reshape(p.positions.shape), R, L, s, pi, pj, alpha, 1.0, f)
+            Hn[:, k] -= sgn * f.ravel() / (2 * h)
+    assert np.max(np.abs(H - Hn)) < 1e-6 * np.max(np.abs(H))
+    assert np.max(np.abs(H - H.T)) <= 4 * np.finfo(float).eps * np.abs(H).max()   # symmetric to round-off
+    assert np.allclose(H.sum(axis=1), 0.0, atol=1e-12 * np.abs(H).max())
+
+
+def test_two_overlapping_discs_closed_form():
+    """Two discs of diameter 1 at distance r = 0.9: delta = 0.1, E = delta^2/2, |F| = delta/sigma."""
+    box = Box.cubic(10.0, 2)
+    p = Packing(np.array([[1.0, 1.0], [1.9, 1.0]]), np.array([0.5, 0.5]), box, alpha=2.0)
+    e, f = energy_and_forces(p)
+    assert e == pytest.approx(0.5 * 0.1 ** 2, rel=1e-12)
+    assert f[0] == pytest.approx([-0.1, 0.0], abs=1e-14)
+    assert f[1] == pytest.approx([0.1, 0.0], abs=1e-14)
+    # P = f r / (d V)
+    assert pressure(p) == pytest.approx(0.1 * 0.9 / (2 * 100.0), rel=1e-12)
+    # Hertz: E = (2/5) delta^(5/2), |F| = delta^(3/2)
+    q = Packing(p.positions, p.radii, box, alpha=2.5)
+    e, f = energy_and_forces(q)
+    assert e == pytest.approx(0.4 * 0.1 ** 2.5, rel=1e-12)
+    assert f[1, 0] == pytest.approx(0.1 ** 1.5, rel=1e-12)
+    # across the periodic boundary the same pair gives the same numbers
+    r = Packing(np.array([[0.2, 5.0], [9.3, 5.0]]), p.radii, box, alpha=2.0)
+    assert energy_and_forces(r)[0] == pytest.approx(0.5 * 0.1 ** 2, rel=1e-10)
+
+
+def _triangular(nx, ny, a):
+    pts = [((i + 0.5 * (j % 2)) * a, j * a * math.sqrt(3) / 2) for j in range(ny) for i in range(nx)]
+    return np.array(pts), Box(np.array([nx * a, ny * a * math.sqrt(3) / 2]))
+
+
+def test_compressed_triangular_lattice():
+    """Triangular lattice of unit discs at spacing a < 1: z = 6, P = sqrt(3) delta / a, balanced."""
+    a = 0.95
+    x, box = _triangular(8, 8, a)
+    p = Packing(x, np.full(64, 0.5), box)
+    net = contact_network(p)
+    assert net.z == 6.0 and net.n_rattlers == 0
+    assert np.allclose(net.delta, 1 - a, rtol=1e-12)
+    assert pressure(p) == pytest.approx(math.sqrt(3) * (1 - a) / a, rel=1e-12)
+    e, f = energy_and_forces(p)
+    assert e / p.n == pytest.approx(3 * 0.5 * (1 - a) ** 2, rel=1e-12)
+    assert np.max(np.abs(f)) < 1e-13
+    # stress is isotropic for the triangular lattice
+    s = stress_sum(net.i, net.j, p.radii, net.delta, net.r, net.n, 2.0, 1.0) / box.volume
+    assert s[0, 0] == pytest.approx(s[1, 1], rel=1e-12) and abs(s[0, 1]) < 1e-14
+
+
+def test_minimum_image_under_shear():
+    box = Box(np.array([10.0, 8.0]), shear=0.25)
+    # the image of (0, 0) one box up is (gamma*Ly, Ly) = (2, 8)
+    d = box.displacement(np.array([0.0, 0.0]), np.array([2.1, 7.9]))
+    assert d == pytest.approx([0.1, -0.1], abs=1e-12)
+    x = np.random.default_rng(0).random((50, 2)) * 30 - 10
+    w = box.wrap(x)
+    assert np.allclose(box.displacement(x, w), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("dim,shear", [(2, 0.0), (2, 0.3), (3, 0.0), (3, -0.2)])
+def test_cell_list_matches_brute_force(dim, shear):
+    from jamrepro.solvers.neighbors import _pairs_brute, _pairs_cells, cell_counts
+    p = random_packing(400, dim, 0.85 if dim == 2 else 0.64, seed=7)
+    L = p.box.lengths
+    rc = 1.7
+    nc = cell_counts(L, shear, rc)
+    assert np.all(nc >= 3)
+    a = set(zip(*_pairs_cells(p.positions, L, shear, rc, nc)))
+    b = set(zip(*_pairs_brute(p.positions, L, shear, rc)))
+    assert a == b and len(a) > 0
