@@ -36,5 +36,5 @@ def test_at_pressure(jammed_2d):
 
 def test_quench_below_jamming_is_unjammed():
     res = quench(128, 3, 0.55, seed=0)
-    # "zero" is the documented energy_zero: (1/alpha) (1e-13)^alpha per particle
-    assert not res.jammed and res.energy / 128 < 0.5 * 1e-26
+    # "zero" is the documented energy_zero: (1/alpha) (1e-11)^alpha per particle
+    assert not res.jammed and res.energy / 128 < 0.5 * 1e-22

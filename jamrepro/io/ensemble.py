@@ -12,6 +12,7 @@ same positions to the last bit.
 """
 from __future__ import annotations
 
+import json
 import logging
 import time
 
@@ -23,7 +24,8 @@ from ..model.box import Box
 from ..model.packing import Packing
 from ..model.potentials import check_alpha
 from ..observables.contacts import contact_network
-from ..protocols.jamming import ENERGY_BAND, at_pressure, compress_to, find_phi_c, random_packing
+from ..protocols.jamming import (ENERGY_BAND, at_pressure, compress_packing, compress_to, find_phi_c,
+                                 random_packing)
 from ..solvers.minimize import MinimizeResult, minimize
 from .netcdf import write_atomic
 from .provenance import provenance
@@ -132,6 +134,32 @@ def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(
     return _dataset(records, particles.radii(n, dist), params)
 
 
+def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress=None) -> xr.Dataset:
+    """Compress every phi_c packing of a ``"phi_c"`` ensemble to each Delta phi (protocol (c)).
+
+    This is how figures share packings: one phi_c ensemble feeds the phi_c statistics and,
+    compressed, every Delta phi ladder made from the same seeds.
+    """
+    if phic.attrs.get("protocol") != "phi_c":
+        raise ValueError(f"compress_ensemble needs a 'phi_c' ensemble, got protocol {phic.attrs.get('protocol')!r}")
+    values = [float(v) for v in delta_phis]
+    if not values:
+        raise ValueError("delta_phis must be a non-empty list")
+    records = []
+    for k in range(phic.sizes["packing"]):
+        e = phic.isel(packing=k)
+        pk = packing_from_dataset(phic, k)
+        args = (float(e.phi_c), float(e.phi_band), float(e.wall_time_phi_c), bool(e.in_band))
+        for v in values:
+            res = compress_packing(pk, float(e.phi_c), v, tol=tol)
+            records.append(_record(res, *args, v, float("nan"), int(e.seed)))
+        if progress:
+            progress(k + 1, phic.sizes["packing"])
+    params = json.loads(phic.attrs["parameters"])
+    params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c")
+    return _dataset(records, phic.radius.values, params)
+
+
 def _dataset(records: list[dict], radius: np.ndarray, params: dict) -> xr.Dataset:
     def stack(key):
         return np.stack([r[key] for r in records])
@@ -168,3 +196,16 @@ def packing_from_dataset(ds: xr.Dataset, index: int) -> Packing:
     box = Box(np.asarray(e["box_length"].values, dtype=float))
     return Packing(np.asarray(e["position"].values, dtype=float), np.asarray(ds["radius"].values, float),
                    box, float(ds.attrs["alpha"]), float(ds.attrs["eps"]))
+
+
+def open_ensembles(paths) -> xr.Dataset:
+    """Concatenate ensemble chunks (seed ranges of one ensemble) along ``packing``."""
+    from .netcdf import open_dataset
+    parts = [open_dataset(p) for p in paths]
+    if not parts:
+        raise ValueError("open_ensembles needs at least one path")
+    ds = xr.concat(parts, dim="packing", data_vars="minimal", coords="minimal", compat="override",
+                   join="override", combine_attrs="override") if len(parts) > 1 else parts[0]
+    ds = ds.assign_coords(packing=np.arange(ds.sizes["packing"]))
+    ds.attrs["seed"] = np.concatenate([np.atleast_1d(p.attrs["seed"]) for p in parts])
+    return ds

@@ -84,7 +84,9 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
     lo_e, hi_e = band
     if not (0 < lo_e < hi_e):
         raise ValueError(f"band must satisfy 0 < low < high, got {band}")
-    mk = dict(tol=tol, **minimize_kw)
+    # a trial whose energy falls two decades below the band is unjammed as far as the search is
+    # concerned: stopping there spares FIRE the slow relaxation of nearly floppy states
+    mk = dict(tol=tol, energy_zero=lo_e * 1e-2, **minimize_kw)
     res = start if isinstance(start, MinimizeResult) else minimize(start, **mk)
     count = 0 if isinstance(start, MinimizeResult) else 1
     steps, newton, wall = res.fire_steps, res.newton_steps, res.wall_time
@@ -134,10 +136,14 @@ def compress_to(jam: JammingResult, delta_phi: float, **minimize_kw) -> Minimize
     The result may be unjammed (``jammed`` False): a compression by a tiny delta_phi
     can fall into a different basin with no overlaps; callers must not record it as jammed.
     """
+    return compress_packing(jam.result.packing, jam.phi_c, delta_phi, **minimize_kw)
+
+
+def compress_packing(packing: Packing, phi_c: float, delta_phi: float, **minimize_kw) -> MinimizeResult:
+    """:func:`compress_to` for a packing and phi_c read back from a dataset."""
     if not (np.isfinite(delta_phi) and 0 < delta_phi < 0.5):
         raise ValueError(f"delta_phi must lie in (0, 0.5), got {delta_phi!r}")
-    start = jam.result.packing.scaled_to(jam.phi_c + delta_phi)
-    return minimize(start, **minimize_kw)
+    return minimize(packing.scaled_to(phi_c + delta_phi), **minimize_kw)
 
 
 def at_pressure(jam: JammingResult, pressure: float, rtol: float = 1e-3, max_minimizations: int = 30,

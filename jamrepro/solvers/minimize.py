@@ -31,7 +31,10 @@ from .newton import backbone_state, newton_step
 EPS_MACH = np.finfo(np.float64).eps
 CRITERIA = ("relative", "absolute")
 log = logging.getLogger(__name__)
-CHUNK = 20_000  # FIRE steps between re-evaluations of the convergence target
+OVERLAP_ZERO = 1e-11     # typical overlap below which a state counts as unjammed
+DAMPINGS = (0.0, 1e-2)   # Levenberg-Marquardt dampings tried per step (units of mean contact stiffness)
+UNJAMMED_FLOOR = 1e-2   # a relative float64 floor this large means overlaps of ~100 eps_mach L
+CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
 
 
 class NotConvergedError(RuntimeError):
@@ -88,14 +91,18 @@ def _measures(p: Packing, x, pi, pj):
 def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
              floor_factor: float = 10.0, max_steps: int = 1_000_000, newton: bool = True,
              newton_switch: float = 1e-4, skin: float = 0.3, energy_zero: float | None = None,
-             params: fire.FireParameters | None = None, raise_on_fail: bool = True) -> MinimizeResult:
+             params: fire.FireParameters | None = None, raise_on_fail: bool = True,
+             precondition: bool | None = None) -> MinimizeResult:
     """Minimize the energy of ``packing`` at fixed box.
 
     tol        : target force residual (relative, or absolute per ``criterion``)
     floor_factor : converge to max(tol, floor_factor * float64 floor) (relative criterion)
     newton_switch : FIRE runs until the relative residual is below this, then Newton polishes
+    precondition : FIRE masses proportional to the contact stiffness (Jacobi preconditioning);
+                   default on for alpha != 2, where stiffnesses vary as delta^(alpha-2)
     energy_zero : energy per particle below which the state counts as unjammed
-                  (default (eps/alpha) * (1e-13)^alpha, an overlap at round-off level)
+                  (default (eps/alpha) * (1e-11)^alpha: every overlap ~1e-11, a thousand times below
+                  the smallest Delta phi the suite studies, 1e-8)
     """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
@@ -106,30 +113,27 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
     if int(max_steps) < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
     params = params or fire.FireParameters()
+    if precondition is None:
+        precondition = packing.alpha != 2.0
     t0 = time.perf_counter()
     p = packing
     n, d = p.n, p.dim
     L, shear = p.box.lengths, p.box.shear
     if energy_zero is None:
-        energy_zero = p.eps / p.alpha * 1e-13 ** p.alpha
+        energy_zero = p.eps / p.alpha * OVERLAP_ZERO ** p.alpha
     e_stop = energy_zero * n
     x = p.box.wrap_centered(p.positions)
     nl = NeighborList(2.0 * p.radii.max(), skin)
     pi, pj = nl.build(x, L, shear)
     m = _measures(p, x, pi, pj)
-    # MD time step scaled by the typical contact stiffness k(<delta>): the softer Hertzian
-    # contacts near J allow larger steps, the stiffer alpha < 2 contacts need smaller ones
-    if m["cdata"][2].size:
-        k = pair_stiffness(float(np.mean(m["cdata"][2])), 2.0 * np.mean(p.radii), p.alpha, p.eps)
-        params = replace(params, dt=float(np.clip(params.dt / np.sqrt(k), 1e-3, 10.0)))
     q = x.ravel()
-    v, state = fire.new_state(params, q.size)
-    pv = params.array()
-    inv_mass = np.ones(q.size)
+    v, state = fire.new_state(_scaled_dt(params, p, m), q.size)
+    inv_mass = _inverse_masses(p, m) if precondition else np.ones(q.size)
     fire_steps = newton_steps = 0
     switch = newton_switch
     status_msg = ""
     converged = jammed = False
+    status_prev = fire.REBUILD
     # convergence target depends on the configuration (floor), re-evaluated at each stop
     while True:
         if criterion == "relative":
@@ -139,6 +143,11 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
             target = tol
             fire_tol = max(tol, switch * m["fbar"]) if newton else tol
         fire_tol = max(fire_tol, 1e-300)
+        pv = _scaled_dt(params, p, m).array()
+        if precondition and status_prev != fire.REBUILD:
+            # masses follow the contact stiffnesses; FIRE restarts from rest in the new metric
+            inv_mass = _inverse_masses(p, m)
+            v[:] = 0.0
         remaining = max_steps - fire_steps
         if remaining <= 0:
             status_msg = f"FIRE hit max_steps={max_steps}"
@@ -147,13 +156,16 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
             flat_energy_forces, (p.radii, L, shear, pi, pj, p.alpha, p.eps), q, v, state, inv_mass,
             q.size, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
         fire_steps += steps
+        status_prev = status
         log.debug("FIRE status %d after %d steps: fmax %.3e (tol %.3e), E/N %.3e", status, fire_steps,
                   fm, fire_tol, e / n)
         if status == fire.REBUILD:
             pi, pj = nl.build(x, L, shear)
             continue
         m = _measures(p, x, pi, pj)
-        if status == fire.ZERO_ENERGY or m["e"] < e_stop:
+        if status == fire.ZERO_ENERGY or m["e"] < e_stop or m["floor"] > UNJAMMED_FLOOR or \
+                (m["cdata"][2].size and np.mean(m["cdata"][2]) < OVERLAP_ZERO):
+            # zero energy, or overlaps at round-off level: no jammed state
             converged, jammed = True, False
             break
         if status == fire.MAX_STEPS:   # end of a chunk: refresh the tolerance from the new state
@@ -193,6 +205,38 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
     return out
 
 
+def _inverse_masses(p: Packing, m) -> np.ndarray:
+    """Jacobi preconditioner for FIRE: masses proportional to each particle's summed contact stiffness.
+
+    Normalized to mean 1 and clipped to a factor 100 either way; particles without contacts keep
+    mass 1.  Equalizes the local vibration frequencies, which near J differ by orders of magnitude
+    for Hertzian contacts (k ~ delta^(1/2)).
+    """
+    ci, cj, delta = m["cdata"][0], m["cdata"][1], m["cdata"][2]
+    if not delta.size:
+        return np.ones(p.n * p.dim)
+    sig = p.radii[ci] + p.radii[cj]
+    k = p.eps / sig ** 2 * (p.alpha - 1.0) * delta ** (p.alpha - 2.0)     # V''(r), vectorized
+    dsum = np.bincount(ci, k, p.n) + np.bincount(cj, k, p.n)
+    has = dsum > 0
+    mass = np.ones(p.n)
+    mass[has] = np.clip(dsum[has] / np.mean(dsum[has]), 1e-2, 1e2)
+    return np.repeat(1.0 / mass, p.dim)
+
+
+def _scaled_dt(params: fire.FireParameters, p: Packing, m) -> fire.FireParameters:
+    """MD step scaled by the typical contact stiffness k(<delta>), re-evaluated at every FIRE stop.
+
+    Hertzian contacts (alpha > 2) soften as delta -> 0 and allow ever larger steps near J;
+    alpha < 2 contacts stiffen and need smaller ones.  Harmonic contacts keep ``params.dt``.
+    """
+    delta = m["cdata"][2]
+    if not delta.size or p.alpha == 2.0:
+        return params
+    k = pair_stiffness(float(np.mean(delta)), 2.0 * np.mean(p.radii), p.alpha, p.eps) * (2.0 * np.mean(p.radii)) ** 2
+    return replace(params, dt=float(np.clip(params.dt / np.sqrt(k), 1e-3, 1e3)))
+
+
 def _done(m, criterion, tol, floor_factor) -> bool:
     if criterion == "relative":
         return m["res"] <= max(tol, floor_factor * m["floor"])
@@ -205,10 +249,14 @@ def _at_floor(m, criterion, tol, floor_factor) -> bool:
         and m["res"] <= floor_factor * m["floor"]
 
 
-def polish(p: Packing, x, pi, pj, m, criterion, tol, nl, max_steps: int = 40):
+def polish(p: Packing, x, pi, pj, m, criterion, tol, nl, max_steps: int = 20):
     """Newton iterations from x toward ``tol``; returns (x, measures, accepted steps).
 
-    Stops when a step no longer halves the backbone force norm twice in a row (round-off floor).
+    Plain Newton steps near the minimum; where a step fails to lower the force norm (H
+    indefinite or the contact network still changing) it is first shortened (backtracking, which
+    costs force evaluations only), then damped Levenberg-Marquardt style, (H + lambda I) dx = F
+    with lambda in ``DAMPINGS`` (one factorization each); if none helps, FIRE takes over again.  Stops when a step no
+    longer halves the force norm twice in a row (round-off floor).
     """
     x = x.copy()
     L, shear = p.box.lengths, p.box.shear
@@ -221,25 +269,31 @@ def polish(p: Packing, x, pi, pj, m, criterion, tol, nl, max_steps: int = 40):
         # stop by themselves at the round-off floor
         if _done(m, criterion, tol, 1.0) or m["ratt"].all():
             break
-        dx = newton_step(x, p.radii, L, shear, pi, pj, p.alpha, p.eps, m["cdata"], m["ratt"], m["f"])
-        if dx is None:
-            break
-        step = np.sqrt(np.max(np.sum(dx * dx, axis=1)))
-        if step > 0.25 * nl.skin:
-            dx *= 0.25 * nl.skin / step
         merit = np.linalg.norm(m["fnorm"])
-        lam = 1.0
         accepted = False
-        for _ in range(6):
-            xt = x + lam * dx
-            mt = _measures(p, xt, pi, pj)
-            if np.linalg.norm(mt["fnorm"]) < merit:
-                accepted = True
+        for damping in DAMPINGS:
+            dx = newton_step(x, p.radii, L, shear, pi, pj, p.alpha, p.eps, m["cdata"], m["ratt"], m["f"],
+                             damping)
+            if dx is None or np.sum(dx * m["f"]) <= 0:   # not a descent direction of the energy
+                continue
+            step = np.sqrt(np.max(np.sum(dx * dx, axis=1)))
+            if step > 0.25 * nl.skin:
+                dx *= 0.25 * nl.skin / step
+            lam = 1.0
+            for _ in range(5):                           # backtracking costs force evaluations only
+                xt = x + lam * dx
+                mt = _measures(p, xt, pi, pj)
+                if np.linalg.norm(mt["fnorm"]) < merit:
+                    accepted = True
+                    break
+                lam *= 0.5
+            if accepted:
+                damped = damping > 0 or lam < 1.0
                 break
-            lam *= 0.5
         if not accepted:
             break
-        stall = stall + 1 if np.linalg.norm(mt["fnorm"]) > 0.5 * merit else 0
+        # a full Newton step that no longer halves the force norm: round-off floor
+        stall = stall + 1 if (not damped and np.linalg.norm(mt["fnorm"]) > 0.5 * merit) else 0
         x, m = xt, mt
         k += 1
         if m[key] < best[0]:

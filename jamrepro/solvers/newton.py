@@ -10,8 +10,8 @@ diagonal shift mu (the mean contact stiffness) on their coordinates, which turns
 their rows into damped steps: a rattler with no contact stays put, one with an
 unbalanced contact moves toward balance.  Holding rattlers fixed instead would
 leave their unbalanced forces on the pinned particle (by Newton's third law the
-backbone forces sum to minus the rattler forces).  Steps are accepted only if they lower the
-force norm on the backbone (a backtracking line search).
+backbone forces sum to minus the rattler forces).  The polish (``solvers.minimize.polish``) damps the
+steps Levenberg-Marquardt style until they lower the force norm.
 """
 from __future__ import annotations
 
@@ -35,14 +35,18 @@ def backbone_state(x, R, L, shear, pi, pj, alpha, eps):
     return e, f, (ci, cj, delta, r, nvec), ratt
 
 
-def newton_step(x, R, L, shear, pi, pj, alpha, eps, contact_data, ratt, f):
-    """One Newton displacement dx (N, d); zero for the pinned backbone particle."""
+def newton_step(x, R, L, shear, pi, pj, alpha, eps, contact_data, ratt, f, damping: float = 0.0):
+    """One Newton displacement dx (N, d) solving (H + damping I) dx = F; zero for the pinned particle.
+
+    ``damping`` > 0 gives the Levenberg-Marquardt step, which stays a descent direction where H
+    is indefinite (a state still far from its minimum).  Returns None if the solve fails.
+    """
     n, d = x.shape
     ci, cj, delta, r, nvec = contact_data
     K = hessian_blocks(ci, cj, R, delta, r, nvec, alpha, eps)
     H = sparse_hessian(n, ci, cj, K)
     mu = float(np.mean(np.abs(np.trace(K, axis1=1, axis2=2)))) if K.shape[0] else 1.0
-    H = H + sp.diags(np.repeat(np.where(ratt, mu, 0.0), d))
+    H = H + sp.diags(np.repeat(np.where(ratt, mu, 0.0), d) + damping * mu)
     pinned = np.flatnonzero(~ratt)[0]
     keep = np.ones(n, dtype=bool)
     keep[pinned] = False

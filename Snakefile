@@ -1,0 +1,154 @@
+# jamrepro: one rule per review figure (van Hecke, JPCM 22, 033101 (2010)).
+#   snakemake --cores 2                               quick scale (default)
+#   snakemake --cores 2 --config scale=paper          paper scale (or --configfile config/paper.yaml)
+#   snakemake --report report.html                    figures and check tables
+# Ensembles are made once, in canonical seed chunks, and shared by every figure that needs them.
+import json
+from snakemake.utils import validate
+
+configfile: "config/quick.yaml"
+if config.get("scale") == "paper":
+    configfile: "config/paper.yaml"
+validate(config, "config/schema.yaml")
+
+FIGURES = ["phic_width", "dz_sqrt"]
+SYSTEMS = config["systems"]
+
+wildcard_constraints:
+    system="[a-z0-9]+-[a-z]+",
+    alpha="[0-9.]+",
+    n="[0-9]+",
+    seed0="[0-9]+",
+    seed1="[0-9]+",
+
+
+def chunk_size(n):
+    """Packings per ensemble job: ~chunk_work particles per job, between 4 and 100 packings."""
+    return max(4, min(100, config["chunk_work"] // int(n)))
+
+
+def chunks(kind, system, alpha, n, packings):
+    """Canonical chunk files covering the first `packings` seeds (rounded up to whole chunks)."""
+    c = chunk_size(n)
+    return [f"results/ensembles/{kind}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc"
+            for a in range(0, int(packings), c)]
+
+
+def job_name(path):
+    return path.split("/")[-2] + "_" + path.split("/")[-1].removesuffix(".nc")
+
+
+def phic_groups():
+    pw = config["phic_width"]
+    return {f"{s}|{n}": chunks("phic", s, pw["alpha"], n, k) for s, by_n in pw["packings"].items()
+            for n, k in by_n.items()}
+
+
+def dz_groups():
+    dz = config["dz_sqrt"]
+    return {f"{s}|{a:g}": chunks("dphi", s, a, v["n"], v["packings"]) for s, v in dz["systems"].items()
+            for a in dz["alphas"]}
+
+
+GROUPS = {"phic_width": phic_groups(), "dz_sqrt": dz_groups()}
+CONFIG_KEY = {"phic_width": "phic_width", "dz_sqrt": "dz_sqrt"}
+
+
+def figure_deps(fig):
+    """Benchmark job names of every job a figure's data depends on (for the cost table)."""
+    files = [f for fs in GROUPS[fig].values() for f in fs]
+    jobs = {job_name(f) for f in files}
+    jobs |= {job_name(f.replace("/dphi/", "/phic/")) for f in files if "/dphi/" in f}
+    return sorted(jobs | {f"{fig}_data"})
+
+
+def benchmark_path(job):
+    producer = job if job.endswith("_data") else {"phic": "ensemble_phic", "dphi": "ensemble_dphi"}[job.split("_")[0]]
+    return f"results/benchmarks/{producer}/{job}.tsv"
+
+
+localrules: all, phic_width, dz_sqrt, summary
+
+
+rule all:
+    input:
+        expand("figures/{fig}.{ext}", fig=FIGURES, ext=["pdf", "png"]),
+        "results/summary.nc",
+
+
+rule ensemble_phic:
+    """Random (T = infinity) starts minimized and brought to their own phi_c (O'Hern 2003)."""
+    output: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    params:
+        n=lambda w: int(w.n), alpha=lambda w: float(w.alpha), seed0=lambda w: int(w.seed0),
+        seed1=lambda w: int(w.seed1), dim=lambda w: SYSTEMS[w.system]["dim"],
+        size_distribution=lambda w: SYSTEMS[w.system]["size_distribution"],
+        phi_start=lambda w: SYSTEMS[w.system]["phi_start"], tol=config["tol"],
+    threads: 1
+    resources:
+        mem_mb=lambda w: 500 + int(w.n) // 2,
+        runtime=lambda w: 10 + int(w.n) // 20,
+    log: "results/logs/ensemble_phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.log"
+    benchmark: "results/benchmarks/ensemble_phic/phic_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.tsv"
+    script: "jamrepro/pipeline/ensemble_phic.py"
+
+
+rule ensemble_dphi:
+    """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
+    input: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    output: "results/ensembles/dphi/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=config["tol"]
+    threads: 1
+    resources:
+        mem_mb=lambda w: 500 + int(w.n) // 2,
+        runtime=lambda w: 10 + int(w.n) // 20,
+    log: "results/logs/ensemble_dphi/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.log"
+    benchmark: "results/benchmarks/ensemble_dphi/dphi_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.tsv"
+    script: "jamrepro/pipeline/ensemble_dphi.py"
+
+
+def figure_data_params(fig):
+    return dict(figure=fig, scale=config["scale"], n_boot=config["n_boot"],
+                groups=json.dumps(GROUPS[fig], sort_keys=True),
+                **{k: v for k, v in config[CONFIG_KEY[fig]].items() if not isinstance(v, (dict, list))})
+
+
+for _fig in FIGURES:
+    rule:
+        name: f"{_fig}_data"
+        input: lambda w, fig=_fig: [f for fs in GROUPS[fig].values() for f in fs]
+        output:
+            nc=f"results/{_fig}.nc",
+            check=report(f"results/{_fig}.check.json", category="checks"),
+        params: **figure_data_params(_fig)
+        threads: 1
+        resources: mem_mb=2000, runtime=30
+        log: f"results/logs/{_fig}_data.log"
+        benchmark: f"results/benchmarks/{_fig}_data/{_fig}_data.tsv"
+        script: "jamrepro/pipeline/figure_data.py"
+
+
+rule phic_width:
+    input: nc="results/phic_width.nc"
+    output:
+        pdf="figures/phic_width.pdf",
+        png=report("figures/phic_width.png", category="figures", caption="report/phic_width.rst"),
+    script: "figures/phic_width.py"
+
+
+rule dz_sqrt:
+    input: nc="results/dz_sqrt.nc"
+    output:
+        pdf="figures/dz_sqrt.pdf",
+        png=report("figures/dz_sqrt.png", category="figures", caption="report/dz_sqrt.rst"),
+    script: "figures/dz_sqrt.py"
+
+
+rule summary:
+    """Cost (CPU s, peak memory from the benchmark records) and checks of every figure."""
+    input:
+        benchmarks=[benchmark_path(j) for j in sorted({j for f in FIGURES for j in figure_deps(f)})],
+        checks=expand("results/{fig}.check.json", fig=FIGURES),
+    output: nc="results/summary.nc", txt=report("results/summary.txt", category="summary")
+    params: deps={f: figure_deps(f) for f in FIGURES}, scale=config["scale"]
+    script: "jamrepro/pipeline/summary.py"

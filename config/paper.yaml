@@ -1,0 +1,22 @@
+# Paper scale: N and ensemble sizes of the original papers (O'Hern et al. PRE 68, 011306 (2003)).
+# Run on a cluster: snakemake --profile profiles/slurm --configfile config/paper.yaml
+scale: paper
+tol: 1.0e-12
+n_boot: 2000
+chunk_work: 4096
+systems:
+  2d-bi:   {dim: 2, size_distribution: bidisperse, phi_start: 0.86}
+  3d-mono: {dim: 3, size_distribution: monodisperse, phi_start: 0.66}
+phic_width:
+  alpha: 2.0
+  packings:
+    2d-bi:   {16: 1000, 32: 800, 64: 600, 128: 400, 256: 300, 512: 200, 1024: 100}
+    3d-mono: {64: 600, 128: 400, 256: 300, 512: 200, 1024: 100}   # N < 64 crystallizes often
+dz_sqrt:
+  alphas: [2.0, 2.5]
+  systems:
+    2d-bi:   {n: 1024, packings: 100}
+    3d-mono: {n: 512, packings: 100}
+  delta_phi: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
+  min_dphi_n2: 100.0
+  max_dphi: 0.1

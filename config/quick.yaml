@@ -1,0 +1,23 @@
+# Quick scale: every figure in minutes on 2 cores (CI runs this).
+scale: quick
+tol: 1.0e-12
+n_boot: 1000
+# packings per ensemble job; chunks are canonical (seeds [k*C, (k+1)*C)) so every figure that
+# asks for a (system, alpha, N) ensemble shares the same files; requests round up to whole chunks
+chunk_work: 4096          # C(N) = clip(chunk_work // N, 4, 100)
+systems:
+  2d-bi:   {dim: 2, size_distribution: bidisperse, phi_start: 0.86}
+  3d-mono: {dim: 3, size_distribution: monodisperse, phi_start: 0.66}
+phic_width:
+  alpha: 2.0
+  packings:               # N -> packings per size
+    2d-bi:   {16: 400, 32: 300, 64: 200, 128: 160, 256: 96}
+    3d-mono: {64: 128, 128: 64, 256: 32, 512: 16, 1024: 8}   # N < 64 crystallizes often (monodisperse)
+dz_sqrt:
+  alphas: [2.0, 2.5]
+  systems:
+    2d-bi:   {n: 256, packings: 16}
+    3d-mono: {n: 256, packings: 16}
+  delta_phi: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
+  min_dphi_n2: 100.0      # fit only where Delta phi N^2 >= this (bulk regime, Goodrich 2012)
+  max_dphi: 0.1

@@ -1,0 +1,45 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: jamrepro workflow configuration (quick or paper scale)
+type: object
+required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt]
+properties:
+  scale: {type: string, enum: [quick, paper]}
+  tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
+  n_boot: {type: integer, minimum: 100}
+  chunk_work: {type: integer, minimum: 16}
+  systems:
+    type: object
+    additionalProperties:
+      type: object
+      required: [dim, size_distribution, phi_start]
+      properties:
+        dim: {type: integer, enum: [2, 3]}
+        size_distribution: {type: string, enum: [bidisperse, monodisperse]}
+        phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+  phic_width:
+    type: object
+    required: [alpha, packings]
+    properties:
+      alpha: {type: number, exclusiveMinimum: 1}
+      packings:
+        type: object
+        additionalProperties:
+          type: object
+          minProperties: 4
+          additionalProperties: {type: integer, minimum: 8}
+  dz_sqrt:
+    type: object
+    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi]
+    properties:
+      alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
+      systems:
+        type: object
+        additionalProperties:
+          type: object
+          required: [n, packings]
+          properties:
+            n: {type: integer, minimum: 2}
+            packings: {type: integer, minimum: 4}
+      delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}, minItems: 4}
+      min_dphi_n2: {type: number, minimum: 0}
+      max_dphi: {type: number, exclusiveMinimum: 0}

@@ -1,0 +1,40 @@
+"""Figure phic_width: P(phi_c) for several N, and the finite-size scaling of its width and peak."""
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+sm = snakemake  # noqa: F821
+ds = xr.open_dataset(sm.input.nc)
+fig, ax = plt.subplots(2, 3, figsize=(12, 7), constrained_layout=True)
+for row, system in enumerate(ds.system.values):
+    s = ds.sel(system=system)
+    d = 2 if system.startswith("2d") else 3
+    sizes = [int(n) for n in s.N.values if np.isfinite(s.width.sel(N=n))]
+    for n in sizes:
+        ax[row, 0].plot(s.phi_bin, s.p_phi_c.sel(N=n), label=f"N = {n}")
+    ax[row, 0].set(xlabel=r"$\phi_c$", ylabel=r"$P(\phi_c)$", title=f"{system}: distribution of $\\phi_c$")
+    ax[row, 0].legend(fontsize=8)
+    w = s.width.sel(N=sizes).values
+    ci = s.width_ci.sel(N=sizes)
+    ax[row, 1].errorbar(sizes, w, yerr=[w - ci.sel(bound="low").values, ci.sel(bound="high").values - w], fmt="o")
+    nn = np.array(sizes, float)
+    om = float(s.omega)
+    ax[row, 1].plot(nn, w[0] * (nn / nn[0]) ** (-om), "-", label=fr"fit $\Omega$ = {om:.3f}")
+    ax[row, 1].plot(nn, w[0] * (nn / nn[0]) ** (-0.5), "k--", label=r"$N^{-1/2}$ (review)")
+    ax[row, 1].set(xscale="log", yscale="log", xlabel="N", ylabel="W (IQR/1.349)", title="width")
+    ax[row, 1].legend(fontsize=8)
+    x = nn ** (-1 / (0.71 * d))
+    p0 = s.phi_0.sel(N=sizes).values
+    pci = s.phi_0_ci.sel(N=sizes)
+    ax[row, 2].errorbar(x, p0, yerr=[p0 - pci.sel(bound="low").values, pci.sel(bound="high").values - p0],
+                        fmt="o")
+    xx = np.linspace(0, x.max() * 1.05, 50)
+    ax[row, 2].plot(xx, float(s.phi_star) - float(s.A) * xx, "-",
+                    label=fr"$\phi^*$ = {float(s.phi_star):.4f}, A = {float(s.A):.3f}")
+    ax[row, 2].set(xlabel=r"$N^{-1/(\nu d)}$, $\nu$ = 0.71", ylabel=r"$\phi_0$ (median)", title="peak")
+    ax[row, 2].legend(fontsize=8)
+fig.suptitle(f"phi_c finite-size width (O'Hern et al. 2003; review Sec. 3.2), {ds.attrs.get('scale')} scale")
+for out in (sm.output.pdf, sm.output.png):
+    fig.savefig(out, dpi=120)

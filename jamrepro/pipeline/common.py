@@ -1,0 +1,27 @@
+"""Logging, threads and cost bookkeeping shared by the Snakemake scripts."""
+from __future__ import annotations
+
+import logging
+import time
+
+
+def setup(snakemake) -> logging.Logger:
+    """Log to the rule's log file, set numba's threads from the rule's ``threads``."""
+    import numba
+    log_file = snakemake.log[0] if len(snakemake.log) else None
+    logging.basicConfig(filename=log_file, level=logging.INFO, force=True,
+                        format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    numba.set_num_threads(max(1, min(int(snakemake.threads), numba.config.NUMBA_NUM_THREADS)))
+    log = logging.getLogger("jamrepro.pipeline")
+    log.info("rule %s, threads %s, params %s", snakemake.rule, snakemake.threads, dict(snakemake.params))
+    return log
+
+
+def progress(log, label: str):
+    t0 = time.perf_counter()
+
+    def report(done, total):
+        el = time.perf_counter() - t0
+        log.info("%s: %d/%d packings (%.0f%%), %.1f s elapsed, ~%.1f s left", label, done, total,
+                 100 * done / total, el, el / done * (total - done))
+    return report

@@ -1,0 +1,41 @@
+"""Rules <figure>_data: analysis of shared ensembles into results/<figure>.nc and .check.json."""
+import json
+import time
+
+from jamrepro.analysis.checks import write_checks
+from jamrepro.io.ensemble import open_ensembles
+from jamrepro.io.netcdf import write_atomic
+from jamrepro.io.provenance import provenance
+from jamrepro.pipeline.common import setup
+
+log = setup(snakemake)  # noqa: F821
+sm = snakemake  # noqa: F821
+p = sm.params
+t0 = time.process_time()
+groups = json.loads(p.groups)          # label -> list of input files (chunks of one ensemble)
+ens = {label: open_ensembles(files) for label, files in groups.items()}
+if p.figure == "phic_width":
+    from jamrepro.analysis import phic_width
+    by_system = {}
+    for label, ds in ens.items():
+        system, n = label.split("|")
+        by_system.setdefault(system, {})[int(n)] = ds
+    data, checks = phic_width.analyze(by_system, n_boot=int(p.n_boot))
+elif p.figure == "dz_sqrt":
+    from jamrepro.analysis import dz_sqrt
+    keyed = {(label.split("|")[0], float(label.split("|")[1])): ds for label, ds in ens.items()}
+    data, checks = dz_sqrt.analyze(keyed, float(p.min_dphi_n2), float(p.max_dphi), int(p.n_boot))
+else:
+    raise ValueError(f"unknown figure {p.figure!r}")
+data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale,
+                  **provenance({"figure": p.figure, "groups": groups, **{k: v for k, v in dict(p).items()
+                                                                           if k != "groups"}}))
+ensemble_wall = sum(float(ds.wall_time.sum()) + float(ds.wall_time_phi_c.groupby(ds.seed).first().sum())
+                    for ds in ens.values())
+write_atomic(data, sm.output.nc)
+write_checks(checks, sm.output.check, p.figure,
+             cost={"analysis_cpu_s": time.process_time() - t0,
+                   "ensemble_minimization_wall_s": ensemble_wall, "scale": p.scale})
+for c in checks:
+    log.info("%s %s: measured %.4g [%.4g, %.4g] vs %.4g -> %s", c["key"], c["regime"].get("system"),
+             c["measured"], c["ci95"][0], c["ci95"][1], c["published"], c["status"])

@@ -1,0 +1,58 @@
+"""Rule summary: every benchmark record and check into results/summary.nc and a printed table."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from jamrepro.io.netcdf import write_atomic
+from jamrepro.io.provenance import provenance
+
+sm = snakemake  # noqa: F821
+
+
+def _f(v):
+    return "unbounded" if v is None else f"{v:.4f}"
+
+rows = []
+for f in sm.input.benchmarks:
+    t = pd.read_csv(f, sep="\t")
+    rule = Path(f).parent.name
+    rows.append(dict(rule=rule, job=Path(f).stem, cpu_s=float(t["cpu_time"].iloc[0]) if "cpu_time" in t else np.nan,
+                     wall_s=float(t["s"].iloc[0]), max_rss_mb=float(t["max_rss"].iloc[0])))
+bench = pd.DataFrame(rows)
+checks = {Path(f).name.removesuffix(".check.json"): json.loads(Path(f).read_text()) for f in sm.input.checks}
+figs = sorted(checks)
+lines = [f"{'figure':14} {'checks passed':>14} {'CPU s':>9} {'wall s':>9} {'peak MB':>8}", "-" * 58]
+fig_cpu, fig_rss, n_pass, n_tot = [], [], [], []
+for fig in figs:
+    deps = set(sm.params.deps[fig])
+    sel = bench[bench.job.isin(deps)]
+    c = checks[fig]["checks"]
+    fig_cpu.append(sel.cpu_s.sum())
+    fig_rss.append(sel.max_rss_mb.max() if len(sel) else np.nan)
+    n_pass.append(sum(x["passed"] for x in c))
+    n_tot.append(len(c))
+    lines.append(f"{fig:14} {n_pass[-1]:>7d} of {n_tot[-1]:<4d} {fig_cpu[-1]:9.1f} {sel.wall_s.sum():9.1f} "
+                 f"{fig_rss[-1]:8.0f}")
+    for x in c:
+        lines.append(f"    {x['key']:20} {str(x['regime'].get('system', '')):8} {x['measured']:9.4f} "
+                     f"[{_f(x['ci95'][0])}, {_f(x['ci95'][1])}] vs {x['published']:.4f} "
+                     f"+- {x['tolerance']:.3f}  {x['status']}")
+lines.append(f"total CPU {bench.cpu_s.sum():.1f} s over {len(bench)} jobs")
+text = "\n".join(lines)
+print(text)
+Path(sm.output.txt).write_text(text + "\n")
+ds = xr.Dataset(
+    {"checks_passed": (("figure",), n_pass, {"long_name": "checks passed", "units": "1"}),
+     "checks_total": (("figure",), n_tot, {"long_name": "checks made", "units": "1"}),
+     "cpu_time": (("figure",), fig_cpu, {"long_name": "CPU time of every job the figure depends on", "units": "s"}),
+     "peak_memory": (("figure",), fig_rss, {"long_name": "largest max RSS of those jobs", "units": "MB"}),
+     "job_cpu_time": (("job",), bench.cpu_s.values, {"long_name": "CPU time per job", "units": "s"}),
+     "job_wall_time": (("job",), bench.wall_s.values, {"long_name": "wall time per job", "units": "s"}),
+     "job_max_rss": (("job",), bench.max_rss_mb.values, {"long_name": "max RSS per job", "units": "MB"}),
+     "job_rule": (("job",), bench.rule.values.astype(str))},
+    coords={"figure": figs, "job": bench.job.values.astype(str)})
+ds.attrs.update(title="jamrepro workflow summary", **provenance({"scale": sm.params.scale}))
+write_atomic(ds, sm.output.nc)
