@@ -37,7 +37,8 @@ for fig in figs:
     lines.append(f"{fig:14} {n_pass[-1]:>7d} of {n_tot[-1]:<4d} {fig_cpu[-1]:9.1f} {sel.wall_s.sum():9.1f} "
                  f"{fig_rss[-1]:8.0f}")
     for x in c:
-        lines.append(f"    {x['key']:20} {str(x['regime'].get('system', '')):8} {x['measured']:9.4f} "
+        where = f"{x['regime'].get('system', '')} a={x['regime'].get('alpha', '')}"
+        lines.append(f"    {x['key']:20} {where:16} {x['measured']:9.4f} "
                      f"[{_f(x['ci95'][0])}, {_f(x['ci95'][1])}] vs {x['published']:.4f} "
                      f"+- {x['tolerance']:.3f}  {x['status']}")
 lines.append(f"total CPU {bench.cpu_s.sum():.1f} s over {len(bench)} jobs")

@@ -32,7 +32,9 @@ EPS_MACH = np.finfo(np.float64).eps
 CRITERIA = ("relative", "absolute")
 log = logging.getLogger(__name__)
 OVERLAP_ZERO = 1e-11     # typical overlap below which a state counts as unjammed
-DAMPINGS = (0.0, 1e-2)   # Levenberg-Marquardt dampings tried per step (units of mean contact stiffness)
+# Levenberg-Marquardt dampings tried per step (units of the mean contact stiffness); harmonic
+# packings use the plain step only: there the damped retry rarely helps and each one costs a factorization
+DAMPINGS = (0.0, 1e-2)
 UNJAMMED_FLOOR = 1e-2   # a relative float64 floor this large means overlaps of ~100 eps_mach L
 CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
 
@@ -271,7 +273,7 @@ def polish(p: Packing, x, pi, pj, m, criterion, tol, nl, max_steps: int = 20):
             break
         merit = np.linalg.norm(m["fnorm"])
         accepted = False
-        for damping in DAMPINGS:
+        for damping in (DAMPINGS if p.alpha != 2.0 else DAMPINGS[:1]):
             dx = newton_step(x, p.radii, L, shear, pi, pj, p.alpha, p.eps, m["cdata"], m["ratt"], m["f"],
                              damping)
             if dx is None or np.sum(dx * m["f"]) <= 0:   # not a descent direction of the energy
