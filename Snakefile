@@ -119,7 +119,8 @@ for _fig in FIGURES:
         input: lambda w, fig=_fig: [f for fs in GROUPS[fig].values() for f in fs]
         output:
             nc=f"results/{_fig}.nc",
-            check=report(f"results/{_fig}.check.json", category="checks"),
+            check=f"results/{_fig}.check.json",
+            html=report(f"results/{_fig}.check.html", category="checks"),
         params: **figure_data_params(_fig)
         threads: 1
         resources: mem_mb=2000, runtime=30

@@ -48,3 +48,18 @@ def write_checks(checks: list[dict], path, figure: str, cost: dict | None = None
     with os.fdopen(fd, "w") as fh:
         json.dump(doc, fh, indent=2, default=float)
     os.replace(tmp, path)
+
+
+def checks_html(checks: list[dict], figure: str) -> str:
+    """The check table as a small HTML page (for ``snakemake --report``)."""
+    def f(v):
+        return "unbounded" if v is None else f"{v:.4g}"
+    rows = "".join(
+        f"<tr><td>{c['key']}</td><td>{c['regime'].get('system', '')} alpha={c['regime'].get('alpha', '')}</td>"
+        f"<td>{f(c['measured'])} [{f(c['ci95'][0])}, {f(c['ci95'][1])}]</td><td>{c['published']:.4g}"
+        f"{' &plusmn; ' + format(c['published_error'], '.3g') if c['published_error'] is not None else ''}</td>"
+        f"<td>&plusmn;{c['tolerance']:.3g}</td><td><b>{c['status']}</b></td><td>{c['citation']}</td>"
+        f"<td>{c['note']}</td></tr>" for c in checks)
+    return (f"<html><body><h2>{figure}: checks</h2><table border=1 cellpadding=4>"
+            "<tr><th>check</th><th>system</th><th>measured [95% CI]</th><th>published</th><th>tolerance</th>"
+            f"<th>status</th><th>source</th><th>note</th></tr>{rows}</table></body></html>")

@@ -53,6 +53,13 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,
             return np.array([beta, z0, z0_half])
 
         est, lo, hi, _ = bootstrap_joint(dz, fit_stat, n_boot)
+        # correction to scaling: Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi, linear least squares
+        xf, mf = targets[fit], dz.mean(axis=0)[fit]
+        (c0, c1), *_ = np.linalg.lstsq(np.stack([xf ** 0.5, xf], 1), mf, rcond=None)
+        corr_note = (f"with an analytic correction, Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi fits the "
+                     f"same points with z_0 = {c0:.3f}, z_1 = {c1:.3f}"
+                     + (": a positive z_1 steepens the effective log-log slope above 1/2 at the "
+                        "Delta phi a finite N affords" if c1 > 0 else ""))
         zc_est, zc_lo, zc_hi, _ = bootstrap_joint(z, lambda t: t.mean(axis=0)[0], n_boot)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(z.shape[0]),
                   "packings_dropped_unjammed_or_unconverged": dropped,
@@ -60,7 +67,8 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,
                   "fit_rule": f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g}",
                   "z_c": 2 * d}
         checks.append(make_check("dz_exponent", float(est[0]), float(lo[0]), float(hi[0]), regime,
-                                 "log-log fit of <z> - 2d against Delta phi; bootstrap over packings"))
+                                 "log-log fit of <z> - 2d against Delta phi; bootstrap over packings; "
+                                 + corr_note))
         checks.append(make_check(f"dz_prefactor_{d}d", float(est[2]), float(lo[2]), float(hi[2]), regime,
                                  "z_0 = <(z - 2d) / Delta phi^(1/2)> (geometric mean) over the fit range"))
         zc_note = (f"<z> at the smallest Delta phi = {targets[0]:g}; the finite-size isostatic value "
@@ -76,6 +84,10 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,
                              {"long_name": "2 (N_c - [d(N'-1)+1]) / N', excess over finite-size isostaticity",
                               "units": "1"}),
              "in_fit": (("delta_phi",), fit.astype(np.int8), {"long_name": "point used in the fit", "units": "1"}),
+             "z0_corrected": ((), c0, {"long_name": "z_0 of Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi",
+                                       "units": "1"}),
+             "z1_corrected": ((), c1, {"long_name": "z_1 of Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi",
+                                       "units": "1"}),
              "beta": ((), est[0], {"long_name": "fitted exponent beta", "units": "1"}),
              "z0": ((), est[1], {"long_name": "fitted prefactor z_0 (free exponent)", "units": "1"}),
              "z0_half": ((), est[2], {"long_name": "prefactor z_0 at beta = 1/2", "units": "1"}),

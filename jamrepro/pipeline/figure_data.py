@@ -2,7 +2,9 @@
 import json
 import time
 
-from jamrepro.analysis.checks import write_checks
+from pathlib import Path
+
+from jamrepro.analysis.checks import checks_html, write_checks
 from jamrepro.io.ensemble import open_ensembles
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
@@ -36,6 +38,7 @@ write_atomic(data, sm.output.nc)
 write_checks(checks, sm.output.check, p.figure,
              cost={"analysis_cpu_s": time.process_time() - t0,
                    "ensemble_minimization_wall_s": ensemble_wall, "scale": p.scale})
+Path(sm.output.html).write_text(checks_html(checks, p.figure))
 for c in checks:
     log.info("%s %s: measured %.4g [%.4g, %.4g] vs %.4g -> %s", c["key"], c["regime"].get("system"),
              c["measured"], c["ci95"][0], c["ci95"][1], c["published"], c["status"])
