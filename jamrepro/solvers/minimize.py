@@ -127,6 +127,7 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
     x = p.box.wrap_centered(p.positions)
     nl = NeighborList(2.0 * p.radii.max(), skin)
     pi, pj = nl.build(x, L, shear)
+    _check_no_coincident(p, x, pi, pj)
     m = _measures(p, x, pi, pj)
     q = x.ravel()
     v, state = fire.new_state(_scaled_dt(params, p, m), q.size)
@@ -205,6 +206,19 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
         raise NotConvergedError(f"minimization did not converge: {status_msg}; residual {m['res']:.3g}, "
                                 f"fmax {m['fmax']:.3g}, target {target:.3g}")
     return out
+
+
+def _check_no_coincident(p: Packing, x, pi, pj) -> None:
+    """Two particles at the same point have no force direction: refuse them (ValueError)."""
+    if not pi.size:
+        return
+    d = p.box.displacement(x[pi], x[pj])
+    r = np.sqrt(np.sum(d * d, axis=1))
+    bad = np.flatnonzero(r < 1e-12 * (p.radii[pi] + p.radii[pj]))
+    if bad.size:
+        k = bad[0]
+        raise ValueError(f"positions: particles {pi[k]} and {pj[k]} coincide (distance {r[k]:.3g}); "
+                         "centre distances must be > 1e-12 contact diameters")
 
 
 def _inverse_masses(p: Packing, m) -> np.ndarray:
