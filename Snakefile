@@ -11,7 +11,7 @@ if config.get("scale") == "paper":
     configfile: "config/paper.yaml"
 validate(config, "config/schema.yaml")
 
-FIGURES = ["phic_width", "dz_sqrt"]
+FIGURES = ["phic_width", "dz_sqrt", "gr_divergence"]
 SYSTEMS = config["systems"]
 
 wildcard_constraints:
@@ -50,8 +50,11 @@ def dz_groups():
             for a in dz["alphas"]}
 
 
-GROUPS = {"phic_width": phic_groups(), "dz_sqrt": dz_groups()}
-CONFIG_KEY = {"phic_width": "phic_width", "dz_sqrt": "dz_sqrt"}
+def gr_groups():
+    return {s: chunks("dphi", s, 2.0, v["n"], v["packings"]) for s, v in config["gr_divergence"]["systems"].items()}
+
+
+GROUPS = {"phic_width": phic_groups(), "dz_sqrt": dz_groups(), "gr_divergence": gr_groups()}
 
 
 def figure_deps(fig):
@@ -67,7 +70,7 @@ def benchmark_path(job):
     return f"results/benchmarks/{producer}/{job}.tsv"
 
 
-localrules: all, phic_width, dz_sqrt, summary
+localrules: all, phic_width, dz_sqrt, gr_divergence, summary
 
 
 rule all:
@@ -97,7 +100,7 @@ rule ensemble_dphi:
     """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
     input: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
     output: "results/ensembles/dphi/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
-    params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=config["tol"]
+    params: delta_phi=config["delta_phi_ladder"], tol=config["tol"]
     threads: 1
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
@@ -110,7 +113,7 @@ rule ensemble_dphi:
 def figure_data_params(fig):
     return dict(figure=fig, scale=config["scale"], n_boot=config["n_boot"],
                 groups=json.dumps(GROUPS[fig], sort_keys=True),
-                **{k: v for k, v in config[CONFIG_KEY[fig]].items() if not isinstance(v, (dict, list))})
+                settings=json.dumps(config[fig], sort_keys=True))
 
 
 for _fig in FIGURES:
@@ -143,6 +146,14 @@ rule dz_sqrt:
         pdf="figures/dz_sqrt.pdf",
         png=report("figures/dz_sqrt.png", category="figures", caption="report/dz_sqrt.rst"),
     script: "figures/dz_sqrt.py"
+
+
+rule gr_divergence:
+    input: nc="results/gr_divergence.nc"
+    output:
+        pdf="figures/gr_divergence.pdf",
+        png=report("figures/gr_divergence.png", category="figures", caption="report/gr_divergence.rst"),
+    script: "figures/gr_divergence.py"
 
 
 rule summary:

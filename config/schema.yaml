@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
-required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt]
+required: [scale, tol, n_boot, chunk_work, systems, delta_phi_ladder, phic_width, dz_sqrt, gr_divergence]
 properties:
   scale: {type: string, enum: [quick, paper]}
   tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
@@ -16,6 +16,22 @@ properties:
         dim: {type: integer, enum: [2, 3]}
         size_distribution: {type: string, enum: [bidisperse, monodisperse]}
         phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+  delta_phi_ladder: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}, minItems: 4}
+  gr_divergence:
+    type: object
+    required: [systems, delta_phi]
+    properties:
+      systems:
+        type: object
+        additionalProperties:
+          type: object
+          required: [n, packings, h_min, h_max]
+          properties:
+            n: {type: integer, minimum: 64}
+            packings: {type: integer, minimum: 4}
+            h_min: {type: number, exclusiveMinimum: 0}
+            h_max: {type: number, exclusiveMinimum: 0}
+      delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
   phic_width:
     type: object
     required: [alpha, packings]

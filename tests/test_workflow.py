@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURES = ["phic_width", "dz_sqrt"]
+FIGURES = ["phic_width", "dz_sqrt", "gr_divergence"]
 
 # Checks that deviate from the published value at quick scale for a physical reason, with the
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.
@@ -73,7 +73,8 @@ def test_checks(workflow, fig):
         else:
             assert c["status"] in ("pass", "inconclusive"), (c["key"], c["regime"].get("system"), c)
     exponents = [c for c in checks if c["key"] in ("phic_width_omega", "dz_exponent", "dz_prefactor_2d",
-                                                   "dz_prefactor_3d", "phi_star_2d", "phi_star_3d")]
+                                                   "dz_prefactor_3d", "phi_star_2d", "phi_star_3d",
+                                                   "gr_exponent")]
     assert any(c["status"] == "pass" for c in exponents)
 
 

@@ -72,3 +72,12 @@ def published(key: str) -> Published:
         return TABLE[key]
     except KeyError:
         raise ValueError(f"no published value {key!r}; known: {sorted(TABLE)}") from None
+
+SILBERT_2006 = "L. E. Silbert, A. J. Liu, S. R. Nagel, PRE 73, 041304 (2006)"
+CHARBONNEAU_2014 = ("P. Charbonneau, J. Kurchan, G. Parisi, P. Urbani, F. Zamponi, Nat. Commun. 5, 3725 (2014): "
+                    "gamma = 0.41269")
+TABLE["gr_exponent"] = Published(
+    "gr_exponent", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))", 0.5, None,
+    "3D monodisperse harmonic, Delta phi -> 0", SILBERT_2006 + "; review Sec. 3.3", 0.10,
+    "the review quotes 1/2; the exact mean-field value 0.41269 (" + CHARBONNEAU_2014 + ") lies 0.087 "
+    "below, and finite-N, finite-Delta phi fits fall between the two (reference notes)", "V-q")

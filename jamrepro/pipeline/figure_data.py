@@ -15,6 +15,7 @@ sm = snakemake  # noqa: F821
 p = sm.params
 t0 = time.process_time()
 groups = json.loads(p.groups)          # label -> list of input files (chunks of one ensemble)
+settings = json.loads(p.settings)      # the figure's block of the config
 ens = {label: open_ensembles(files) for label, files in groups.items()}
 if p.figure == "phic_width":
     from jamrepro.analysis import phic_width
@@ -23,15 +24,21 @@ if p.figure == "phic_width":
         system, n = label.split("|")
         by_system.setdefault(system, {})[int(n)] = ds
     data, checks = phic_width.analyze(by_system, n_boot=int(p.n_boot))
+elif p.figure == "gr_divergence":
+    from jamrepro.analysis import gr
+    fit = {s: (v["h_min"], v["h_max"]) for s, v in settings["systems"].items()}
+    data, checks = gr.analyze(ens, fit, settings["delta_phi"], n_boot=int(p.n_boot))
 elif p.figure == "dz_sqrt":
     from jamrepro.analysis import dz_sqrt
     keyed = {(label.split("|")[0], float(label.split("|")[1])): ds for label, ds in ens.items()}
-    data, checks = dz_sqrt.analyze(keyed, float(p.min_dphi_n2), float(p.max_dphi), int(p.n_boot))
+    keyed = {k: ds.where(ds.delta_phi_target.isin(settings["delta_phi"]), drop=True) for k, ds in keyed.items()}
+    data, checks = dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]),
+                                   int(p.n_boot))
 else:
     raise ValueError(f"unknown figure {p.figure!r}")
 data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale,
-                  **provenance({"figure": p.figure, "groups": groups, **{k: v for k, v in dict(p).items()
-                                                                           if k != "groups"}}))
+                  **provenance({"figure": p.figure, "groups": groups, "settings": settings,
+                                "n_boot": p.n_boot, "scale": p.scale}))
 ensemble_wall = sum(float(ds.wall_time.sum()) + float(ds.wall_time_phi_c.groupby(ds.seed).first().sum())
                     for ds in ens.values())
 write_atomic(data, sm.output.nc)

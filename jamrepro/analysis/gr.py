@@ -1,0 +1,110 @@
+"""Figure "gr_divergence": g(r) near jamming (Silbert, Liu, Nagel PRE 73, 041304 (2006); review Fig. 6).
+
+Three features: the delta peak at contact (xi < 1; its weight is the number of contacting pairs
+per particle, z/2 with rattlers counted in N), the near-contact tail in the gap h = xi - 1, and
+the split second peak at sqrt(3) and 2.  The tail is fitted on the cumulative count
+
+    Z(h) = (2 / N) #{pairs with xi < 1 + h},   Z(h) - Z(0) ~ h^(1 - gamma),
+
+far less noisy than a histogram of g(h); gamma = 1/2 is the value the review quotes.
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..io.ensemble import packing_from_dataset
+from ..observables.pairs import pair_distances
+from .checks import make_check
+from .fits import bootstrap, power_law
+from .published import CHARBONNEAU_2014, published
+
+H_BINS = np.logspace(-10, 0, 41)
+
+
+def _per_packing(ds: xr.Dataset, target: float, xi_max: float):
+    """Per packing: gaps h of non-contacting pairs below xi_max, contacts per particle, and xi."""
+    out = []
+    sel = np.flatnonzero(np.isclose(ds.delta_phi_target.values, target, rtol=1e-9) & (ds.jammed.values == 1))
+    for k in sel:
+        p = packing_from_dataset(ds, int(k))
+        r, xi = pair_distances(p, xi_max)
+        out.append(dict(h=np.sort(xi[xi >= 1.0] - 1.0), z_contact=2.0 * np.sum(xi < 1.0) / p.n, xi=xi,
+                        n=p.n, volume=p.box.volume))
+    return out
+
+
+def cumulative_excess(packs, h):
+    """Z(h) - Z(0) averaged over packings: 2/N times the pairs with 0 <= xi - 1 < h."""
+    return np.mean([2.0 * np.searchsorted(pk["h"], h) / pk["n"] for pk in packs], axis=0)
+
+
+def analyze(ensembles: dict, fit_range: dict, delta_phis, n_boot: int = 1000, xi_max: float = 2.2):
+    """``ensembles`` maps system -> Delta phi ensemble; ``fit_range`` maps system -> (h_min, h_max)."""
+    checks, parts = [], []
+    g_all = []
+    hc = np.sqrt(H_BINS[1:] * H_BINS[:-1])
+    edges = np.linspace(0.8, xi_max, 281)
+    for system, ds in ensembles.items():
+        d = int(ds.attrs["dimension"])
+        cum, gh, gxi, zc, npk = [], [], [], [], []
+        for target in delta_phis:
+            packs = _per_packing(ds, target, xi_max)
+            npk.append(len(packs))
+            zc.append(np.mean([pk["z_contact"] for pk in packs]))
+            cum.append(cumulative_excess(packs, hc))
+            # g(h): pairs per particle per unit gap, normalized by the ideal-gas density of pairs at contact
+            counts = np.mean([np.histogram(pk["h"], H_BINS)[0] * 2.0 / pk["n"] for pk in packs], axis=0)
+            rho = np.mean([pk["n"] / pk["volume"] for pk in packs])
+            shell = 2 * np.pi if d == 2 else 4 * np.pi
+            gh.append(counts / np.diff(H_BINS) / (rho * shell * np.mean(ds.radius.values * 2) ** (d - 1)))
+            hist = np.mean([np.histogram(pk["xi"], edges)[0] * 2.0 / pk["n"] for pk in packs], axis=0)
+            mid = 0.5 * (edges[1:] + edges[:-1])
+            sig = np.mean(2 * ds.radius.values)
+            shell_v = (np.pi * ((edges[1:] * sig) ** 2 - (edges[:-1] * sig) ** 2) if d == 2 else
+                       4 / 3 * np.pi * ((edges[1:] * sig) ** 3 - (edges[:-1] * sig) ** 3))
+            gxi.append(hist / (rho * shell_v))
+            if target == min(delta_phis):   # the exponent is fitted at the smallest Delta phi
+                h_lo, h_hi = fit_range[system]
+                fit = (hc >= h_lo) & (hc <= h_hi)
+
+                def gamma_of(groups):
+                    c = cumulative_excess(groups[0], hc)[fit]
+                    return 1.0 - power_law(hc[fit], c)[0]
+
+                wrapped = [np.array(packs, dtype=object)]
+                g_est, g_lo, g_hi, _ = bootstrap(wrapped, lambda gs: gamma_of([list(gs[0])]), n_boot)
+                regime = {"system": system, "dim": d, "alpha": float(ds.attrs["alpha"]),
+                          "N": int(ds.sizes["particle"]), "packings": len(packs), "delta_phi": target,
+                          "fit_h": [h_lo, h_hi],
+                          "fit_rule": "h from 100 Delta phi (below, the gaps are set by the compression) "
+                                      "to 1e-2 (above, the tail merges into the first-shell background)"}
+                g_all.append(float(g_est))
+                if d != 3:
+                    continue    # the published exponent is for 3D monodisperse spheres (Silbert 2006);
+                    # for 2D bidisperse discs the review only states "a similar divergence" in xi
+                checks.append(make_check(
+                    "gr_exponent", float(g_est), float(g_lo), float(g_hi), regime,
+                    f"fit of Z(h) - Z(0) ~ h^(1-gamma); distance to the mean-field value 0.41269 "
+                    f"({CHARBONNEAU_2014}): {g_est - 0.41269:+.3f}"))
+        parts.append(xr.Dataset(
+            {"z_excess_cumulative": (("delta_phi", "h"), np.array(cum),
+                                     {"long_name": "Z(h) - Z(0): pairs per particle with 0 <= xi-1 < h, times 2",
+                                      "units": "1"}),
+             "g_h": (("delta_phi", "h"), np.array(gh), {"long_name": "g of the gap h = xi - 1 (log bins)",
+                                                        "units": "1"}),
+             "g_xi": (("delta_phi", "xi"), np.array(gxi), {"long_name": "g(xi), xi = r/(R_i+R_j)", "units": "1"}),
+             "contact_weight": (("delta_phi",), np.array(zc) / 2.0,
+                                {"long_name": "weight of the contact delta peak: contacting pairs per particle",
+                                 "units": "1"}),
+             "gamma": ((), g_all[-1], {"long_name": "fitted gamma in g(h) ~ h^-gamma", "units": "1"}),
+             "fit_h_min": ((), fit_range[system][0], {"long_name": "lower end of the fit range in h", "units": "1"}),
+             "fit_h_max": ((), fit_range[system][1], {"long_name": "upper end of the fit range in h", "units": "1"}),
+             "n_packings": (("delta_phi",), npk, {"long_name": "packings", "units": "1"})},
+            coords={"delta_phi": list(delta_phis), "h": hc, "xi": 0.5 * (edges[1:] + edges[:-1])}
+        ).expand_dims(system=[system]))
+    ds = xr.concat(parts, dim="system")
+    ds["h"].attrs.update(long_name="gap xi - 1 (bin centre)", units="1")
+    ds["xi"].attrs.update(long_name="rescaled distance r/(R_i+R_j)", units="1")
+    ds["delta_phi"].attrs.update(long_name="excess packing fraction", units="1")
+    return ds, checks
