@@ -50,6 +50,17 @@ def dz_groups():
             for a in dz["alphas"]}
 
 
+def ladder(system, alpha, n):
+    """The Delta phi values some figure needs from the (system, alpha, N) ensemble, and no others."""
+    need = set()
+    dz, gr = config["dz_sqrt"], config["gr_divergence"]
+    if alpha in dz["alphas"] and dz["systems"].get(system, {}).get("n") == n:
+        need |= set(dz["delta_phi"])
+    if alpha == 2.0 and gr["systems"].get(system, {}).get("n") == n:
+        need |= set(gr["delta_phi"])
+    return sorted(need)
+
+
 def gr_groups():
     return {s: chunks("dphi", s, 2.0, v["n"], v["packings"]) for s, v in config["gr_divergence"]["systems"].items()}
 
@@ -100,7 +111,7 @@ rule ensemble_dphi:
     """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
     input: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
     output: "results/ensembles/dphi/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
-    params: delta_phi=config["delta_phi_ladder"], tol=config["tol"]
+    params: delta_phi=lambda w: ladder(w.system, float(w.alpha), int(w.n)), tol=config["tol"]
     threads: 1
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,

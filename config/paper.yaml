@@ -7,8 +7,6 @@ chunk_work: 4096
 systems:
   2d-bi:   {dim: 2, size_distribution: bidisperse, phi_start: 0.86}
   3d-mono: {dim: 3, size_distribution: monodisperse, phi_start: 0.66}
-# the one Delta phi ladder every compressed ensemble is made on; figures pick from it
-delta_phi_ladder: [1.0e-8, 1.0e-7, 1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
 phic_width:
   alpha: 2.0
   packings:

@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
-required: [scale, tol, n_boot, chunk_work, systems, delta_phi_ladder, phic_width, dz_sqrt, gr_divergence]
+required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt, gr_divergence]
 properties:
   scale: {type: string, enum: [quick, paper]}
   tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
@@ -16,7 +16,6 @@ properties:
         dim: {type: integer, enum: [2, 3]}
         size_distribution: {type: string, enum: [bidisperse, monodisperse]}
         phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
-  delta_phi_ladder: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}, minItems: 4}
   gr_divergence:
     type: object
     required: [systems, delta_phi]

@@ -91,3 +91,33 @@ def test_hostile_input_raises():
     x = np.array([[1.0, 1.0], [1.0, 1.0], [5.0, 5.0]])
     with pytest.raises(ValueError, match="coincide"):
         minimize(Packing(x, np.full(3, 0.5), box))
+
+
+@pytest.mark.parametrize("dim,phi0", [(2, 0.86), (3, 0.66)])
+def test_double_double_polish_below_the_float64_floor(dim, phi0):
+    """Delta phi = 1e-8: float64 stalls near 1e-6; the double-double polish reaches <= 1e-12,
+    confirmed by an independent 40-digit decimal recomputation; P ~ Delta phi; rigid backbone."""
+    from jamrepro.solvers.extended import polish_extended, residual_decimal
+    jam = find_phi_c(random_packing(128, dim, phi0, 2))
+    res = compress_to(jam, 1e-8)
+    assert res.residual > 1e-9                       # float64 cannot do much better here
+    ext = polish_extended(res.packing)
+    net = contact_network(res.packing)
+    assert ext.residual <= 1e-12
+    check = residual_decimal(res.packing, ext.x_hi, ext.x_lo, net.is_rattler)
+    assert check <= 1e-12 and check == pytest.approx(ext.residual, rel=1e-2, abs=1e-18)
+    assert net.n_backbone_contacts >= dim * (128 - net.n_rattlers - 1) + 1
+    p7 = compress_to(jam, 1e-7).pressure
+    assert res.pressure > 0 and res.pressure / p7 == pytest.approx(0.1, rel=0.05)
+
+
+@pytest.mark.parametrize("dim,phi0", [(2, 0.86), (3, 0.66)])
+def test_exactly_d_zero_modes_near_J(dim, phi0):
+    """Delta phi = 1e-8, rattlers removed: exactly d zero modes (translations), a clear gap above
+    them, and the same count for tolerances 100x apart."""
+    from jamrepro.observables.hessian import dynamical_matrix, zero_mode_count
+    res = compress_to(find_phi_c(random_packing(128, dim, phi0, 4)), 1e-8)
+    ev = np.linalg.eigvalsh(dynamical_matrix(res.packing).toarray())
+    assert ev.min() > -1e-10 * ev.max()               # no negative mode beyond round-off
+    assert zero_mode_count(ev, 1e-12) == zero_mode_count(ev, 1e-10) == dim
+    assert ev[dim] / ev.max() > 1e-8 and ev[dim] > 1e3 * abs(ev[dim - 1])

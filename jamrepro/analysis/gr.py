@@ -13,7 +13,6 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ..io.ensemble import packing_from_dataset
 from ..observables.pairs import pair_distances
 from .checks import make_check
 from .fits import bootstrap, power_law
@@ -22,12 +21,10 @@ from .published import CHARBONNEAU_2014, published
 H_BINS = np.logspace(-10, 0, 41)
 
 
-def _per_packing(ds: xr.Dataset, target: float, xi_max: float):
+def _per_packing(packings, xi_max: float):
     """Per packing: gaps h of non-contacting pairs below xi_max, contacts per particle, and xi."""
     out = []
-    sel = np.flatnonzero(np.isclose(ds.delta_phi_target.values, target, rtol=1e-9) & (ds.jammed.values == 1))
-    for k in sel:
-        p = packing_from_dataset(ds, int(k))
+    for p in packings:
         r, xi = pair_distances(p, xi_max)
         out.append(dict(h=np.sort(xi[xi >= 1.0] - 1.0), z_contact=2.0 * np.sum(xi < 1.0) / p.n, xi=xi,
                         n=p.n, volume=p.box.volume))
@@ -39,17 +36,20 @@ def cumulative_excess(packs, h):
     return np.mean([2.0 * np.searchsorted(pk["h"], h) / pk["n"] for pk in packs], axis=0)
 
 
-def analyze(ensembles: dict, fit_range: dict, delta_phis, n_boot: int = 1000, xi_max: float = 2.2):
-    """``ensembles`` maps system -> Delta phi ensemble; ``fit_range`` maps system -> (h_min, h_max)."""
+def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float = 2.2):
+    """``packings`` maps system -> {Delta phi: [jammed Packing, ...]}; ``fit_range`` maps
+    system -> (h_min, h_max); the exponent is fitted at each system's smallest Delta phi."""
     checks, parts = [], []
     g_all = []
     hc = np.sqrt(H_BINS[1:] * H_BINS[:-1])
     edges = np.linspace(0.8, xi_max, 281)
-    for system, ds in ensembles.items():
-        d = int(ds.attrs["dimension"])
+    for system, by_dphi in packings.items():
+        delta_phis = sorted(by_dphi, reverse=True)
+        first = by_dphi[delta_phis[0]][0]
+        d, sig = first.dim, float(np.mean(2 * first.radii))
         cum, gh, gxi, zc, npk = [], [], [], [], []
         for target in delta_phis:
-            packs = _per_packing(ds, target, xi_max)
+            packs = _per_packing(by_dphi[target], xi_max)
             npk.append(len(packs))
             zc.append(np.mean([pk["z_contact"] for pk in packs]))
             cum.append(cumulative_excess(packs, hc))
@@ -57,10 +57,9 @@ def analyze(ensembles: dict, fit_range: dict, delta_phis, n_boot: int = 1000, xi
             counts = np.mean([np.histogram(pk["h"], H_BINS)[0] * 2.0 / pk["n"] for pk in packs], axis=0)
             rho = np.mean([pk["n"] / pk["volume"] for pk in packs])
             shell = 2 * np.pi if d == 2 else 4 * np.pi
-            gh.append(counts / np.diff(H_BINS) / (rho * shell * np.mean(ds.radius.values * 2) ** (d - 1)))
+            gh.append(counts / np.diff(H_BINS) / (rho * shell * sig ** d))
             hist = np.mean([np.histogram(pk["xi"], edges)[0] * 2.0 / pk["n"] for pk in packs], axis=0)
             mid = 0.5 * (edges[1:] + edges[:-1])
-            sig = np.mean(2 * ds.radius.values)
             shell_v = (np.pi * ((edges[1:] * sig) ** 2 - (edges[:-1] * sig) ** 2) if d == 2 else
                        4 / 3 * np.pi * ((edges[1:] * sig) ** 3 - (edges[:-1] * sig) ** 3))
             gxi.append(hist / (rho * shell_v))
@@ -74,8 +73,8 @@ def analyze(ensembles: dict, fit_range: dict, delta_phis, n_boot: int = 1000, xi
 
                 wrapped = [np.array(packs, dtype=object)]
                 g_est, g_lo, g_hi, _ = bootstrap(wrapped, lambda gs: gamma_of([list(gs[0])]), n_boot)
-                regime = {"system": system, "dim": d, "alpha": float(ds.attrs["alpha"]),
-                          "N": int(ds.sizes["particle"]), "packings": len(packs), "delta_phi": target,
+                regime = {"system": system, "dim": d, "alpha": float(first.alpha),
+                          "N": int(first.n), "packings": len(packs), "delta_phi": target,
                           "fit_h": [h_lo, h_hi],
                           "fit_rule": "h from 100 Delta phi (below, the gaps are set by the compression) "
                                       "to 1e-2 (above, the tail merges into the first-shell background)"}
@@ -101,7 +100,7 @@ def analyze(ensembles: dict, fit_range: dict, delta_phis, n_boot: int = 1000, xi
              "fit_h_min": ((), fit_range[system][0], {"long_name": "lower end of the fit range in h", "units": "1"}),
              "fit_h_max": ((), fit_range[system][1], {"long_name": "upper end of the fit range in h", "units": "1"}),
              "n_packings": (("delta_phi",), npk, {"long_name": "packings", "units": "1"})},
-            coords={"delta_phi": list(delta_phis), "h": hc, "xi": 0.5 * (edges[1:] + edges[:-1])}
+            coords={"delta_phi": delta_phis, "h": hc, "xi": 0.5 * (edges[1:] + edges[:-1])}
         ).expand_dims(system=[system]))
     ds = xr.concat(parts, dim="system")
     ds["h"].attrs.update(long_name="gap xi - 1 (bin centre)", units="1")

@@ -2,6 +2,8 @@
 import json
 import time
 
+import numpy as np
+
 from pathlib import Path
 
 from jamrepro.analysis.checks import checks_html, write_checks
@@ -27,7 +29,13 @@ if p.figure == "phic_width":
 elif p.figure == "gr_divergence":
     from jamrepro.analysis import gr
     fit = {s: (v["h_min"], v["h_max"]) for s, v in settings["systems"].items()}
-    data, checks = gr.analyze(ens, fit, settings["delta_phi"], n_boot=int(p.n_boot))
+    from jamrepro.io.ensemble import packing_from_dataset
+    packs = {}
+    for system, ds in ens.items():
+        for t in settings["delta_phi"]:
+            sel = np.flatnonzero(np.isclose(ds.delta_phi_target.values, t, rtol=1e-9) & (ds.jammed.values == 1))
+            packs.setdefault(system, {})[t] = [packing_from_dataset(ds, int(k)) for k in sel]
+    data, checks = gr.analyze(packs, fit, n_boot=int(p.n_boot))
 elif p.figure == "dz_sqrt":
     from jamrepro.analysis import dz_sqrt
     keyed = {(label.split("|")[0], float(label.split("|")[1])): ds for label, ds in ens.items()}
