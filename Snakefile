@@ -6,9 +6,10 @@
 import json
 from snakemake.utils import validate
 
-configfile: "config/quick.yaml"
+# config files live beside the Snakefile, so `--directory` elsewhere still finds them
+configfile: f"{workflow.basedir}/config/quick.yaml"
 if config.get("scale") == "paper":
-    configfile: "config/paper.yaml"
+    configfile: f"{workflow.basedir}/config/paper.yaml"
 validate(config, "config/schema.yaml")
 
 FIGURES = ["phic_width", "dz_sqrt", "gr_divergence"]
