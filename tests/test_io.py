@@ -48,3 +48,21 @@ def test_same_seed_same_dataset(ensemble):
     ds, _ = ensemble
     again = make_ensemble(64, 2, [1], "delta_phi", [1e-3, 1e-5])
     assert np.array_equal(again.position.values, ds.position.values[2:])
+
+
+def test_failed_seed_is_skipped_and_listed(monkeypatch, tmp_path):
+    """A seed whose phi_c search fails is left out and listed; it does not sink the chunk."""
+    import jamrepro.io.ensemble as ens
+    real = ens.find_phi_c
+
+    def flaky(start, **kw):
+        if abs(start.positions[0, 0] - np.random.default_rng(1).random() * start.box.lengths[0]) < 1e-12:
+            raise RuntimeError("forced failure for seed 1")
+        return real(start, **kw)
+
+    monkeypatch.setattr(ens, "find_phi_c", flaky)
+    ds = ens.make_ensemble(32, 2, [0, 1, 2], "phi_c")
+    assert ds.seed.values.tolist() == [0, 2]
+    assert ds.attrs["failed_seeds"].tolist() == [1]
+    write_ensemble(ds, tmp_path / "f.nc")
+    assert np.atleast_1d(open_dataset(tmp_path / "f.nc").attrs["failed_seeds"]).tolist() == [1]

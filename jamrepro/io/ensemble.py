@@ -26,7 +26,7 @@ from ..model.potentials import check_alpha
 from ..observables.contacts import contact_network
 from ..protocols.jamming import (ENERGY_BAND, at_pressure, compress_packing, compress_to, find_phi_c,
                                  random_packing)
-from ..solvers.minimize import MinimizeResult, minimize
+from ..solvers.minimize import MinimizeResult, NotConvergedError, minimize
 from .netcdf import write_atomic
 from .provenance import provenance
 
@@ -106,7 +106,7 @@ def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(
     if protocol in ("delta_phi", "pressure") and not values:
         raise ValueError(f"protocol {protocol!r} needs a non-empty list of values")
     phi0 = float(phi_start or DEFAULT_PHI_START[(str(dim), dist)])
-    records = []
+    records, failed = [], []
     t0 = time.perf_counter()
     for k, seed in enumerate(seeds):
         start = random_packing(n, dim, phi0, seed, alpha, dist)
@@ -115,22 +115,31 @@ def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(
             res = minimize(start, tol=tol)
             records.append(_record(res, nan, nan, 0.0, False, nan, nan, seed))
         else:
-            jam = find_phi_c(start, band=band, tol=tol)
+            try:
+                jam = find_phi_c(start, band=band, tol=tol)
+            except (NotConvergedError, RuntimeError) as err:
+                # one stubborn seed must not sink a chunk of a hundred: skip it, loudly, and list it
+                log.warning("seed %d: phi_c search failed (%s); seed skipped", seed, err)
+                failed.append(seed)
+                continue
             args = (jam.phi_c, jam.phi_band, jam.wall_time, jam.in_band)
             if protocol == "phi_c":
                 records.append(_record(jam.result, *args, nan, nan, seed))
             for v in values:
                 if protocol == "delta_phi":
-                    res = compress_to(jam, v, tol=tol)
+                    res = compress_to(jam, v, tol=tol, raise_on_fail=False)   # flagged, not fatal
                     records.append(_record(res, *args, v, nan, seed))
                 elif protocol == "pressure":
-                    res = at_pressure(jam, v, tol=tol)
+                    res = at_pressure(jam, v, tol=tol, raise_on_fail=False)
                     records.append(_record(res, *args, nan, v, seed))
         if progress:
             progress(k + 1, len(seeds))
         log.info("seed %d done (%d/%d), %.1f s", seed, k + 1, len(seeds), time.perf_counter() - t0)
+    if not records:
+        raise RuntimeError(f"no packing of seeds {seeds} could be made (failed: {failed})")
     params = dict(n=n, dim=dim, alpha=alpha, eps=1.0, size_distribution=dist, protocol=protocol,
-                  values=values, seeds=seeds, phi_start=phi0, tol=tol, energy_band=list(band))
+                  values=values, seeds=seeds, phi_start=phi0, tol=tol, energy_band=list(band),
+                  failed_seeds=failed)
     return _dataset(records, particles.radii(n, dist), params)
 
 
@@ -151,7 +160,7 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
         pk = packing_from_dataset(phic, k)
         args = (float(e.phi_c), float(e.phi_band), float(e.wall_time_phi_c), bool(e.in_band))
         for v in values:
-            res = compress_packing(pk, float(e.phi_c), v, tol=tol)
+            res = compress_packing(pk, float(e.phi_c), v, tol=tol, raise_on_fail=False)  # flagged, not fatal
             records.append(_record(res, *args, v, float("nan"), int(e.seed)))
         if progress:
             progress(k + 1, phic.sizes["packing"])
@@ -181,6 +190,7 @@ def _dataset(records: list[dict], radius: np.ndarray, params: dict) -> xr.Datase
         dimension=params["dim"], alpha=params["alpha"], eps=1.0,
         size_distribution=params["size_distribution"], protocol=params["protocol"],
         tolerance=params["tol"], seed=np.array(params["seeds"], dtype=np.int64),
+        failed_seeds=np.array(params.get("failed_seeds", []), dtype=np.int64),
         energy_band=np.array(params["energy_band"]), units_note="lengths in small diameters, energies in eps",
         **provenance(params))
     return ds
