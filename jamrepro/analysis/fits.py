@@ -15,9 +15,9 @@ def bootstrap(samples: list[np.ndarray], statistic, n_boot: int = 1000, seed: in
     """Bootstrap a statistic of several groups of per-packing samples.
 
     ``samples`` is a list of arrays whose first axis is the packing; each group is resampled
-    with replacement independently (groups = system sizes or Delta phi values from different
-    packings) or jointly when all arrays share the same packings (pass ``joint=True`` via
-    :func:`bootstrap_joint`).  Returns (estimate, low, high, replicas).
+    with replacement independently (groups = system sizes made from different packings).  When
+    all values come from the same packings, use :func:`bootstrap_joint`, which resamples rows.
+    Returns (estimate, low, high, replicas).
     """
     rng = np.random.default_rng(seed)
     est = statistic(samples)

@@ -46,26 +46,10 @@ def new_state(params: FireParameters, n_dof: int):
     return np.zeros(n_dof), np.array([params.dt, params.alpha_start, 0.0, 0.0, 0.0])
 
 
-@nb.njit(cache=True)
-def max_force(f, n_pos, d):
-    """Largest per-particle force norm over positions, and largest |f| over other coordinates."""
-    m = 0.0
-    for i in range(n_pos // d):
-        s = 0.0
-        for a in range(d):
-            s += f[i * d + a] ** 2
-        if s > m:
-            m = s
-    m = math.sqrt(m)
-    for k in range(n_pos, f.shape[0]):
-        if abs(f[k]) > m:
-            m = abs(f[k])
-    return m
-
-
 @nb.njit(cache=True, error_model="numpy")
 def _power_and_fmax(f, v, n_pos, d):
-    """P = F.v and the convergence measure of :func:`max_force`, in one pass."""
+    """P = F.v and the convergence measure in one pass: the largest per-particle force norm over
+    positions, and the largest |f| over any other coordinates."""
     P = 0.0
     m = 0.0
     for i in range(n_pos // d):
