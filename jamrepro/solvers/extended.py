@@ -154,12 +154,13 @@ class ExtendedResult:
     wall_time: float
 
 
-def residual_dd(p: Packing, xh, xl, pi, pj, ratt, fbar) -> float:
+def residual_dd(p: Packing, xh, xl, pi, pj, ratt, fbar):
+    """(relative backbone residual, force norm over all particles, f_hi, f_lo) in double-double."""
     fh = np.empty_like(xh)
     fl = np.empty_like(xh)
     dd_forces(xh, xl, p.radii, p.box.lengths, pi, pj, p.alpha, p.eps, fh, fl)
     f = fh + fl
-    return float(np.sqrt(np.max(np.sum(f[~ratt] ** 2, axis=1)))) / fbar, fh, fl
+    return (float(np.sqrt(np.max(np.sum(f[~ratt] ** 2, axis=1)))) / fbar, float(np.linalg.norm(f)), fh, fl)
 
 
 def polish_extended(p: Packing, tol: float = 1e-13, max_steps: int = 12) -> ExtendedResult:
@@ -177,9 +178,10 @@ def polish_extended(p: Packing, tol: float = 1e-13, max_steps: int = 12) -> Exte
     ci, cj, delta = cdata[0], cdata[1], cdata[2]
     fbar = float(np.mean(p.eps / (p.radii[ci] + p.radii[cj]) * delta ** (p.alpha - 1.0)))
     res64 = float(np.sqrt(np.max(np.sum(f64[~ratt] ** 2, axis=1)))) / fbar
-    res, fh, fl = residual_dd(p, xh, xl, pi, pj, ratt, fbar)
+    res, merit, fh, fl = residual_dd(p, xh, xl, pi, pj, ratt, fbar)
+    best = (res, xh, xl)
     steps = 0
-    while res > tol and steps < max_steps:
+    while best[0] > tol and steps < max_steps:
         x64 = xh + xl
         _, _, cdata, _ = backbone_state(x64, p.radii, L, 0.0, pi, pj, p.alpha, p.eps)
         dx = newton_step(x64, p.radii, L, 0.0, pi, pj, p.alpha, p.eps, cdata, ratt, fh + fl)
@@ -188,11 +190,16 @@ def polish_extended(p: Packing, tol: float = 1e-13, max_steps: int = 12) -> Exte
         nh, nl = np.empty_like(xh), np.empty_like(xh)
         for idx in np.ndindex(xh.shape):
             nh[idx], nl[idx] = dd_add(xh[idx], xl[idx], dx[idx], 0.0)
-        new, fh2, fl2 = residual_dd(p, nh, nl, pi, pj, ratt, fbar)
+        new, new_merit, fh2, fl2 = residual_dd(p, nh, nl, pi, pj, ratt, fbar)
         steps += 1
-        if not new < res:
+        # the merit is the force norm over every particle: rattlers that still touch something
+        # relax over several damped steps, and their forces act on the backbone meanwhile
+        if not new_merit < merit:
             break
-        xh, xl, res, fh, fl = nh, nl, new, fh2, fl2
+        xh, xl, merit, fh, fl = nh, nl, new_merit, fh2, fl2
+        if new < best[0]:
+            best = (new, xh, xl)
+    res, xh, xl = best
     return ExtendedResult(p.with_positions(xh + xl), xh, xl, res, res64, steps, time.perf_counter() - t0)
 
 

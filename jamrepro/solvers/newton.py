@@ -6,9 +6,9 @@ held fixed and one backbone particle is pinned, which removes the d global
 translations (the zero modes of a periodic packing) without a dense
 projector; total force vanishes by Newton's third law, so the pinned particle
 is balanced when all others are.  Rattlers are part of the step with a
-diagonal shift mu (the mean contact stiffness) on their coordinates, which turns
-their rows into damped steps: a rattler with no contact stays put, one with an
-unbalanced contact moves toward balance.  Holding rattlers fixed instead would
+diagonal shift mu on their coordinates (twice the largest tension |f/r| plus 1e-3 of the
+mean stiffness): a rattler with no contact stays put, one with an unbalanced contact takes
+a nearly exact Newton step along it.  Holding rattlers fixed instead would
 leave their unbalanced forces on the pinned particle (by Newton's third law the
 backbone forces sum to minus the rattler forces).  The polish (``solvers.minimize.polish``) damps the
 steps Levenberg-Marquardt style until they lower the force norm.
@@ -45,8 +45,16 @@ def newton_step(x, R, L, shear, pi, pj, alpha, eps, contact_data, ratt, f, dampi
     ci, cj, delta, r, nvec = contact_data
     K = hessian_blocks(ci, cj, R, delta, r, nvec, alpha, eps)
     H = sparse_hessian(n, ci, cj, K)
-    mu = float(np.mean(np.abs(np.trace(K, axis1=1, axis2=2)))) if K.shape[0] else 1.0
-    H = H + sp.diags(np.repeat(np.where(ratt, mu, 0.0), d) + damping * mu)
+    if K.shape[0]:
+        sig = R[ci] + R[cj]
+        k_mean = float(np.mean(eps / sig ** 2 * (alpha - 1.0) * delta ** (alpha - 2.0)))
+        t_max = float(np.max(eps / sig * delta ** (alpha - 1.0) / r))
+    else:
+        k_mean, t_max = 1.0, 0.0
+    # rattler shift: just enough to lift the (negative) tension term -f/r, small against the
+    # radial stiffness, so a touching rattler's radial step is a Newton step
+    mu = 2.0 * t_max + 1e-3 * k_mean
+    H = H + sp.diags(np.repeat(np.where(ratt, mu, 0.0), d) + damping * k_mean)
     pinned = np.flatnonzero(~ratt)[0]
     keep = np.ones(n, dtype=bool)
     keep[pinned] = False
