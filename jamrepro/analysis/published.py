@@ -59,11 +59,13 @@ TABLE = {p.key: p for p in [
               "3D monodisperse", OHERN_2003, 1.2,
               "unverified prefactor (M?): +-15 % as the reference table recommends", "M?"),
     Published("z_c_2d", "z_c at jamming (rattlers excluded), 2D", 4.0, 0.01, "2D", OHERN_2003 +
-              "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.03,
-              "finite-N isostaticity: z_iso(N') = 2d - 2(d-1)/N' is 0.008 below 4 at N' = 250", "M?"),
+              "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.02,
+              "published error 0.01 plus finite-N isostaticity: z_iso(N') = 2d - 2(d-1)/N' is 0.008 "
+              "below 4 at N' = 250", "M?"),
     Published("z_c_3d", "z_c at jamming (rattlers excluded), 3D", 6.0, 0.03, "3D", OHERN_2003 +
               "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.05,
-              "finite-N isostaticity: z_iso(N') is 0.016 below 6 at N' = 250", "M?"),
+              "published error 0.03 plus finite-N isostaticity: z_iso(N') is 0.016 below 6 at N' = 250",
+              "M?"),
 ]}
 
 

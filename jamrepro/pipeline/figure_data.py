@@ -1,10 +1,9 @@
 """Rules <figure>_data: analysis of shared ensembles into results/<figure>.nc and .check.json."""
 import json
 import time
+from pathlib import Path
 
 import numpy as np
-
-from pathlib import Path
 
 from jamrepro.analysis.checks import checks_html, write_checks
 from jamrepro.io.ensemble import open_ensembles
