@@ -63,8 +63,12 @@ class Packing:
         return replace(self, positions=x)
 
     def scaled_to(self, phi: float) -> "Packing":
-        """Affine rescaling of box and positions to packing fraction ``phi``."""
-        if not (np.isfinite(phi) and 0.0 < phi < 1.0):
-            raise ValueError(f"phi (packing fraction) must lie in (0, 1), got {phi!r}")
+        """Affine rescaling of box and positions to packing fraction ``phi``.
+
+        phi counts undeformed particle volumes, so soft packings compressed far above jamming
+        exceed 1; values up to 2 are accepted.
+        """
+        if not (np.isfinite(phi) and 0.0 < phi < 2.0):
+            raise ValueError(f"phi (packing fraction) must lie in (0, 2), got {phi!r}")
         s = (self.phi / phi) ** (1.0 / self.dim)
         return replace(self, positions=self.positions * s, box=self.box.scaled(s))

@@ -141,8 +141,8 @@ def compress_to(jam: JammingResult, delta_phi: float, **minimize_kw) -> Minimize
 
 def compress_packing(packing: Packing, phi_c: float, delta_phi: float, **minimize_kw) -> MinimizeResult:
     """:func:`compress_to` for a packing and phi_c read back from a dataset."""
-    if not (np.isfinite(delta_phi) and 0 < delta_phi < 0.5):
-        raise ValueError(f"delta_phi must lie in (0, 0.5), got {delta_phi!r}")
+    if not (np.isfinite(delta_phi) and 0 < delta_phi < 1.0):
+        raise ValueError(f"delta_phi must lie in (0, 1), got {delta_phi!r}")
     return minimize(packing.scaled_to(phi_c + delta_phi), **minimize_kw)
 
 
