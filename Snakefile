@@ -12,7 +12,7 @@ if config.get("scale") == "paper":
     configfile: f"{workflow.basedir}/config/paper.yaml"
 validate(config, "config/schema.yaml")
 
-FIGURES = ["phic_width", "dz_sqrt", "gr_divergence"]
+FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"]
 SYSTEMS = config["systems"]
 
 wildcard_constraints:
@@ -54,11 +54,17 @@ def dz_groups():
 def ladder(system, alpha, n):
     """The Delta phi values some figure needs from the (system, alpha, N) ensemble, and no others."""
     need = set()
-    dz, gr = config["dz_sqrt"], config["gr_divergence"]
+    dz, gr, dos, mod, pa = (config[k] for k in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"))
     if alpha in dz["alphas"] and dz["systems"].get(system, {}).get("n") == n:
         need |= set(dz["delta_phi"])
     if alpha == 2.0 and gr["systems"].get(system, {}).get("n") == n:
         need |= set(gr["delta_phi"])
+    if alpha == 2.0 and dos["systems"].get(system, {}).get("n") == n:
+        need |= set(dos["delta_phi"])
+    if alpha in mod["alphas"] and mod["systems"].get(system, {}).get("n") == n:
+        need |= set(mod["delta_phi"])
+    if alpha == pa["alpha"] and pa["systems"].get(system, {}).get("n") == n:
+        need |= set(pa["delta_phi"])
     return sorted(need)
 
 
@@ -66,7 +72,23 @@ def gr_groups():
     return {s: chunks("dphi", s, 2.0, v["n"], v["packings"]) for s, v in config["gr_divergence"]["systems"].items()}
 
 
-GROUPS = {"phic_width": phic_groups(), "dz_sqrt": dz_groups(), "gr_divergence": gr_groups()}
+def dos_groups():
+    return {s: chunks("dphi", s, 2.0, v["n"], v["packings"]) for s, v in config["dos"]["systems"].items()}
+
+
+def moduli_groups():
+    m = config["moduli"]
+    return {f"{s}|{a:g}": chunks("dphi", s, a, v["n"], v["packings"]) for s, v in m["systems"].items()
+            for a in m["alphas"]}
+
+
+def p_alpha_groups():
+    pa = config["p_alpha"]
+    return {s: chunks("dphi", s, pa["alpha"], v["n"], v["packings"]) for s, v in pa["systems"].items()}
+
+
+GROUPS = {"phic_width": phic_groups(), "dz_sqrt": dz_groups(), "gr_divergence": gr_groups(),
+          "dos": dos_groups(), "moduli": moduli_groups(), "p_alpha": p_alpha_groups()}
 
 
 def figure_deps(fig):
@@ -82,7 +104,7 @@ def benchmark_path(job):
     return f"results/benchmarks/{producer}/{job}.tsv"
 
 
-localrules: all, phic_width, dz_sqrt, gr_divergence, summary
+localrules: all, phic_width, dz_sqrt, gr_divergence, dos, moduli, p_alpha, summary
 
 
 rule all:
@@ -144,6 +166,7 @@ for _fig in FIGURES:
         script: "jamrepro/pipeline/figure_data.py"
 
 
+# plotting rules (one per review figure; `script:` is evaluated at run time, so no loop here)
 rule phic_width:
     input: nc="results/phic_width.nc"
     output:
@@ -166,6 +189,30 @@ rule gr_divergence:
         pdf="figures/gr_divergence.pdf",
         png=report("figures/gr_divergence.png", category="figures", caption="report/gr_divergence.rst"),
     script: "figures/gr_divergence.py"
+
+
+rule dos:
+    input: nc="results/dos.nc"
+    output:
+        pdf="figures/dos.pdf",
+        png=report("figures/dos.png", category="figures", caption="report/dos.rst"),
+    script: "figures/dos.py"
+
+
+rule moduli:
+    input: nc="results/moduli.nc"
+    output:
+        pdf="figures/moduli.pdf",
+        png=report("figures/moduli.png", category="figures", caption="report/moduli.rst"),
+    script: "figures/moduli.py"
+
+
+rule p_alpha:
+    input: nc="results/p_alpha.nc"
+    output:
+        pdf="figures/p_alpha.pdf",
+        png=report("figures/p_alpha.png", category="figures", caption="report/p_alpha.rst"),
+    script: "figures/p_alpha.py"
 
 
 rule summary:

@@ -26,3 +26,28 @@ gr_divergence:
     3d-mono: {n: 256, packings: 16, h_min: 1.0e-6, h_max: 1.0e-2}
     2d-bi:   {n: 256, packings: 16, h_min: 1.0e-6, h_max: 1.0e-2}
   delta_phi: [1.0e-4, 1.0e-6, 1.0e-8]
+dos:
+  systems:
+    3d-mono: {n: 256, packings: 16}
+  delta_phi: [1.0e-8, 1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
+  omega_range: [1.0e-3, 10.0]
+  bins_per_decade: 8
+  min_dphi_n2: 100.0
+  max_dphi: 0.1
+moduli:
+  alphas: [2.0, 2.5]
+  systems:
+    2d-bi: {n: 256, packings: 32}
+  # extra points between 1e-3 and 1e-2, where the two fit windows meet at N = 256
+  delta_phi: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
+  min_dphi_n2: 100.0
+  max_dphi: 0.1           # G, G/K: bulk window Delta phi N^2 >= min_dphi_n2 up to here
+  affine_max_dphi: 0.01   # P, K, G_affine: smallest Delta phi up to here (corrections ~ Delta phi)
+p_alpha:
+  alpha: 2.5
+  systems:
+    2d-bi: {n: 256, packings: 16}
+  delta_phi: [1.0e-5, 1.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1, 0.5]   # 0.5 gives z ~ 6
+  z_show: [6.0, 4.5, 4.1]
+  min_dphi_n2: 100.0
+  max_dphi: 0.1

@@ -1,7 +1,8 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
-required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt, gr_divergence]
+required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt, gr_divergence, dos, moduli,
+           p_alpha]
 properties:
   scale: {type: string, enum: [quick, paper]}
   tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
@@ -58,3 +59,40 @@ properties:
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}, minItems: 4}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
+  dos:
+    type: object
+    required: [systems, delta_phi, omega_range, bins_per_decade, min_dphi_n2, max_dphi]
+    properties:
+      systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
+      delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
+      omega_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+      bins_per_decade: {type: integer, minimum: 2}
+      min_dphi_n2: {type: number, minimum: 0}
+      max_dphi: {type: number, exclusiveMinimum: 0}
+  moduli:
+    type: object
+    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, affine_max_dphi]
+    properties:
+      alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
+      systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
+      delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
+      min_dphi_n2: {type: number, minimum: 0}
+      max_dphi: {type: number, exclusiveMinimum: 0}
+      affine_max_dphi: {type: number, exclusiveMinimum: 0}
+  p_alpha:
+    type: object
+    required: [alpha, systems, delta_phi, z_show, min_dphi_n2, max_dphi]
+    properties:
+      alpha: {type: number, exclusiveMinimum: 1}
+      systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
+      delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
+      z_show: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      min_dphi_n2: {type: number, minimum: 0}
+      max_dphi: {type: number, exclusiveMinimum: 0}
+$defs:
+  ensemble:
+    type: object
+    required: [n, packings]
+    properties:
+      n: {type: integer, minimum: 16}
+      packings: {type: integer, minimum: 4}

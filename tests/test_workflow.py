@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURES = ["phic_width", "dz_sqrt", "gr_divergence"]
+FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"]
 
 # Checks that deviate from the published value at quick scale for a physical reason, with the
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.
@@ -23,6 +23,16 @@ KNOWN_DEVIATIONS = {
         "[1e-4, 0.1], measured by hand), above O'Hern's 0.50 +- 0.03: local slopes are 0.52-0.57 "
         "even at Delta phi >= 1e-2 for both N, so finite N is not the whole story; an analytic "
         "correction z_1 Delta phi to the square root would steepen the effective slope like this"),
+    ("moduli", "moduli_G_exponent_a2"): (
+        (0.55, 0.95),
+        "harmonic G ~ Delta phi^0.72 at N = 256 over the bulk window [1.5e-3, 0.1] (32 packings) vs 0.5: "
+        "packings made at fixed box keep a residual shear stress and 16-31 % of them have G < 0 at "
+        "Delta phi <= 5e-3 (Dagois-Bohy et al. PRL 109, 095703 (2012)), which pulls the mean G down at "
+        "the low end of the window and steepens the slope; over Delta phi <= 1e-2 the slope is 0.46"),
+    ("moduli", "moduli_GK_dz_slope_a2.5"): (
+        (0.6, 0.95),
+        "Hertzian G/K against Delta z has slope 0.78 at N = 256 vs 1: the same negative-G packings "
+        "(6-26 % at Delta phi <= 1e-2) and a window under two decades in Delta z"),
 }
 
 
@@ -72,9 +82,8 @@ def test_checks(workflow, fig):
             assert lo <= c["measured"] <= hi, (c["key"], c["measured"])
         else:
             assert c["status"] in ("pass", "inconclusive"), (c["key"], c["regime"].get("system"), c)
-    exponents = [c for c in checks if c["key"] in ("phic_width_omega", "dz_exponent", "dz_prefactor_2d",
-                                                   "dz_prefactor_3d", "phi_star_2d", "phi_star_3d",
-                                                   "gr_exponent")]
+    # every figure passes at least one real exponent (or critical value) check
+    exponents = [c for c in checks if any(w in c["key"] for w in ("exponent", "slope", "omega", "phi_star", "prefactor", "z_c"))]
     assert any(c["status"] == "pass" for c in exponents)
 
 
@@ -84,6 +93,19 @@ def test_dz_sqrt_dataset_is_browsable(workflow):
     assert ds.delta_phi.attrs["units"] == "1"
     dz = ds.delta_z.sel(system="2d-bi", alpha=2.0).sel(delta_phi=1e-2, method="nearest")
     assert 0.2 < float(dz) < 0.5          # O'Hern: 3.5 * 0.1 = 0.35
+
+
+def test_linear_response_datasets_are_browsable(workflow):
+    dos = xr.open_dataset(ROOT / "results" / "dos.nc").sel(system="3d-mono")
+    d = dos.dos.sel(delta_phi=1e-8, method="nearest")
+    assert float((d * (dos.omega_edges.diff("omega_edge").values)).sum()) == pytest.approx(1.0, abs=0.02)
+    assert float(dos.omega_star.sel(delta_phi=1e-1)) > 10 * float(dos.omega_star.sel(delta_phi=1e-4))
+    mod = xr.open_dataset(ROOT / "results" / "moduli.nc").sel(system="2d-bi")
+    g_over_k = (mod.G / mod.K).sel(alpha=2.0)
+    assert float(g_over_k.sel(delta_phi=1e-1)) > 3 * float(g_over_k.sel(delta_phi=1e-3))  # G/K -> 0 at J
+    pa = xr.open_dataset(ROOT / "results" / "p_alpha.nc").sel(system="2d-bi")
+    assert int(pa.shown.sum()) == 3
+    assert float(pa.z.where(pa.shown == 1).max()) > 5.8       # the review's z ~ 6.0 panel
 
 
 def test_summary(workflow):

@@ -83,3 +83,54 @@ TABLE["gr_exponent"] = Published(
     "3D monodisperse harmonic, Delta phi -> 0", SILBERT_2006 + "; review Sec. 3.3", 0.10,
     "the review quotes 1/2; the exact mean-field value 0.41269 (" + CHARBONNEAU_2014 + ") lies 0.087 "
     "below, and finite-N, finite-Delta phi fits fall between the two (reference notes)", "V-q")
+
+ELLENBROEK_2006 = "W. G. Ellenbroek, E. Somfai, M. van Hecke, W. van Saarloos, PRL 97, 258001 (2006)"
+ELLENBROEK_2009 = "W. G. Ellenbroek, M. van Hecke, W. van Saarloos, PRE 80, 061307 (2009)"
+SILBERT_2005 = "L. E. Silbert, A. J. Liu, S. R. Nagel, PRL 95, 098301 (2005)"
+_MODULI_TOL = ("the issue's +-0.05 on a scaling exponent: the published exponents are exact scaling "
+               "results (P, K from the contact law; G from G ~ k Delta z)")
+for _a in (1.5, 2.0, 2.5):
+    for _q, _v, _what in (("P", _a - 1.0, "P ~ Delta phi^(alpha-1)"), ("K", _a - 2.0, "K ~ Delta phi^(alpha-2)"),
+                          ("G", _a - 1.5, "G ~ Delta phi^(alpha-3/2)"),
+                          ("G_affine", _a - 2.0, "affine G ~ Delta phi^(alpha-2)")):
+        TABLE[f"moduli_{_q}_exponent_a{_a:g}"] = Published(
+            f"moduli_{_q}_exponent_a{_a:g}", f"exponent of {_what}, alpha = {_a:g}", _v, None,
+            "2D bidisperse 1:1.4", OHERN_2003 + "; review Sec. 3.5.3, Fig. 10", 0.05, _MODULI_TOL, "M")
+    TABLE[f"moduli_GK_dz_slope_a{_a:g}"] = Published(
+        f"moduli_GK_dz_slope_a{_a:g}", f"slope of G/K against Delta z, alpha = {_a:g}", 1.0, None,
+        "2D bidisperse 1:1.4", ELLENBROEK_2006 + "; review Eq. (13)", 0.05, _MODULI_TOL, "V-q")
+TABLE["dos_omega_star_slope"] = Published(
+    "dos_omega_star_slope", "slope of omega* against Delta z (omega* where D(omega) is half its plateau)",
+    1.0, None, "3D monodisperse harmonic", SILBERT_2005 + "; review Fig. 8 inset", 0.10,
+    "the issue's +-0.1: the published statement is a line of slope 1 through the data", "V-q")
+TABLE["dos_plateau_flatness"] = Published(
+    "dos_plateau_flatness", "D(omega) over 0.01 < omega < 0.1 divided by D over 0.1 < omega < 1, smallest Delta phi",
+    1.0, None, "3D monodisperse harmonic, Delta phi -> 0",
+    OHERN_2003 + " (at point J the density of states is constant down to zero frequency)", 0.20,
+    "a flat D(omega) gives 1; 0.2 allows the finite-N shortfall of the lowest decade (few plane "
+    "waves below omega ~ 2 pi c / L) while a Debye-like D ~ omega^2 gives ~0.05", "V")
+TABLE["p_alpha_shear_peak"] = Published(
+    "p_alpha_shear_peak", "position of the maximum of P(alpha) under shear near jamming (radians)",
+    float(__import__("math").pi / 2), None, "2D Hertzian discs, z ~ 4.1", ELLENBROEK_2006 + "; review Fig. 14c",
+    0.05, "floppy-like sliding puts the peak at pi/2; 0.05 rad is 1.5 histogram bins of width pi/91", "V-q")
+TABLE["p_alpha_width_slope"] = Published(
+    "p_alpha_width_slope", "slope of the width w of the shear P(alpha) against Delta z", 1.0, None,
+    "2D Hertzian discs", ELLENBROEK_2009 + "; review Eq. (15)", 0.15,
+    "the issue's +-0.15: w ~ u_par/u_perp ~ Delta z is a scaling argument, not a measured number", "M")
+TABLE["u_par_shear_exponent"] = Published(
+    "u_par_shear_exponent", "exponent of the typical |u_par| under shear, u_par ~ eps Delta phi^(1/4)", 0.25, None,
+    "2D Hertzian discs", ELLENBROEK_2006 + "; " + ELLENBROEK_2009 + "; review Sec. 3.5.4", 0.05,
+    "the issue's +-0.05; 1/4 follows from G ~ k Delta z and k u_par^2 ~ G eps^2", "M")
+TABLE["u_perp_shear_exponent"] = Published(
+    "u_perp_shear_exponent", "exponent of the typical u_perp under shear, u_perp ~ eps Delta phi^(-1/4)", -0.25, None,
+    "2D Hertzian discs", ELLENBROEK_2006 + "; " + ELLENBROEK_2009 + "; review Sec. 3.5.4", 0.05,
+    "the issue's +-0.05", "M")
+TABLE["u_par_compression_exponent"] = Published(
+    "u_par_compression_exponent", "exponent of the typical |u_par| under compression (review: u_par ~ eps)", 0.0,
+    None, "2D Hertzian discs", ELLENBROEK_2009 + "; review Sec. 3.5.4", 0.05,
+    "review: 'essentially independent of the distance to jamming'; +-0.05 as for the shear exponents", "M")
+TABLE["u_perp_compression_exponent"] = Published(
+    "u_perp_compression_exponent", "exponent of the typical u_perp under compression (review: close to -0.3)",
+    -0.3, None, "2D Hertzian discs", ELLENBROEK_2009 + "; review Sec. 3.5.4", 0.10,
+    "the review gives no error, only 'close to Delta phi^-0.3' and 'no simple scaling'; 0.1 is the gap "
+    "between -0.3 and the shear value -0.25 doubled", "V-q")

@@ -219,3 +219,13 @@ def open_ensembles(paths) -> xr.Dataset:
     ds = ds.assign_coords(packing=np.arange(ds.sizes["packing"]))
     ds.attrs["seed"] = np.concatenate([np.atleast_1d(p.attrs["seed"]) for p in parts])
     return ds
+
+
+def packings_by_target(ds: xr.Dataset, targets) -> dict:
+    """{Delta phi target: [(seed, Packing), ...]} of the jammed, converged packings at each target."""
+    out = {}
+    for t in targets:
+        sel = np.flatnonzero(np.isclose(ds.delta_phi_target.values, t, rtol=1e-9) & (ds.jammed.values == 1)
+                             & (ds.converged.values == 1))
+        out[float(t)] = [(int(ds.seed.values[k]), packing_from_dataset(ds, int(k))) for k in sel]
+    return out

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from jamrepro.analysis.checks import checks_html, write_checks
-from jamrepro.io.ensemble import open_ensembles
+from jamrepro.io.ensemble import open_ensembles, packings_by_target
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
 from jamrepro.pipeline.common import setup
@@ -41,6 +41,20 @@ elif p.figure == "dz_sqrt":
     keyed = {k: ds.where(ds.delta_phi_target.isin(settings["delta_phi"]), drop=True) for k, ds in keyed.items()}
     data, checks = dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]),
                                    int(p.n_boot))
+elif p.figure == "dos":
+    from jamrepro.analysis import dos
+    packs = {system: packings_by_target(ds, settings["delta_phi"]) for system, ds in ens.items()}
+    data, checks = dos.analyze(packs, settings, int(p.n_boot))
+elif p.figure == "moduli":
+    from jamrepro.analysis import moduli
+    packs = {(label.split("|")[0], float(label.split("|")[1])): packings_by_target(ds, settings["delta_phi"])
+             for label, ds in ens.items()}
+    data, checks = moduli.analyze(packs, float(settings["min_dphi_n2"]), float(settings["max_dphi"]),
+                                  float(settings["affine_max_dphi"]), int(p.n_boot))
+elif p.figure == "p_alpha":
+    from jamrepro.analysis import p_alpha
+    packs = {system: packings_by_target(ds, settings["delta_phi"]) for system, ds in ens.items()}
+    data, checks = p_alpha.analyze(packs, settings, int(p.n_boot))
 else:
     raise ValueError(f"unknown figure {p.figure!r}")
 data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale,

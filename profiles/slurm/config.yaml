@@ -30,3 +30,12 @@ set-resources:
   gr_divergence_data:
     mem_mb: 4000
     runtime: 60
+  dos_data:
+    mem_mb: 8000        # paper scale: dense eigh of 3D N = 1024 (3072 DOF), see benchmarks/linear_response.py
+    runtime: 240
+  moduli_data:
+    mem_mb: 4000
+    runtime: 60
+  p_alpha_data:
+    mem_mb: 4000
+    runtime: 60

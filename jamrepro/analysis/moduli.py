@@ -1,0 +1,138 @@
+"""Figure "moduli": pressure, bulk and shear moduli, affine and relaxed, against Delta phi
+(review Fig. 10; O'Hern et al. PRE 68, 011306 (2003)).
+
+Per packing: P, K, G (mean over the simple shears xy, yx), K_affine, G_affine and z, by exact
+linear response (:mod:`jamrepro.observables.moduli`).  Exponents are log-log slopes of the
+ensemble means (over all packings, negative G included), in two windows:
+
+* P, K, G_affine are set by the contact stiffness (affine-dominated) and need no Delta phi N^2
+  condition; they are fitted from the smallest Delta phi up to ``affine_max_dphi``, where their
+  corrections of relative order Delta phi stay small (their local slopes drift upward beyond it);
+* G and G/K against Delta z need the bulk window Delta phi N^2 >= ``min_dphi_n2`` (Goodrich, Liu,
+  Nagel PRL 109, 095704 (2012)), up to ``max_dphi``.
+
+Published: P ~ Delta phi^(alpha-1), K and G_affine ~ Delta phi^(alpha-2), G ~ Delta phi^(alpha-3/2),
+G/K ~ Delta z.  Packings are made at fixed (square) box, so some carry a residual shear stress
+and have G < 0 near jamming (Dagois-Bohy et al. PRL 109, 095703 (2012)); their fraction is stored.
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..observables.contacts import contact_network
+from ..observables.hessian import SingularResponseError
+from ..observables.moduli import elastic_moduli
+from .checks import make_check
+from .fits import bootstrap_joint
+from .tables import fit_mask, seed_table, slope
+
+QUANTITIES = ("P", "K", "G", "K_affine", "G_affine", "z", "G_negative")
+EXPONENT = {"P": lambda a: a - 1.0, "K": lambda a: a - 2.0, "G": lambda a: a - 1.5,
+            "G_affine": lambda a: a - 2.0}
+ATTRS = {"P": ("pressure", "eps d_small^-d"), "K": ("bulk modulus, relaxed", "eps d_small^-d"),
+         "G": ("shear modulus, relaxed (mean over simple shears)", "eps d_small^-d"),
+         "K_affine": ("bulk modulus, affine", "eps d_small^-d"),
+         "G_affine": ("shear modulus, affine", "eps d_small^-d"), "z": ("contact number of non-rattlers", "1"),
+         "G_negative": ("fraction of packings with G < 0 (residual shear stress at fixed box)", "1")}
+
+
+def per_packing(p) -> dict | None:
+    """Moduli and z of one packing; None when its backbone has extra zero modes."""
+    net = contact_network(p)
+    try:
+        m = elastic_moduli(p, net)
+    except SingularResponseError:
+        return None
+    return dict(m, z=net.z, G_negative=float(m["G"] < 0))
+
+
+AFFINE_LIKE = ("P", "K", "G_affine")
+
+
+def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, affine_max_dphi: float = 0.01,
+            n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
+    """``packings`` maps (system, alpha) -> {Delta phi: [(seed, Packing), ...]}.
+
+    Windows as in the module docstring; each check's note gives the exponent fitted in the other
+    window too, and the local slopes between neighbouring Delta phi are stored.
+    """
+    checks, parts = [], []
+    for (system, alpha), by_t in packings.items():
+        rows, singular = {}, 0
+        for t, lst in by_t.items():
+            rows[t] = []
+            for s, p in lst:
+                r = per_packing(p)
+                if r is None:
+                    singular += 1
+                else:
+                    rows[t].append((s, r))
+        n, d = next(iter(by_t.values()))[0][1].n, next(iter(by_t.values()))[0][1].dim
+        targets, seeds, tab, dropped = seed_table(rows, QUANTITIES)
+        bulk = fit_mask(targets, n, min_dphi_n2, max_dphi)                # G, G/K
+        affine = targets <= affine_max_dphi * (1 + 1e-9)                   # P, K, G_affine
+        stack = np.stack([tab[q] for q in QUANTITIES], axis=-1)          # (seeds, targets, quantities)
+        qi = {q: k for k, q in enumerate(QUANTITIES)}
+
+        def stat(t, swap=False):
+            m = t.mean(axis=0)
+            out = []
+            for q in EXPONENT:
+                f = (q in AFFINE_LIKE) != swap
+                out.append(slope(targets[affine if f else bulk], m[affine if f else bulk, qi[q]]))
+            f = bulk if not swap else affine & (m[:, qi["z"]] > 2 * d)
+            out.append(slope(m[f, qi["z"]] - 2 * d, m[f, qi["G"]] / m[f, qi["K"]]))
+            return np.array(out)
+
+        est, lo, hi, _ = bootstrap_joint(stack, stat, n_boot)
+        w_est, w_lo, w_hi, _ = bootstrap_joint(stack, lambda t: stat(t, True), n_boot)
+
+        def window(q):
+            f = affine if q in AFFINE_LIKE else bulk
+            return [float(targets[f].min()), float(targets[f].max())]
+
+        def other_note(k, q):
+            where = "in the bulk window" if q in AFFINE_LIKE else f"over Delta phi <= {affine_max_dphi:g}"
+            return f"; {where} instead: {w_est[k]:.3f} [{w_lo[k]:.3f}, {w_hi[k]:.3f}]"
+
+        regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(len(seeds)),
+                  "packings_dropped": dropped + singular,
+                  "G_negative_fraction_in_window": float(tab["G_negative"][:, bulk].mean())}
+        rules = {True: f"Delta phi <= {affine_max_dphi:g} (affine-dominated: no Delta phi N^2 condition)",
+                 False: f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g} (bulk window)"}
+        for k, q in enumerate(EXPONENT):
+            r = dict(regime, fit_delta_phi=window(q), fit_rule=rules[q in AFFINE_LIKE])
+            checks.append(make_check(f"moduli_{q}_exponent_a{alpha:g}", float(est[k]), float(lo[k]), float(hi[k]),
+                                     r, f"log-log slope of <{q}> against Delta phi; bootstrap over packings"
+                                     + other_note(k, q)))
+        checks.append(make_check(f"moduli_GK_dz_slope_a{alpha:g}", float(est[-1]), float(lo[-1]), float(hi[-1]),
+                                 dict(regime, fit_delta_phi=window("G"), fit_rule=rules[False]),
+                                 "log-log slope of <G>/<K> against <z> - 2d" + other_note(-1, "G")))
+        mean, sem = stack.mean(0), stack.std(0, ddof=1) / np.sqrt(len(seeds))
+        vars_ = {q: (("delta_phi",), mean[:, qi[q]], {"long_name": ATTRS[q][0], "units": ATTRS[q][1]})
+                 for q in QUANTITIES}
+        vars_.update({f"{q}_sem": (("delta_phi",), sem[:, qi[q]],
+                                   {"long_name": f"standard error of {q} over packings", "units": ATTRS[q][1]})
+                      for q in QUANTITIES})
+        vars_.update({f"{q}_exponent": ((), est[k], {"long_name": f"fitted exponent of {q}", "units": "1",
+                                                     "published": EXPONENT[q](alpha)})
+                      for k, q in enumerate(EXPONENT)})
+        vars_["GK_dz_slope"] = ((), est[-1], {"long_name": "slope of G/K against Delta z", "units": "1"})
+        with np.errstate(invalid="ignore", divide="ignore"):
+            local = np.diff(np.log(mean), axis=0) / np.diff(np.log(targets))[:, None]
+        vars_.update({f"{q}_local_slope": (("delta_phi_mid",), local[:, qi[q]],
+                                           {"long_name": f"d log {q} / d log Delta phi between neighbours",
+                                            "units": "1"}) for q in EXPONENT})
+        vars_["in_fit"] = (("delta_phi",), bulk.astype(np.int8),
+                           {"long_name": "point in the bulk window (fits of G, G/K)", "units": "1"})
+        vars_["in_affine_fit"] = (("delta_phi",), affine.astype(np.int8),
+                                  {"long_name": "point in the fits of P, K, G_affine", "units": "1"})
+        vars_["n_packings"] = ((), len(seeds), {"long_name": "packings averaged", "units": "1"})
+        vars_["N"] = ((), n, {"long_name": "number of particles", "units": "1"})
+        parts.append(xr.Dataset(vars_, coords={"delta_phi": targets,
+                                              "delta_phi_mid": np.sqrt(targets[1:] * targets[:-1])}).expand_dims(system=[system], alpha=[alpha]))
+    ds = xr.merge(parts, join="outer", compat="no_conflicts")
+    ds["delta_phi"].attrs.update(long_name="excess packing fraction phi - phi_c", units="1")
+    ds["alpha"].attrs.update(long_name="potential exponent", units="1")
+    return ds, checks

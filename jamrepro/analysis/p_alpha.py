@@ -1,0 +1,134 @@
+"""Figure "p_alpha": displacement angle distributions P(alpha) under compression and shear
+(review Sec. 3.5.4, Fig. 14; Ellenbroek et al. PRL 97, 258001 (2006), PRE 80, 061307 (2009)).
+
+Per packing and strain (compression; simple shears xy and yx pooled) the backbone contacts give
+u_par, u_perp and alpha = atan2(u_perp, u_par) in [0, pi] (:mod:`jamrepro.observables.nonaffine`).
+Typical values are means over contacts of |u_par| and u_perp, per unit strain.  The width of
+the peak at pi/2 is w = median over contacts of |alpha - pi/2| (near J |alpha - pi/2| ~ u_par/u_perp,
+so w ~ Delta z is the review's Eq. (15)).  Fits: slopes against Delta phi (u) or Delta z = z - 2d
+(w) over the bulk window.  The figure shows the Delta phi whose mean z is closest to each of
+``z_show`` (the review's 6.0, 4.5, 4.1).
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..observables.contacts import contact_network
+from ..observables.hessian import SingularResponseError
+from ..observables.moduli import strain_responses
+from ..observables.nonaffine import contact_displacements
+from .checks import make_check
+from .fits import bootstrap_joint
+from .tables import fit_mask, seed_table, slope
+
+ANGLE_BINS = 91          # odd: one bin is centred on pi/2
+EDGES = np.linspace(0.0, np.pi, ANGLE_BINS + 1)
+SCALARS = ("z", "u_par_shear", "u_perp_shear", "w_shear", "u_par_compression", "u_perp_compression",
+           "w_compression")
+
+
+def per_packing(p) -> dict | None:
+    net = contact_network(p)
+    try:
+        resp = strain_responses(p, net=net)
+    except SingularResponseError:
+        return None
+    shear = [contact_displacements(p, net, r) for k, r in resp.items() if k.startswith("shear_")]
+    comp = contact_displacements(p, net, resp["compression"], sign=-1.0)
+    a_s = np.concatenate([c.angle for c in shear])
+    out = {"z": net.z,
+           "u_par_shear": float(np.mean(np.abs(np.concatenate([c.u_par for c in shear])))),
+           "u_perp_shear": float(np.mean(np.concatenate([c.u_perp for c in shear]))),
+           "w_shear": float(np.median(np.abs(a_s - np.pi / 2))),
+           "u_par_compression": float(np.mean(np.abs(comp.u_par))),
+           "u_perp_compression": float(np.mean(comp.u_perp)),
+           "w_compression": float(np.median(np.abs(comp.angle - np.pi / 2)))}
+    hs, _ = np.histogram(a_s, EDGES)
+    hc, _ = np.histogram(comp.angle, EDGES)
+    out.update({f"hs{b}": float(hs[b]) for b in range(ANGLE_BINS)})
+    out.update({f"hc{b}": float(hc[b]) for b in range(ANGLE_BINS)})
+    return out
+
+
+def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
+    """``packings`` maps system -> {Delta phi: [(seed, Packing), ...]} (2D Hertzian)."""
+    keys = SCALARS + tuple(f"h{s}{b}" for s in "sc" for b in range(ANGLE_BINS))
+    centres = 0.5 * (EDGES[1:] + EDGES[:-1])
+    checks, parts = [], []
+    for system, by_t in packings.items():
+        rows, singular = {}, 0
+        for t, lst in by_t.items():
+            rows[t] = []
+            for s, p in lst:
+                r = per_packing(p)
+                if r is None:
+                    singular += 1
+                else:
+                    rows[t].append((s, r))
+        p0 = next(iter(by_t.values()))[0][1]
+        n, d, alpha = p0.n, p0.dim, p0.alpha
+        targets, seeds, tab, dropped = seed_table(rows, keys)
+        fit = fit_mask(targets, n, float(settings["min_dphi_n2"]), float(settings["max_dphi"]))
+        zmean = tab["z"].mean(0)
+        shown = [int(np.argmin(np.abs(zmean - zt))) for zt in settings["z_show"]]
+        peak_t = shown[int(np.argmin(settings["z_show"]))]
+        hs = np.stack([tab[f"hs{b}"] for b in range(ANGLE_BINS)], axis=-1)     # (S, T, bins)
+        hc = np.stack([tab[f"hc{b}"] for b in range(ANGLE_BINS)], axis=-1)
+        sc = np.stack([tab[k] for k in SCALARS], axis=-1)
+        qi = {k: i for i, k in enumerate(SCALARS)}
+        S = len(seeds)
+        flat = np.concatenate([sc.reshape(S, -1), hs[:, peak_t, :]], axis=1)   # rows = packings
+        nsc = sc.shape[1] * sc.shape[2]
+
+        def stat(t):
+            m = t[:, :nsc].reshape(-1, sc.shape[1], sc.shape[2]).mean(0)
+            dz = m[:, qi["z"]] - 2 * d
+            peak = centres[int(np.argmax(t[:, nsc:].sum(0)))]
+            return np.array([slope(dz[fit], m[fit, qi["w_shear"]]), peak]
+                            + [slope(targets[fit], m[fit, qi[k]]) for k in
+                               ("u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression")]
+                            + [slope(dz[fit], m[fit, qi["w_compression"]])])
+
+        est, lo, hi, _ = bootstrap_joint(flat, stat, n_boot)
+        regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": S,
+                  "packings_dropped": dropped + singular,
+                  "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())],
+                  "fit_rule": f"Delta phi N^2 >= {settings['min_dphi_n2']:g} and Delta phi <= "
+                              f"{settings['max_dphi']:g}"}
+        checks.append(make_check("p_alpha_width_slope", float(est[0]), float(lo[0]), float(hi[0]), regime,
+                                 "log-log slope of w = <median |alpha - pi/2|> (shear) against <z> - 2d; "
+                                 f"the same slope for compression is {est[6]:.3f} [{lo[6]:.3f}, {hi[6]:.3f}]"))
+        checks.append(make_check("p_alpha_shear_peak", float(est[1]), float(lo[1]), float(hi[1]),
+                                 dict(regime, delta_phi=float(targets[peak_t]), z=float(zmean[peak_t])),
+                                 f"centre of the highest of {ANGLE_BINS} bins of the pooled shear P(alpha)"))
+        for k, key in enumerate(("u_par_shear_exponent", "u_perp_shear_exponent", "u_par_compression_exponent",
+                                 "u_perp_compression_exponent")):
+            checks.append(make_check(key, float(est[2 + k]), float(lo[2 + k]), float(hi[2 + k]), regime,
+                                     "log-log slope against Delta phi of the mean over contacts, per unit strain"))
+        m = sc.mean(0)
+
+        def pdf(h):
+            tot = h.sum(0)
+            return tot / (tot.sum(axis=-1, keepdims=True) * np.diff(EDGES))
+
+        v = {k: (("delta_phi",), m[:, qi[k]], {"long_name": k.replace("_", " "), "units": "1" if k.startswith(("z", "w"))
+                                                  else "d_small per unit strain"}) for k in SCALARS}
+        v["p_alpha_shear"] = (("delta_phi", "angle"), pdf(hs), {"long_name": "P(alpha) under simple shear",
+                                                                "units": "rad^-1"})
+        v["p_alpha_compression"] = (("delta_phi", "angle"), pdf(hc), {"long_name": "P(alpha) under compression",
+                                                                      "units": "rad^-1"})
+        v["shown"] = (("delta_phi",), np.isin(np.arange(len(targets)), shown).astype(np.int8),
+                      {"long_name": "Delta phi shown in the figure (z closest to z_show)", "units": "1"})
+        v["in_fit"] = (("delta_phi",), fit.astype(np.int8), {"long_name": "point used in the fits", "units": "1"})
+        for k, name in enumerate(("w_slope", "shear_peak", "u_par_shear_exponent", "u_perp_shear_exponent",
+                                  "u_par_compression_exponent", "u_perp_compression_exponent",
+                                  "w_compression_slope")):
+            v[name] = ((), est[k], {"long_name": name.replace("_", " "), "units": "1"})
+        v["n_packings"] = ((), S, {"long_name": "packings averaged", "units": "1"})
+        v["N"] = ((), n, {"long_name": "number of particles", "units": "1"})
+        parts.append(xr.Dataset(v, coords={"delta_phi": targets, "angle": centres}).expand_dims(system=[system]))
+    ds = xr.merge(parts, join="outer", compat="no_conflicts")
+    ds["delta_phi"].attrs.update(long_name="excess packing fraction phi - phi_c", units="1")
+    ds["angle"].attrs.update(long_name="displacement angle alpha (bin centre)", units="rad")
+    return ds, checks

@@ -1,0 +1,38 @@
+"""Per-packing observables arranged as tables: rows = seeds, columns = Delta phi targets.
+
+Fits bootstrap over rows (packings), so a row must hold every column: seeds missing a target
+(unjammed or unconverged compression) are dropped and counted.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def seed_table(per_target: dict, keys) -> tuple[np.ndarray, np.ndarray, dict, int]:
+    """``per_target`` maps Delta phi -> [(seed, {key: value}), ...].
+
+    Returns (targets, seeds, {key: (seeds, targets) array}, number of seeds dropped).
+    """
+    targets = np.array(sorted(per_target))
+    seeds = sorted({s for rows in per_target.values() for s, _ in rows})
+    index = {s: k for k, s in enumerate(seeds)}
+    tab = {key: np.full((len(seeds), len(targets)), np.nan) for key in keys}
+    for t_i, t in enumerate(targets):
+        for s, row in per_target[t]:
+            for key in keys:
+                tab[key][index[s], t_i] = row[key]
+    good = np.all([~np.isnan(v).any(axis=1) for v in tab.values()], axis=0)
+    return targets, np.array(seeds)[good], {k: v[good] for k, v in tab.items()}, int((~good).sum())
+
+
+def fit_mask(targets: np.ndarray, n: int, min_dphi_n2: float, max_dphi: float) -> np.ndarray:
+    """Delta phi in the bulk-scaling window: Delta phi N^2 >= min_dphi_n2 and Delta phi <= max_dphi
+    (Goodrich, Liu, Nagel PRL 109, 095704 (2012))."""
+    return (targets >= min_dphi_n2 / n ** 2 * (1 - 1e-9)) & (targets <= max_dphi * (1 + 1e-9))
+
+
+def slope(x: np.ndarray, y: np.ndarray) -> float:
+    """Log-log least-squares slope; NaN unless every y > 0 (and x > 0)."""
+    if np.any(y <= 0) or np.any(x <= 0) or len(x) < 2:
+        return float("nan")
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
