@@ -12,8 +12,15 @@ if config.get("scale") == "paper":
     configfile: f"{workflow.basedir}/config/paper.yaml"
 validate(config, "config/schema.yaml")
 
-FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"]
+from jamrepro.pipeline import plan
+import yaml
+
+with open(f"{workflow.basedir}/config/paper.yaml") as _fh:
+    PAPER = yaml.safe_load(_fh)          # accuracy_cost marks the paper configuration on its curves
+
+FIGURES = plan.FIGURES
 SYSTEMS = config["systems"]
+GROUPS = plan.groups(config)
 
 wildcard_constraints:
     system="[a-z0-9]+-[a-z]+",
@@ -21,90 +28,20 @@ wildcard_constraints:
     n="[0-9]+",
     seed0="[0-9]+",
     seed1="[0-9]+",
-
-
-def chunk_size(n):
-    """Packings per ensemble job: ~chunk_work particles per job, between 4 and 100 packings."""
-    return max(4, min(100, config["chunk_work"] // int(n)))
-
-
-def chunks(kind, system, alpha, n, packings):
-    """Canonical chunk files covering the first `packings` seeds (rounded up to whole chunks)."""
-    c = chunk_size(n)
-    return [f"results/ensembles/{kind}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc"
-            for a in range(0, int(packings), c)]
-
-
-def job_name(path):
-    return path.split("/")[-2] + "_" + path.split("/")[-1].removesuffix(".nc")
-
-
-def phic_groups():
-    pw = config["phic_width"]
-    return {f"{s}|{n}": chunks("phic", s, pw["alpha"], n, k) for s, by_n in pw["packings"].items()
-            for n, k in by_n.items()}
-
-
-def dz_groups():
-    dz = config["dz_sqrt"]
-    return {f"{s}|{a:g}": chunks("dphi", s, a, v["n"], v["packings"]) for s, v in dz["systems"].items()
-            for a in dz["alphas"]}
-
-
-def ladder(system, alpha, n):
-    """The Delta phi values some figure needs from the (system, alpha, N) ensemble, and no others."""
-    need = set()
-    dz, gr, dos, mod, pa = (config[k] for k in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"))
-    if alpha in dz["alphas"] and dz["systems"].get(system, {}).get("n") == n:
-        need |= set(dz["delta_phi"])
-    if alpha == 2.0 and gr["systems"].get(system, {}).get("n") == n:
-        need |= set(gr["delta_phi"])
-    if alpha == 2.0 and dos["systems"].get(system, {}).get("n") == n:
-        need |= set(dos["delta_phi"])
-    if alpha in mod["alphas"] and mod["systems"].get(system, {}).get("n") == n:
-        need |= set(mod["delta_phi"])
-    if alpha == pa["alpha"] and pa["systems"].get(system, {}).get("n") == n:
-        need |= set(pa["delta_phi"])
-    return sorted(need)
-
-
-def gr_groups():
-    return {s: chunks("dphi", s, 2.0, v["n"], v["packings"]) for s, v in config["gr_divergence"]["systems"].items()}
-
-
-def dos_groups():
-    return {s: chunks("dphi", s, 2.0, v["n"], v["packings"]) for s, v in config["dos"]["systems"].items()}
-
-
-def moduli_groups():
-    m = config["moduli"]
-    return {f"{s}|{a:g}": chunks("dphi", s, a, v["n"], v["packings"]) for s, v in m["systems"].items()
-            for a in m["alphas"]}
-
-
-def p_alpha_groups():
-    pa = config["p_alpha"]
-    return {s: chunks("dphi", s, pa["alpha"], v["n"], v["packings"]) for s, v in pa["systems"].items()}
-
-
-GROUPS = {"phic_width": phic_groups(), "dz_sqrt": dz_groups(), "gr_divergence": gr_groups(),
-          "dos": dos_groups(), "moduli": moduli_groups(), "p_alpha": p_alpha_groups()}
+    tol="[0-9.e+-]+",
+    kind="phic|dphi|dphi-tol[0-9.e+-]+",
+    p="[0-9]+",
 
 
 def figure_deps(fig):
     """Benchmark job names of every job a figure's data depends on (for the cost table)."""
-    files = [f for fs in GROUPS[fig].values() for f in fs]
-    jobs = {job_name(f) for f in files}
-    jobs |= {job_name(f.replace("/dphi/", "/phic/")) for f in files if "/dphi/" in f}
-    return sorted(jobs | {f"{fig}_data"})
+    return [job for _, job in plan.figure_jobs(config, fig)]
 
 
-def benchmark_path(job):
-    producer = job if job.endswith("_data") else {"phic": "ensemble_phic", "dphi": "ensemble_dphi"}[job.split("_")[0]]
-    return f"results/benchmarks/{producer}/{job}.tsv"
+ALL_JOBS = sorted({rj for f in FIGURES for rj in plan.figure_jobs(config, f)})
 
 
-localrules: all, phic_width, dz_sqrt, gr_divergence, dos, moduli, p_alpha, summary
+localrules: all, phic_width, dz_sqrt, gr_divergence, dos, moduli, p_alpha, accuracy_cost, summary
 
 
 rule all:
@@ -134,7 +71,7 @@ rule ensemble_dphi:
     """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
     input: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
     output: "results/ensembles/dphi/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
-    params: delta_phi=lambda w: ladder(w.system, float(w.alpha), int(w.n)), tol=config["tol"]
+    params: delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n)), tol=config["tol"]
     threads: 1
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
@@ -144,16 +81,48 @@ rule ensemble_dphi:
     script: "jamrepro/pipeline/ensemble_dphi.py"
 
 
+rule ensemble_dphi_tol:
+    """The same compressions at a looser force tolerance (the accuracy_cost figure's tolerance knob)."""
+    input: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    output: "results/ensembles/dphi-tol{tol}/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=lambda w: float(w.tol)
+    threads: 1
+    resources:
+        mem_mb=lambda w: 500 + int(w.n) // 2,
+        runtime=lambda w: 10 + int(w.n) // 20,
+    log: "results/logs/ensemble_dphi_tol/{tol}_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.log"
+    benchmark: "results/benchmarks/ensemble_dphi_tol/dphi-tol{tol}_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.tsv"
+    script: "jamrepro/pipeline/ensemble_dphi.py"
+
+
+rule merge_ensemble:
+    """Chunks of one ensemble into one file, streamed chunk by chunk (never all in memory)."""
+    input: lambda w: plan.merged_inputs(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p))
+    output: "results/ensembles/merged/{kind}/{system}_a{alpha}_N{n}_p{p}.nc"
+    threads: 1
+    resources: mem_mb=1000, runtime=30
+    log: "results/logs/merge_ensemble/{kind}_{system}_a{alpha}_N{n}_p{p}.log"
+    benchmark: "results/benchmarks/merge_ensemble/merged-{kind}_{system}_a{alpha}_N{n}_p{p}.tsv"
+    script: "jamrepro/pipeline/merge.py"
+
+
 def figure_data_params(fig):
     return dict(figure=fig, scale=config["scale"], n_boot=config["n_boot"],
                 groups=json.dumps(GROUPS[fig], sort_keys=True),
-                settings=json.dumps(config[fig], sort_keys=True))
+                settings=json.dumps(config[fig], sort_keys=True),
+                # accuracy_cost re-runs other figures' analyses on subsets: it needs their settings
+                context=json.dumps({"config": dict(config), "paper": PAPER} if fig == "accuracy_cost" else {},
+                                   sort_keys=True))
 
 
 for _fig in FIGURES:
     rule:
         name: f"{_fig}_data"
-        input: lambda w, fig=_fig: [f for fs in GROUPS[fig].values() for f in fs]
+        input:
+            ensembles=list(GROUPS[_fig].values()),
+            # accuracy_cost reads the costs of its ensembles from the workflow's benchmark records
+            benchmarks=[plan.benchmark_path(r, j) for r, j in plan.figure_jobs(config, _fig)
+                        if not r.endswith("_data")] if _fig == "accuracy_cost" else [],
         output:
             nc=f"results/{_fig}.nc",
             check=f"results/{_fig}.check.json",
@@ -215,10 +184,18 @@ rule p_alpha:
     script: "figures/p_alpha.py"
 
 
+rule accuracy_cost:
+    input: nc="results/accuracy_cost.nc"
+    output:
+        pdf="figures/accuracy_cost.pdf",
+        png=report("figures/accuracy_cost.png", category="figures", caption="report/accuracy_cost.rst"),
+    script: "figures/accuracy_cost.py"
+
+
 rule summary:
     """Cost (CPU s, peak memory from the benchmark records) and checks of every figure."""
     input:
-        benchmarks=[benchmark_path(j) for j in sorted({j for f in FIGURES for j in figure_deps(f)})],
+        benchmarks=[plan.benchmark_path(r, j) for r, j in ALL_JOBS],
         checks=expand("results/{fig}.check.json", fig=FIGURES),
     output: nc="results/summary.nc", txt=report("results/summary.txt", category="summary")
     params: deps={f: figure_deps(f) for f in FIGURES}, scale=config["scale"]

@@ -49,3 +49,23 @@ p_alpha:
   z_show: [6.0, 4.5, 4.1]
   min_dphi_n2: 100.0
   max_dphi: 0.1
+accuracy_cost:            # knobs turned one at a time on the workflow's own ensembles
+  n_boot: 500
+  dz:
+    system: 2d-bi
+    alpha: 2.0
+    n: 1024
+    packings: [12, 25, 50, 100]
+    sizes: [256, 512, 1024]
+    size_packings: 100
+    min_delta_phi: [3.0e-2, 1.0e-2, 3.0e-3, 1.0e-3]
+    tols: [1.0e-4, 1.0e-6, 1.0e-9]
+    tol_packings: 50
+  phic:
+    system: 2d-bi
+    fractions: [0.125, 0.25, 0.5, 1.0]
+    n_max: [128, 256, 512, 1024]
+  moduli:
+    system: 2d-bi
+    alpha: 2.5
+    packings: [12, 25, 50, 100]

@@ -51,3 +51,23 @@ p_alpha:
   z_show: [6.0, 4.5, 4.1]
   min_dphi_n2: 100.0
   max_dphi: 0.1
+accuracy_cost:            # knobs turned one at a time on the workflow's own ensembles
+  n_boot: 1000
+  dz:
+    system: 2d-bi
+    alpha: 2.0
+    n: 256
+    packings: [4, 8, 16, 32]
+    sizes: [64, 128, 256]
+    size_packings: 32
+    min_delta_phi: [3.0e-2, 1.0e-2, 3.0e-3, 1.0e-3]
+    tols: [1.0e-4, 1.0e-6, 1.0e-9]
+    tol_packings: 16
+  phic:
+    system: 2d-bi
+    fractions: [0.125, 0.25, 0.5, 1.0]
+    n_max: [64, 128, 256]
+  moduli:
+    system: 2d-bi
+    alpha: 2.5
+    packings: [4, 8, 16, 32]

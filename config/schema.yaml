@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
 required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt, gr_divergence, dos, moduli,
-           p_alpha]
+           p_alpha, accuracy_cost]
 properties:
   scale: {type: string, enum: [quick, paper]}
   tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
@@ -89,6 +89,28 @@ properties:
       z_show: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
+  accuracy_cost:
+    type: object
+    required: [n_boot, dz, phic, moduli]
+    properties:
+      n_boot: {type: integer, minimum: 50}
+      dz:
+        type: object
+        required: [system, alpha, n, packings, sizes, size_packings, min_delta_phi, tols, tol_packings]
+        properties:
+          packings: {type: array, items: {type: integer, minimum: 2}, minItems: 3}
+          sizes: {type: array, items: {type: integer, minimum: 16}, minItems: 2}
+          min_delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2}
+          tols: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      phic:
+        type: object
+        required: [system, fractions, n_max]
+        properties:
+          fractions: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2}
+          n_max: {type: array, items: {type: integer}, minItems: 2}
+      moduli:
+        type: object
+        required: [system, alpha, packings]
 $defs:
   ensemble:
     type: object

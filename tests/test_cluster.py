@@ -9,8 +9,9 @@ import numpy as np
 from jamrepro.io.netcdf import open_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGETS = ["results/ensembles/phic/2d-bi_a2_N16_s0-100.nc",        # two independent jobs and a
-           "results/ensembles/dphi/2d-bi_a2_N256_s0-16.nc"]        # dependent one (phic -> dphi)
+TARGETS = ["results/ensembles/phic/2d-bi_a2_N16_s0-100.nc",        # two independent jobs and a chain
+           "results/ensembles/dphi/2d-bi_a2_N256_s0-16.nc",        # of dependent ones:
+           "results/ensembles/merged/dphi/2d-bi_a2_N256_p16.nc"]   # phic -> dphi -> merge
 
 
 def _run(workdir: Path, *executor):

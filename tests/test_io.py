@@ -66,3 +66,61 @@ def test_failed_seed_is_skipped_and_listed(monkeypatch, tmp_path):
     assert ds.attrs["failed_seeds"].tolist() == [1]
     write_ensemble(ds, tmp_path / "f.nc")
     assert np.atleast_1d(open_dataset(tmp_path / "f.nc").attrs["failed_seeds"]).tolist() == [1]
+
+
+def test_merge_streams_chunks_identically(tmp_path):
+    """merge_chunks == concatenation in memory, variable by variable, attributes included; chunks
+    of different ensembles are refused."""
+    import xarray as xr
+
+    from jamrepro.io.ensemble import merge_chunks, open_ensembles, open_lazily
+    paths = []
+    for seeds in ([0, 1], [2, 3]):
+        ds = make_ensemble(16, 2, seeds, protocol="delta_phi", values=[1e-3, 1e-1])
+        paths.append(tmp_path / f"c{seeds[0]}.nc")
+        write_ensemble(ds, paths[-1])
+    merged = merge_chunks(paths, tmp_path / "m.nc")
+    a, b = open_ensembles(paths), open_lazily(merged)
+    assert b.sizes["packing"] == a.sizes["packing"] == 8
+    for v in list(a.data_vars) + ["packing"]:
+        assert np.array_equal(a[v].values, b[v].values, equal_nan=True), v
+        assert set(a[v].attrs) == set(b[v].attrs), v
+    assert list(b.attrs["seed"]) == [0, 1, 2, 3]
+    src = xr.open_dataset(paths[0])
+    assert bool(b.position.encoding.get("zlib")) == bool(src.position.encoding.get("zlib"))   # compression kept
+    other = make_ensemble(16, 2, [5], protocol="delta_phi", values=[1e-2])
+    write_ensemble(other, tmp_path / "other.nc")
+    with pytest.raises(ValueError, match="Delta phi list"):
+        merge_chunks([paths[0], tmp_path / "other.nc"], tmp_path / "bad.nc")
+    assert not (tmp_path / "bad.nc").exists()
+    with pytest.raises(ValueError, match="at least one"):
+        merge_chunks([], tmp_path / "none.nc")
+
+
+def test_paper_plan_is_consistent():
+    """The paper-scale plan: every figure's merged ensembles are whole chunks, Delta phi
+    ensembles carry the ladder their figures need, and no 2D figure reads 3D data."""
+    from pathlib import Path
+
+    import yaml
+
+    from jamrepro.pipeline import plan
+    root = Path(__file__).resolve().parents[1]
+    for scale in ("quick", "paper"):
+        cfg = yaml.safe_load((root / "config" / f"{scale}.yaml").read_text())
+        for fig, grp in plan.groups(cfg).items():
+            for path in grp.values():
+                kind, system, alpha, n, p = plan.parse_merged(path)
+                assert p % plan.chunk_size(cfg, n) == 0
+                if kind == "dphi":
+                    assert plan.ladder(cfg, system, alpha, n), (fig, path)
+                if fig in ("moduli", "p_alpha"):
+                    assert system.startswith("2d"), (fig, path)
+                if fig == "dos":
+                    assert system.startswith("3d") and alpha == 2.0
+            assert (f"{fig}_data", f"{fig}_data") in plan.figure_jobs(cfg, fig)
+        # the moduli ladder holds every Delta phi the moduli figure asks for
+        m = cfg["moduli"]
+        for s, v in m["systems"].items():
+            for a in m["alphas"]:
+                assert set(m["delta_phi"]) <= set(plan.ladder(cfg, s, a, v["n"]))

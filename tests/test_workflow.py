@@ -8,11 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"]
+FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
 
 # Checks that deviate from the published value at quick scale for a physical reason, with the
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.
@@ -112,3 +113,22 @@ def test_summary(workflow):
     s = xr.open_dataset(ROOT / "results" / "summary.nc")
     assert set(s.figure.values) == set(FIGURES)
     assert (s.cpu_time > 0).all() and (s.peak_memory > 0).all()
+
+
+def test_accuracy_cost_uses_benchmark_records(workflow):
+    """The accuracy_cost figure turns at least three knobs, its costs come from the benchmark
+    records (the phi_c packings knob at fraction 1 costs exactly the phi_c chunk jobs' CPU), and
+    more packings cost proportionally more."""
+    import pandas as pd
+    ds = xr.open_dataset(ROOT / "results" / "accuracy_cost.nc")
+    dz = ds.where(ds.check == "dz_exponent", drop=True)
+    assert len(set(dz.knob.values)) >= 3
+    pk = dz.where(dz.knob == "packings", drop=True)
+    per = pk.cost.values / pk.setting.values
+    assert np.allclose(per, per[0], rtol=1e-12)
+    full_at = (ds.check.values == "phic_width_omega") & (ds.knob.values == "packings") & (ds.setting.values == 1.0)
+    full_cost = float(ds.cost.values[full_at][0])
+    cpu = sum(float(pd.read_csv(f, sep="\t")["cpu_time"].iloc[0])
+              for f in (ROOT / "results" / "benchmarks" / "ensemble_phic").glob("phic_2d-bi_a2_N*_s*.tsv")
+              if int(f.stem.split("_N")[1].split("_")[0]) in (16, 32, 64, 128, 256))
+    assert full_cost == pytest.approx(cpu, rel=1e-9)

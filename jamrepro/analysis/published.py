@@ -134,3 +134,8 @@ TABLE["u_perp_compression_exponent"] = Published(
     -0.3, None, "2D Hertzian discs", ELLENBROEK_2009 + "; review Sec. 3.5.4", 0.10,
     "the review gives no error, only 'close to Delta phi^-0.3' and 'no simple scaling'; 0.1 is the gap "
     "between -0.3 and the shear value -0.25 doubled", "V-q")
+TABLE["ci_cost_slope"] = Published(
+    "ci_cost_slope", "slope of log(95 % half-width) against log(CPU s) as packings are added", -0.5, None,
+    "any ensemble average with independent packings", "central limit theorem (standard error ~ n^(-1/2))",
+    0.15, "four points from 4 to 32 packings, each half-width itself a bootstrap estimate; small "
+    "ensembles (4 packings) understate it", "D")

@@ -14,7 +14,10 @@ from __future__ import annotations
 
 import json
 import logging
+import os
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -229,3 +232,76 @@ def packings_by_target(ds: xr.Dataset, targets) -> dict:
                              & (ds.converged.values == 1))
         out[float(t)] = [(int(ds.seed.values[k]), packing_from_dataset(ds, int(k))) for k in sel]
     return out
+
+
+def merge_chunks(paths, out) -> Path:
+    """Concatenate ensemble chunks along ``packing`` into ``out``, one chunk at a time.
+
+    Streams with netCDF4 onto an unlimited ``packing`` dimension, so memory stays at one chunk
+    (paper-scale ensembles need not fit in memory); every variable keeps its attributes and
+    compression.  The chunks must come from one ensemble: same dimension, alpha, N, protocol
+    and Delta phi list (else ValueError).  Seeds and failed seeds are concatenated into the
+    attributes, ``packing`` is renumbered, and the file is written atomically.
+    """
+    import netCDF4
+
+    paths = [str(p) for p in paths]
+    if not paths:
+        raise ValueError("merge_chunks needs at least one chunk")
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+    os.close(fd)
+    same = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance")
+    try:
+        with netCDF4.Dataset(paths[0]) as first, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
+            first.set_auto_mask(False)             # raw values: NaN stays NaN, fill values are not applied
+            dst.set_auto_mask(False)
+            for name, dim in first.dimensions.items():
+                dst.createDimension(name, None if name == "packing" else len(dim))
+            for name, var in first.variables.items():
+                f = var.filters() or {}
+                fill = var.getncattr("_FillValue") if "_FillValue" in var.ncattrs() else False
+                v = dst.createVariable(name, var.dtype, var.dimensions, zlib=bool(f.get("zlib")),
+                                       complevel=int(f.get("complevel") or 4), shuffle=bool(f.get("shuffle")),
+                                       fill_value=fill)
+                v.setncatts({k: var.getncattr(k) for k in var.ncattrs() if k != "_FillValue"})
+                if "packing" not in var.dimensions:
+                    v[:] = var[:]
+            dst.setncatts({k: first.getncattr(k) for k in first.ncattrs()})
+            ref = {k: first.getncattr(k) for k in same if k in first.ncattrs()}
+            ref_values = json.loads(first.getncattr("parameters")).get("values")
+            offset, seeds, failed = 0, [], []
+            for path in paths:
+                with netCDF4.Dataset(path) as src:
+                    src.set_auto_mask(False)
+                    for k, v in ref.items():
+                        if not np.array_equal(np.atleast_1d(src.getncattr(k)), np.atleast_1d(v)):
+                            raise ValueError(f"chunk {path} differs from {paths[0]} in {k!r}")
+                    if json.loads(src.getncattr("parameters")).get("values") != ref_values:
+                        raise ValueError(f"chunk {path} has another Delta phi list than {paths[0]}")
+                    if src.dimensions["particle"].size != first.dimensions["particle"].size:
+                        raise ValueError(f"chunk {path} has another N than {paths[0]}")
+                    m = src.dimensions["packing"].size
+                    for name, var in src.variables.items():
+                        if "packing" in var.dimensions:
+                            dst.variables[name][offset:offset + m] = var[:]
+                    seeds.append(np.atleast_1d(src.getncattr("seed")))
+                    if "failed_seeds" in src.ncattrs():
+                        failed.append(np.atleast_1d(src.getncattr("failed_seeds")))
+                    offset += m
+            dst.variables["packing"][:] = np.arange(offset)
+            dst.setncattr("seed", np.concatenate(seeds))
+            if failed:
+                dst.setncattr("failed_seeds", np.concatenate(failed))
+            dst.setncattr("merged_from", json.dumps([Path(p).name for p in paths]))
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return out
+
+
+def open_lazily(path) -> xr.Dataset:
+    """A merged ensemble opened without loading it (packings are read as they are used)."""
+    return xr.open_dataset(path, engine="netcdf4")

@@ -1,0 +1,199 @@
+"""Figure "accuracy_cost": what a check's confidence costs in CPU time.
+
+For three checks (Delta z exponent, phi_c width exponent Omega, Hertzian shear-modulus exponent)
+the check is re-measured on subsets of the workflow's own ensembles while one knob is turned at a
+time: packings per point, N (or the largest N), the smallest Delta phi reached, and the force
+tolerance of the compressions.  Each point records the 95 % half-width, the deviation from the
+published value and the CPU seconds its packings cost, taken from the workflow's ``benchmark:``
+records (chunk CPU time per packing; a Delta phi ladder's CPU is split over its targets in
+proportion to the per-packing wall times stored in the ensemble).  With more packings the
+half-width should fall as cost^(-1/2); the check below fits that slope.
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from . import dz_sqrt, moduli, phic_width
+from .checks import make_check
+
+
+SUBSETS = 6       # random subsets averaged per point when fewer packings than the pool are used
+
+
+def _first_seeds(ds: xr.Dataset, k: int) -> xr.Dataset:
+    seeds = np.unique(ds.seed.values)[:k]
+    return ds.isel(packing=np.flatnonzero(np.isin(ds.seed.values, seeds))).load()
+
+
+def _subsets(ds: xr.Dataset, k: int, seed: int) -> list[xr.Dataset]:
+    """SUBSETS random sets of k seeds (the whole pool once when k covers it): the half-width of one
+    small subset is itself noisy, its mean over subsets is what a user with k packings can expect."""
+    pool = np.unique(ds.seed.values)
+    if k >= pool.size:
+        return [ds.load()]
+    rng = np.random.default_rng(seed)
+    return [ds.isel(packing=np.flatnonzero(np.isin(ds.seed.values, rng.choice(pool, k, replace=False)))).load()
+            for _ in range(SUBSETS)]
+
+
+def _mean_check(checks: list[dict]) -> dict:
+    """Mean measured value, half-width and deviation over subsets (as one check-like record)."""
+    hw = [c["ci_halfwidth"] for c in checks if c["ci_halfwidth"] is not None]
+    with np.errstate(all="ignore"):
+        return dict(checks[0], measured=float(np.nanmean([c["measured"] for c in checks])),
+                    deviation=float(np.nanmean([c["deviation"] for c in checks])),
+                    ci_halfwidth=float(np.nanmean(hw)) if hw else None)
+
+
+def _pick(checks, key, system=None):
+    for c in checks:
+        if c["key"] == key and (system is None or c["regime"].get("system") == system):
+            return c
+    raise KeyError(key)
+
+
+def _point(rows, check, knob, setting, cost, c, quick=False):
+    hw = c["ci_halfwidth"] if c["ci_halfwidth"] is not None else np.nan
+    rows.append(dict(check=check, knob=knob, setting=float(setting), cost=float(cost), halfwidth=float(hw),
+                     deviation=float(c["deviation"]), measured=float(c["measured"]),
+                     published=float(c["published"]), quick=int(quick)))
+
+
+def _power(ns, costs):
+    """CPU s per packing = c N^x, least squares in log; returns a function of N and x."""
+    x, lc = np.polyfit(np.log(ns), np.log(costs), 1)
+    return (lambda n: float(np.exp(lc) * n ** x)), float(x)
+
+
+def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict) -> dict:
+    """Extrapolated paper-scale cost of each check and the half-width it should reach there,
+    following the statistical line hw ~ cost^(-1/2) from the quick configuration's point.
+
+    Per-packing costs at the paper N come from power laws fitted over the quick sizes (dz and
+    moduli: the Delta z ensembles at N = 64..256; phi_c: every phi_c size)."""
+    dzs = settings["dz"]
+    dz_cpp, x_dz = _power(dzs["sizes"], [cost[f"dz|N{n}"] for n in dzs["sizes"]])
+    ph_n = sorted(int(k.split("|")[1]) for k in cost if k.startswith("phic|") and k.count("|") == 1)
+    ph_cpp, x_ph = _power(ph_n, [cost[f"phic|{n}"] for n in ph_n])
+    sysd, sysm = dzs["system"], settings["moduli"]["system"]
+    pd_, pm = paper["dz_sqrt"]["systems"][sysd], paper["moduli"]["systems"][sysm]
+    out = {"dz_exponent": pd_["packings"] * dz_cpp(pd_["n"]),
+           "phic_width_omega": sum(k * ph_cpp(int(n)) for n, k in paper["phic_width"]["packings"][sysd].items()),
+           f"moduli_G_exponent_a{float(settings['moduli']['alpha']):g}":
+               pm["packings"] * cost["moduli"] * (pm["n"] / 256.0) ** x_dz}
+    marks = {}
+    for chk, c_p in out.items():
+        q = [r for r in rows if r["check"] == chk and r["quick"] and r["knob"] == "packings"][0]
+        marks[chk] = (c_p, q["halfwidth"] * (c_p / q["cost"]) ** -0.5)
+    marks["_exponents"] = {"dz_cost_vs_N": x_dz, "phic_cost_vs_N": x_ph}
+    return marks
+
+
+def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, packings_of, n_boot: int = 300,
+            paper: dict | None = None):
+    """``ens``: label -> ensemble (see ``pipeline.plan.groups``); ``cost``: label -> CPU s per packing
+    (its phi_c search included); ``share``: label -> {Delta phi: fraction of the ladder's CPU};
+    ``quick``: the quick configuration's settings of each knob; ``packings_of(ds, t)``: the
+    jammed, converged (seed, Packing) pairs at Delta phi t."""
+    rows = []
+    dzs = settings["dz"]
+    system, alpha = dzs["system"], float(dzs["alpha"])
+    dz_set = quick["dz_settings"]
+
+    def dz_check(ds, min_dphi_n2=dz_set["min_dphi_n2"]):
+        ds = ds.where(ds.delta_phi_target.isin(dz_set["delta_phi"]), drop=True)
+        _, cs = dz_sqrt.analyze({(system, alpha): ds}, float(min_dphi_n2), float(dz_set["max_dphi"]), n_boot)
+        return _pick(cs, "dz_exponent")
+
+    base = ens[f"dz|N{dzs['n']}"]
+    lab = f"dz|N{dzs['n']}"
+    for k in dzs["packings"]:
+        _point(rows, "dz_exponent", "packings", k, k * cost[lab],
+               _mean_check([dz_check(sub) for sub in _subsets(base, k, seed=k)]), quick=k == quick["dz_packings"])
+    for n in dzs["sizes"]:
+        lab_n = f"dz|N{n}"
+        k = dzs["size_packings"]
+        _point(rows, "dz_exponent", "N", n, k * cost[lab_n], dz_check(_first_seeds(ens[lab_n], k)),
+               quick=n == quick["dz_n"] and k == quick["dz_packings"])
+    k = dzs["packings"][-1]
+    sub = _first_seeds(base, k)
+    phic_pp = cost[f"{lab}|phic"]
+    for m in dzs["min_delta_phi"]:
+        kept = sub.where(sub.delta_phi_target >= m * (1 - 1e-9), drop=True)
+        frac = sum(v for t, v in share[lab].items() if t >= m * (1 - 1e-9) and t in dz_set["delta_phi"])
+        c = dz_check(kept, min_dphi_n2=0.0) if m >= dz_set["min_dphi_n2"] / dzs["n"] ** 2 else dz_check(kept)
+        _point(rows, "dz_exponent", "smallest_delta_phi", m, k * (phic_pp + (cost[lab] - phic_pp) * frac), c)
+    for t in dzs["tols"]:
+        lab_t = f"dz|tol{t:.0e}"
+        k_t = dzs["tol_packings"]
+        _point(rows, "dz_exponent", "force_tolerance", t, k_t * cost[lab_t], dz_check(_first_seeds(ens[lab_t], k_t)))
+    _point(rows, "dz_exponent", "force_tolerance", quick["tol"], dzs["tol_packings"] * cost[lab],
+           dz_check(_first_seeds(base, dzs["tol_packings"])))
+
+    ph = settings["phic"]
+    by_n = {int(label.split("|")[1]): ds for label, ds in ens.items() if label.startswith("phic|")}
+    for f in ph["fractions"]:
+        ks = {n: max(4, int(round(f * np.unique(ds.seed.values).size))) for n, ds in by_n.items()}
+        draws = {n: _subsets(ds, ks[n], seed=n + int(1000 * f)) for n, ds in by_n.items()}
+        cs = [_pick(phic_width.analyze({ph["system"]: {n: draws[n][r % len(draws[n])] for n in by_n}}, n_boot)[1],
+                    "phic_width_omega") for r in range(max(len(v) for v in draws.values()))]
+        _point(rows, "phic_width_omega", "packings", f, sum(ks[n] * cost[f"phic|{n}"] for n in by_n),
+               _mean_check(cs), quick=f == 1.0)
+    for n_max in ph["n_max"]:
+        subs = {n: ds.load() for n, ds in by_n.items() if n <= n_max}
+        c = _pick(phic_width.analyze({ph["system"]: subs}, n_boot)[1], "phic_width_omega")
+        _point(rows, "phic_width_omega", "N", n_max,
+               sum(np.unique(s.seed.values).size * cost[f"phic|{n}"] for n, s in subs.items()), c,
+               quick=n_max == max(by_n))
+
+    ms = settings["moduli"]
+    mod_set = quick["moduli_settings"]
+    mds = ens["moduli"]
+    key = f"moduli_G_exponent_a{float(ms['alpha']):g}"
+    for k in ms["packings"]:
+        cs = []
+        for sub in _subsets(mds, k, seed=k):
+            packs = {(ms["system"], float(ms["alpha"])): {float(t): packings_of(sub, t) for t in mod_set["delta_phi"]}}
+            cs.append(_pick(moduli.analyze(packs, float(mod_set["min_dphi_n2"]), float(mod_set["max_dphi"]),
+                                           float(mod_set["affine_max_dphi"]), n_boot)[1], key))
+        _point(rows, key, "packings", k, k * cost["moduli"], _mean_check(cs), quick=k == quick["moduli_packings"])
+
+    data = xr.Dataset(
+        {"cost": (("point",), [r["cost"] for r in rows], {"long_name": "CPU time of the packings used", "units": "s"}),
+         "halfwidth": (("point",), [r["halfwidth"] for r in rows],
+                       {"long_name": "half-width of the 95 % bootstrap interval", "units": "1"}),
+         "deviation": (("point",), [r["deviation"] for r in rows],
+                       {"long_name": "measured minus published", "units": "1"}),
+         "measured": (("point",), [r["measured"] for r in rows], {"long_name": "measured value", "units": "1"}),
+         "published": (("point",), [r["published"] for r in rows], {"long_name": "published value", "units": "1"}),
+         "setting": (("point",), [r["setting"] for r in rows], {"long_name": "knob setting", "units": "1"}),
+         "quick": (("point",), [r["quick"] for r in rows],
+                   {"long_name": "1 where the knob sits at the quick configuration", "units": "1"})},
+        coords={"check": (("point",), [r["check"] for r in rows]), "knob": (("point",), [r["knob"] for r in rows])})
+    if paper is not None:
+        marks = paper_marks(rows, cost, paper, settings)
+        names = [k for k in marks if not k.startswith("_")]
+        data = data.assign_coords(check_name=names)
+        data["paper_cost"] = (("check_name",), [marks[k][0] for k in names],
+                              {"long_name": "paper-scale CPU s of the check's packings, extrapolated in N", "units": "s"})
+        data["paper_halfwidth"] = (("check_name",), [marks[k][1] for k in names],
+                                   {"long_name": "half-width expected at paper scale (statistical line from quick)",
+                                    "units": "1"})
+        data.attrs["paper_cost_exponents"] = str(marks["_exponents"])
+    # statistics: half-width against cost along each check's packings knob
+    checks = []
+    for chk in dict.fromkeys(r["check"] for r in rows):
+        sel = [r for r in rows if r["check"] == chk and r["knob"] == "packings"]
+        x, y = np.log([r["cost"] for r in sel]), np.log([r["halfwidth"] for r in sel])
+        (b, _), cov = np.polyfit(x, y, 1, cov=True)
+        se = float(np.sqrt(cov[0, 0]))
+        regime = {"system": settings["dz"]["system"] if chk == "dz_exponent" else settings["phic"]["system"],
+                  "check": chk, "settings": [r["setting"] for r in sel],
+                  "fit": "log half-width against log CPU s, least squares; interval slope +- 2 standard errors",
+                  "subsets": f"mean over {SUBSETS} random subsets below the full pool"}
+        checks.append(make_check("ci_cost_slope", float(b), float(b - 2 * se), float(b + 2 * se), regime,
+                                 f"{chk}: 95 % half-width against the CPU seconds of its packings"))
+        data[f"ci_cost_slope_{chk}"] = ((), b, {"long_name": f"slope of log half-width against log cost, {chk}",
+                                               "units": "1"})
+    return data, checks

@@ -1,0 +1,137 @@
+"""The workflow's plan as plain functions of the config: canonical seed chunks, the Delta phi
+ladder of every shared ensemble, the merged ensemble each figure reads, and the jobs each figure
+depends on (for the cost table).  The Snakefile and ``benchmarks/cost_table.py`` both use it, so
+the paper-scale job list can be costed without running it.
+
+File names:
+  chunk   results/ensembles/{kind}/{system}_a{alpha:g}_N{n}_s{a}-{b}.nc      (kind: phic, dphi, dphi-tol<t>)
+  merged  results/ensembles/merged/{kind}/{system}_a{alpha:g}_N{n}_p{k}.nc   (the first k seeds)
+"""
+from __future__ import annotations
+
+import math
+
+FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
+
+
+def chunk_size(config: dict, n) -> int:
+    """Packings per ensemble job: ~chunk_work particles per job, between 4 and 100 packings."""
+    return max(4, min(100, int(config["chunk_work"]) // int(n)))
+
+
+def covered(config: dict, n, packings) -> int:
+    """Packings in the whole chunks that cover the first ``packings`` seeds."""
+    c = chunk_size(config, n)
+    return c * math.ceil(int(packings) / c)
+
+
+def chunks(config: dict, kind: str, system: str, alpha, n, packings) -> list[str]:
+    """Canonical chunk files covering the first ``packings`` seeds (rounded up to whole chunks)."""
+    c = chunk_size(config, n)
+    return [f"results/ensembles/{kind}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc"
+            for a in range(0, int(packings), c)]
+
+
+def merged(config: dict, kind: str, system: str, alpha, n, packings) -> str:
+    return (f"results/ensembles/merged/{kind}/{system}_a{float(alpha):g}_N{int(n)}_p"
+            f"{covered(config, n, packings)}.nc")
+
+
+def merged_inputs(config: dict, kind: str, system: str, alpha, n, p) -> list[str]:
+    """Chunk files a merged ensemble is made of (its name carries p, a whole number of chunks)."""
+    return chunks(config, kind, system, alpha, n, p)
+
+
+def ladder(config: dict, system: str, alpha: float, n: int) -> list[float]:
+    """The Delta phi values some figure needs from the (system, alpha, N) ensemble, and no others."""
+    need = set()
+    dz, gr, dos, mod, pa = (config[k] for k in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"))
+    if alpha in dz["alphas"] and dz["systems"].get(system, {}).get("n") == n:
+        need |= set(dz["delta_phi"])
+    if alpha == 2.0 and gr["systems"].get(system, {}).get("n") == n:
+        need |= set(gr["delta_phi"])
+    if alpha == 2.0 and dos["systems"].get(system, {}).get("n") == n:
+        need |= set(dos["delta_phi"])
+    if alpha in mod["alphas"] and mod["systems"].get(system, {}).get("n") == n:
+        need |= set(mod["delta_phi"])
+    if alpha == pa["alpha"] and pa["systems"].get(system, {}).get("n") == n:
+        need |= set(pa["delta_phi"])
+    ac = config["accuracy_cost"]["dz"]
+    if system == ac["system"] and alpha == ac["alpha"] and n in ac["sizes"]:
+        need |= set(dz["delta_phi"])
+    return sorted(need)
+
+
+def tol_kind(tol: float) -> str:
+    return f"dphi-tol{tol:.0e}"
+
+
+def groups(config: dict) -> dict:
+    """figure -> {label: merged ensemble file}."""
+    def m(kind, s, a, n, k):
+        return merged(config, kind, s, a, n, k)
+    pw, dz, gr, dos, mod, pa = (config[k] for k in ("phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli",
+                                                    "p_alpha"))
+    ac = config["accuracy_cost"]
+    acc = {f"dz|N{n}": m("dphi", ac["dz"]["system"], ac["dz"]["alpha"], n,
+                         ac["dz"]["packings"][-1] if n == ac["dz"]["n"] else ac["dz"]["size_packings"])
+           for n in ac["dz"]["sizes"]}
+    acc.update({f"dz|tol{t:.0e}": m(tol_kind(t), ac["dz"]["system"], ac["dz"]["alpha"], ac["dz"]["n"],
+                                    ac["dz"]["tol_packings"]) for t in ac["dz"]["tols"]})
+    acc.update({f"phic|{n}": m("phic", ac["phic"]["system"], pw["alpha"], n, k)
+                for n, k in pw["packings"][ac["phic"]["system"]].items()})
+    acc["moduli"] = m("dphi", ac["moduli"]["system"], ac["moduli"]["alpha"], mod["systems"][ac["moduli"]["system"]]["n"],
+                      ac["moduli"]["packings"][-1])
+    return {
+        "phic_width": {f"{s}|{n}": m("phic", s, pw["alpha"], n, k) for s, by_n in pw["packings"].items()
+                       for n, k in by_n.items()},
+        "dz_sqrt": {f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in dz["systems"].items()
+                    for a in dz["alphas"]},
+        "gr_divergence": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in gr["systems"].items()},
+        "dos": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in dos["systems"].items()},
+        "moduli": {f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in mod["systems"].items()
+                   for a in mod["alphas"]},
+        "p_alpha": {s: m("dphi", s, pa["alpha"], v["n"], v["packings"]) for s, v in pa["systems"].items()},
+        "accuracy_cost": acc,
+    }
+
+
+def parse_merged(path: str) -> tuple[str, str, float, int, int]:
+    """(kind, system, alpha, N, packings) of a merged ensemble file name."""
+    kind = path.split("/")[-2]
+    stem = path.split("/")[-1].removesuffix(".nc")
+    system, a, n, p = stem.split("_")
+    return kind, system, float(a[1:]), int(n[1:]), int(p[1:])
+
+
+def producer(kind: str) -> str:
+    return "ensemble_phic" if kind == "phic" else ("ensemble_dphi" if kind == "dphi" else "ensemble_dphi_tol")
+
+
+def chunk_job(path: str) -> tuple[str, str]:
+    """(rule, benchmark job name) of a chunk file."""
+    kind = path.split("/")[-2]
+    return producer(kind), kind + "_" + path.split("/")[-1].removesuffix(".nc")
+
+
+def merge_job(path: str) -> tuple[str, str]:
+    return "merge_ensemble", "merged-" + path.split("/")[-2] + "_" + path.split("/")[-1].removesuffix(".nc")
+
+
+def figure_jobs(config: dict, fig: str) -> list[tuple[str, str]]:
+    """(rule, job) of every job a figure's data depends on: chunks (a Delta phi chunk also needs
+    its phi_c chunk), merges and the figure's own data job."""
+    jobs = set()
+    for path in groups(config)[fig].values():
+        jobs.add(merge_job(path))
+        kind, system, alpha, n, p = parse_merged(path)
+        for c in merged_inputs(config, kind, system, alpha, n, p):
+            jobs.add(chunk_job(c))
+            if kind != "phic":
+                jobs.add(chunk_job(c.replace(f"/{kind}/", "/phic/")))
+    jobs.add((f"{fig}_data", f"{fig}_data"))
+    return sorted(jobs)
+
+
+def benchmark_path(rule: str, job: str) -> str:
+    return f"results/benchmarks/{rule}/{job}.tsv"
