@@ -39,3 +39,12 @@ set-resources:
   p_alpha_data:
     mem_mb: 4000
     runtime: 60
+  ensemble_dphi_tol:
+    mem_mb: 1000
+    runtime: 120
+  merge_ensemble:       # streams one chunk at a time
+    mem_mb: 1000
+    runtime: 30
+  accuracy_cost_data:   # re-runs the Delta z, phi_c and moduli analyses on subsets (quick: 45 CPU s)
+    mem_mb: 4000
+    runtime: 120
