@@ -25,7 +25,7 @@ from ..observables.hessian import SingularResponseError
 from ..observables.moduli import elastic_moduli
 from .checks import make_check
 from .fits import bootstrap_joint
-from .tables import fit_mask, seed_table, slope
+from .tables import fit_mask, per_packing_rows, seed_table, slope
 
 QUANTITIES = ("P", "K", "G", "K_affine", "G_affine", "z", "G_negative")
 EXPONENT = {"P": lambda a: a - 1.0, "K": lambda a: a - 2.0, "G": lambda a: a - 1.5,
@@ -59,16 +59,9 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
     """
     checks, parts = [], []
     for (system, alpha), by_t in packings.items():
-        rows, singular = {}, 0
-        for t, lst in by_t.items():
-            rows[t] = []
-            for s, p in lst:
-                r = per_packing(p)
-                if r is None:
-                    singular += 1
-                else:
-                    rows[t].append((s, r))
-        n, d = next(iter(by_t.values()))[0][1].n, next(iter(by_t.values()))[0][1].dim
+        rows, singular = per_packing_rows(by_t, per_packing)
+        p0 = next(iter(by_t.values()))[0][1]
+        n, d = p0.n, p0.dim
         targets, seeds, tab, dropped = seed_table(rows, QUANTITIES)
         bulk = fit_mask(targets, n, min_dphi_n2, max_dphi)                # G, G/K
         affine = targets <= affine_max_dphi * (1 + 1e-9)                   # P, K, G_affine

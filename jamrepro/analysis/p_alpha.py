@@ -20,7 +20,7 @@ from ..observables.moduli import strain_responses
 from ..observables.nonaffine import contact_displacements
 from .checks import make_check
 from .fits import bootstrap_joint
-from .tables import fit_mask, seed_table, slope
+from .tables import fit_mask, per_packing_rows, seed_table, slope
 
 ANGLE_BINS = 91          # odd: one bin is centred on pi/2
 EDGES = np.linspace(0.0, np.pi, ANGLE_BINS + 1)
@@ -57,15 +57,7 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
     centres = 0.5 * (EDGES[1:] + EDGES[:-1])
     checks, parts = [], []
     for system, by_t in packings.items():
-        rows, singular = {}, 0
-        for t, lst in by_t.items():
-            rows[t] = []
-            for s, p in lst:
-                r = per_packing(p)
-                if r is None:
-                    singular += 1
-                else:
-                    rows[t].append((s, r))
+        rows, singular = per_packing_rows(by_t, per_packing)
         p0 = next(iter(by_t.values()))[0][1]
         n, d, alpha = p0.n, p0.dim, p0.alpha
         targets, seeds, tab, dropped = seed_table(rows, keys)

@@ -36,3 +36,18 @@ def slope(x: np.ndarray, y: np.ndarray) -> float:
     if np.any(y <= 0) or np.any(x <= 0) or len(x) < 2:
         return float("nan")
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def per_packing_rows(by_target: dict, observable) -> tuple[dict, int]:
+    """{Delta phi: [(seed, observable(packing)), ...]} and the number of packings for which
+    ``observable`` returned None (a backbone with extra zero modes)."""
+    rows, skipped = {}, 0
+    for t, lst in by_target.items():
+        rows[t] = []
+        for s, p in lst:
+            r = observable(p)
+            if r is None:
+                skipped += 1
+            else:
+                rows[t].append((s, r))
+    return rows, skipped
