@@ -17,6 +17,7 @@ FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha",
 
 # Checks that deviate from the published value at quick scale for a physical reason, with the
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.
+# Keys: (figure, check key) or (figure, check key, regime["check"]) where one key has several checks.
 KNOWN_DEVIATIONS = {
     ("dz_sqrt", "dz_exponent"): (
         (0.52, 0.62),
@@ -25,15 +26,20 @@ KNOWN_DEVIATIONS = {
         "even at Delta phi >= 1e-2 for both N, so finite N is not the whole story; an analytic "
         "correction z_1 Delta phi to the square root would steepen the effective slope like this"),
     ("moduli", "moduli_G_exponent_a2"): (
-        (0.55, 0.95),
-        "harmonic G ~ Delta phi^0.72 at N = 256 over the bulk window [1.5e-3, 0.1] (32 packings) vs 0.5: "
-        "packings made at fixed box keep a residual shear stress and 16-31 % of them have G < 0 at "
-        "Delta phi <= 5e-3 (Dagois-Bohy et al. PRL 109, 095703 (2012)), which pulls the mean G down at "
-        "the low end of the window and steepens the slope; over Delta phi <= 1e-2 the slope is 0.46"),
+        (0.45, 0.95),
+        "harmonic G ~ Delta phi^0.58 [0.45, 0.81] at N = 256 over the bulk window [1.5e-3, 0.1] (32 "
+        "packings) vs 0.5: packings made at fixed box keep a residual shear stress and 10-29 % of them "
+        "have G < 0 at Delta phi <= 1e-2 (Dagois-Bohy et al. PRL 109, 095703 (2012)), which pulls the "
+        "mean G down at the low end of the window; the interval is wide, the status inconclusive"),
     ("moduli", "moduli_GK_dz_slope_a2.5"): (
         (0.6, 0.95),
-        "Hertzian G/K against Delta z has slope 0.78 at N = 256 vs 1: the same negative-G packings "
-        "(6-26 % at Delta phi <= 1e-2) and a window under two decades in Delta z"),
+        "Hertzian G/K against Delta z has slope 0.74 [0.64, 0.89] at N = 256 vs 1: the same negative-G "
+        "packings (6-26 % at Delta phi <= 1e-2) and a window under two decades in Delta z"),
+    ("accuracy_cost", "ci_cost_slope", "phic_width_omega"): (
+        (-0.85, -0.5),
+        "the phi_c-width exponent's half-width falls faster than cost^(-1/2) (-0.73): W = IQR/1.349 of "
+        "groups of 12-50 packings (1/8 of the pool) has a larger small-sample variance than the "
+        "asymptotic one, so the curve approaches the central-limit line from above"),
 }
 
 
@@ -77,7 +83,8 @@ def test_checks(workflow, fig):
         if c["status"] == "pass":
             assert c["ci95"][0] <= c["measured"] <= c["ci95"][1]
             assert abs(c["measured"] - c["published"]) <= c["tolerance"]
-        known = KNOWN_DEVIATIONS.get((fig, c["key"]))
+        known = KNOWN_DEVIATIONS.get((fig, c["key"], c["regime"].get("check"))) or \
+            KNOWN_DEVIATIONS.get((fig, c["key"]))
         if known:
             lo, hi = known[0]
             assert lo <= c["measured"] <= hi, (c["key"], c["measured"])
