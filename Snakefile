@@ -4,16 +4,17 @@
 #   snakemake --report report.html                    figures and check tables
 # Ensembles are made once, in canonical seed chunks, and shared by every figure that needs them.
 import json
+
+import yaml
 from snakemake.utils import validate
+
+from jamrepro.pipeline import plan
 
 # config files live beside the Snakefile, so `--directory` elsewhere still finds them
 configfile: f"{workflow.basedir}/config/quick.yaml"
 if config.get("scale") == "paper":
     configfile: f"{workflow.basedir}/config/paper.yaml"
 validate(config, "config/schema.yaml")
-
-from jamrepro.pipeline import plan
-import yaml
 
 with open(f"{workflow.basedir}/config/paper.yaml") as _fh:
     PAPER = yaml.safe_load(_fh)          # accuracy_cost marks the paper configuration on its curves

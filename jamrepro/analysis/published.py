@@ -7,6 +7,7 @@ V verified in a retrieved source, V-q trend verified/number from memory, M memor
 """
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 OHERN_2003 = "C. S. O'Hern, L. E. Silbert, A. J. Liu, S. R. Nagel, PRE 68, 011306 (2003)"
@@ -111,7 +112,7 @@ TABLE["dos_plateau_flatness"] = Published(
     "waves below omega ~ 2 pi c / L) while a Debye-like D ~ omega^2 gives ~0.05", "V")
 TABLE["p_alpha_shear_peak"] = Published(
     "p_alpha_shear_peak", "position of the maximum of P(alpha) under shear near jamming (radians)",
-    float(__import__("math").pi / 2), None, "2D Hertzian discs, z ~ 4.1", ELLENBROEK_2006 + "; review Fig. 14c",
+    math.pi / 2, None, "2D Hertzian discs, z ~ 4.1", ELLENBROEK_2006 + "; review Fig. 14c",
     0.05, "floppy-like sliding puts the peak at pi/2; 0.05 rad is 1.5 histogram bins of width pi/91", "V-q")
 TABLE["p_alpha_width_slope"] = Published(
     "p_alpha_width_slope", "slope of the width w of the shear P(alpha) against Delta z", 1.0, None,
