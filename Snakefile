@@ -98,7 +98,7 @@ rule ensemble_dphi_tol:
 
 rule merge_ensemble:
     """Chunks of one ensemble into one file, streamed chunk by chunk (never all in memory)."""
-    input: lambda w: plan.merged_inputs(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p))
+    input: lambda w: plan.chunks(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p))
     output: "results/ensembles/merged/{kind}/{system}_a{alpha}_N{n}_p{p}.nc"
     threads: 1
     resources: mem_mb=1000, runtime=30

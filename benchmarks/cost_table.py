@@ -18,6 +18,7 @@ A figure's cost counts every job it depends on (shared ensembles count for each 
 """
 from __future__ import annotations
 
+import json
 import re
 import sys
 from collections import defaultdict
@@ -25,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import xarray as xr
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,7 +53,7 @@ def ladder_len(cfg, kind, system, alpha, n):
     return len(cfg["dz_sqrt"]["delta_phi"]) if kind.startswith("dphi-tol") else len(plan.ladder(cfg, system, alpha, n))
 
 
-def chunk_model(cfgs):
+def chunk_model():
     """Per (kind, d, alpha): (log c, x) from every measured chunk record (quick and paper)."""
     pts = defaultdict(list)
     for f in (ROOT / "results" / "benchmarks").glob("ensemble_*/*.tsv"):
@@ -67,9 +69,6 @@ def chunk_model(cfgs):
             made = ROOT / "results" / "ensembles" / kind / f"{f.stem.split('_', 1)[1]}.nc"
             if not made.exists():
                 continue
-            import json
-
-            import xarray as xr
             with xr.open_dataset(made) as ds:
                 per /= len(json.loads(ds.attrs["parameters"])["values"])
         pts[(kind.split("-")[0] if kind.startswith("dphi-tol") else kind, d, alpha)].append((n, per))
@@ -94,7 +93,7 @@ def per_packing(model_entry, n):
     return at[near] * (n / near) ** x
 
 
-def estimate(cfg, cfgs, model, rule, job, quick_rec, paper):
+def estimate(cfg, model, rule, job, quick_rec, paper):
     """(cpu, rss, measured?) of one job at config ``cfg``.  Chunk files are named by seeds, so a
     record is that job's measurement at either scale; data and merge jobs share names across
     scales, so at paper scale they are always extrapolated from the quick records."""
@@ -143,7 +142,7 @@ def _figure_cost(cfg, cfgs, model, fig, quick_cfg, paper=False, only=None):
         return q[0] * ratio, rss, False
     tot, meas, rss = 0.0, 0.0, 0.0
     for rule, job in ([only] if only else plan.figure_jobs(cfg, fig)):
-        cpu, mem, measured = estimate(cfg, cfgs, model, rule, job, quick_rec, paper)
+        cpu, mem, measured = estimate(cfg, model, rule, job, quick_rec, paper)
         tot += cpu
         meas += cpu if measured else 0.0
         rss = max(rss, mem)
@@ -152,7 +151,7 @@ def _figure_cost(cfg, cfgs, model, fig, quick_cfg, paper=False, only=None):
 
 def main():
     cfgs = {s: yaml.safe_load((ROOT / "config" / f"{s}.yaml").read_text()) for s in ("quick", "paper")}
-    model = chunk_model(cfgs)
+    model = chunk_model()
     print("chunk cost model, CPU s per packing (and per ladder point) = c N^x:")
     for (kind, d, a), (lc, x, at) in sorted(model.items()):
         print(f"  {kind:5s} {d}D alpha={a:g}: x = {x:.2f}; measured at N = {sorted(at)}")

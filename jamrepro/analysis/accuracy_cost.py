@@ -151,12 +151,23 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
     mod_set = quick["moduli_settings"]
     mds = ens["moduli"]
     key = f"moduli_G_exponent_a{float(ms['alpha']):g}"
+    # read each packing and solve its linear response once; subsets select from these
+    pool = {float(t): packings_of(mds, t) for t in mod_set["delta_phi"]}
+    solved = {}
+
+    def cached(p):
+        if id(p) not in solved:             # ``pool`` keeps every packing alive, so ids stay unique
+            solved[id(p)] = moduli.per_packing(p)
+        return solved[id(p)]
+
     for k in ms["packings"]:
         cs = []
         for sub in _subsets(mds, k, seed=k):
-            packs = {(ms["system"], float(ms["alpha"])): {float(t): packings_of(sub, t) for t in mod_set["delta_phi"]}}
+            keep = set(np.unique(sub.seed.values))
+            packs = {(ms["system"], float(ms["alpha"])): {t: [(s, p) for s, p in lst if s in keep]
+                                                          for t, lst in pool.items()}}
             cs.append(_pick(moduli.analyze(packs, float(mod_set["min_dphi_n2"]), float(mod_set["max_dphi"]),
-                                           float(mod_set["affine_max_dphi"]), n_boot)[1], key))
+                                           float(mod_set["affine_max_dphi"]), n_boot, observable=cached)[1], key))
         _point(rows, key, "packings", k, k * cost["moduli"], _mean_check(cs), quick=k == quick["moduli_packings"])
 
     data = xr.Dataset(

@@ -51,15 +51,16 @@ AFFINE_LIKE = ("P", "K", "G_affine")
 
 
 def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, affine_max_dphi: float = 0.01,
-            n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
+            n_boot: int = 1000, observable=per_packing) -> tuple[xr.Dataset, list[dict]]:
     """``packings`` maps (system, alpha) -> {Delta phi: [(seed, Packing), ...]}.
 
     Windows as in the module docstring; each check's note gives the exponent fitted in the other
-    window too, and the local slopes between neighbouring Delta phi are stored.
+    window too, and the local slopes between neighbouring Delta phi are stored.  ``observable``
+    (default :func:`per_packing`) lets a caller reuse per-packing results across calls.
     """
     checks, parts = [], []
     for (system, alpha), by_t in packings.items():
-        rows, singular = per_packing_rows(by_t, per_packing)
+        rows, singular = per_packing_rows(by_t, observable)
         p0 = next(iter(by_t.values()))[0][1]
         n, d = p0.n, p0.dim
         targets, seeds, tab, dropped = seed_table(rows, QUANTITIES)

@@ -66,7 +66,7 @@ elif p.figure == "accuracy_cost":
     cost, share = {}, {}
     for label, path in groups.items():
         kind, system, alpha, n, k = plan.parse_merged(path)
-        files = plan.merged_inputs(cfg, kind, system, alpha, n, k)
+        files = plan.chunks(cfg, kind, system, alpha, n, k)
         own = sum(cpu[plan.chunk_job(f)[1]] for f in files)
         phic = 0.0 if kind == "phic" else sum(cpu[plan.chunk_job(f.replace(f"/{kind}/", "/phic/"))[1]] for f in files)
         n_packings = np.unique(ens[label].seed.values).size

@@ -37,11 +37,6 @@ def merged(config: dict, kind: str, system: str, alpha, n, packings) -> str:
             f"{covered(config, n, packings)}.nc")
 
 
-def merged_inputs(config: dict, kind: str, system: str, alpha, n, p) -> list[str]:
-    """Chunk files a merged ensemble is made of (its name carries p, a whole number of chunks)."""
-    return chunks(config, kind, system, alpha, n, p)
-
-
 def ladder(config: dict, system: str, alpha: float, n: int) -> list[float]:
     """The Delta phi values some figure needs from the (system, alpha, N) ensemble, and no others."""
     need = set()
@@ -125,7 +120,7 @@ def figure_jobs(config: dict, fig: str) -> list[tuple[str, str]]:
     for path in groups(config)[fig].values():
         jobs.add(merge_job(path))
         kind, system, alpha, n, p = parse_merged(path)
-        for c in merged_inputs(config, kind, system, alpha, n, p):
+        for c in chunks(config, kind, system, alpha, n, p):
             jobs.add(chunk_job(c))
             if kind != "phic":
                 jobs.add(chunk_job(c.replace(f"/{kind}/", "/phic/")))
