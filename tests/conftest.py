@@ -24,3 +24,21 @@ def numerical_forces(energy, x, h=1e-6):
         xm = x.copy().ravel(); xm[k] -= h
         g[k] = -(energy(xp.reshape(x.shape)) - energy(xm.reshape(x.shape))) / (2 * h)
     return g.reshape(x.shape)
+
+
+def energy_and_forces(p):
+    """Total energy (eps) and forces (N, d) of a model state, from a fresh pair list."""
+    from jamrepro.geometry.neighbors import pair_list
+    model = p.model
+    q = model.coordinates(p)
+    x = model.layout(p).translations(q)
+    pi, pj = pair_list(x, p.box.lengths, p.box.shear, model.cutoff(p))
+    f = np.empty_like(q)
+    e = model.force_kernel(q, model.kernel_args(p, pi, pj), f)
+    return e, f.reshape(x.shape) if f.size == x.size else f
+
+
+def sphere_hessian(n, dim, ci, cj, K):
+    """Sparse Hessian of sphere contacts from their blocks K (m, d, d): +K on ii, jj; -K on ij, ji."""
+    from jamrepro.model.particle_model import ContactBlocks, DofLayout, assemble_hessian
+    return assemble_hessian(DofLayout(n, dim), ci, cj, ContactBlocks(K, -K, K))

@@ -4,11 +4,12 @@ import pytest
 
 from jamrepro import Box, Packing, minimize
 from jamrepro.io.ensemble import compress_ensemble, make_ensemble, packing_from_dataset
-from jamrepro.model.spheres import contacts, hessian_blocks, sparse_hessian
+from jamrepro.model.spheres import contacts, hessian_blocks, sphere_params
 from jamrepro.observables.contacts import contact_network
-from jamrepro.observables.stress import energy_and_forces
 from jamrepro.protocols.jamming import compress_packing, compress_to, find_phi_c, random_packing
-from jamrepro.solvers.neighbors import pair_list
+from jamrepro.geometry.neighbors import pair_list
+
+from conftest import energy_and_forces, sphere_hessian
 
 
 def _pair(gap, alpha=2.0):
@@ -25,8 +26,8 @@ def test_near_contacts_are_consistent(alpha):
         net = contact_network(p)
         e, f = energy_and_forces(p)
         pi, pj = pair_list(p.positions, p.box.lengths, 0.0, 1.5)
-        ci, cj, delta, r, n = contacts(p.positions, p.radii, p.box.lengths, 0.0, pi, pj)
-        H = sparse_hessian(2, ci, cj, hessian_blocks(ci, cj, p.radii, delta, r, n, alpha, 1.0))
+        ci, cj, delta, r, n = contacts(p.positions, sphere_params(p), pi, pj)
+        H = sphere_hessian(2, 2, ci, cj, hessian_blocks(ci, cj, p.radii, delta, r, n, alpha, 1.0))
         assert (len(net.i) == 1) == is_contact
         assert (e > 0) == is_contact and (np.abs(f).max() > 0) == is_contact
         assert (H.nnz > 0) == is_contact
@@ -97,7 +98,8 @@ def test_hostile_input_raises():
 def test_double_double_polish_below_the_float64_floor(dim, phi0):
     """Delta phi = 1e-8: float64 stalls near 1e-6; the double-double polish reaches <= 1e-12,
     confirmed by an independent 40-digit decimal recomputation; P ~ Delta phi; rigid backbone."""
-    from jamrepro.solvers.extended import polish_extended, residual_decimal
+    from decimal_oracle import residual_decimal
+    from jamrepro.solvers.extended import polish_extended
     jam = find_phi_c(random_packing(128, dim, phi0, 2))
     res = compress_to(jam, 1e-8)
     assert res.residual > 1e-9                       # float64 cannot do much better here

@@ -6,7 +6,17 @@ import pytest
 
 from jamrepro.io.ensemble import VARIABLES, make_ensemble, packing_from_dataset, write_ensemble
 from jamrepro.io.netcdf import open_dataset
-from jamrepro.observables.stress import energy_and_forces
+
+from conftest import energy_and_forces
+
+
+def concatenated(paths):
+    """Ensemble chunks concatenated in memory with xarray (the reference for the streaming merge)."""
+    import xarray as xr
+    parts = [open_dataset(p) for p in paths]
+    ds = xr.concat(parts, dim="packing", data_vars="minimal", coords="minimal", compat="override",
+                   join="override", combine_attrs="override")
+    return ds.assign_coords(packing=np.arange(ds.sizes["packing"]))
 
 
 @pytest.fixture(scope="module")
@@ -73,14 +83,14 @@ def test_merge_streams_chunks_identically(tmp_path):
     of different ensembles are refused."""
     import xarray as xr
 
-    from jamrepro.io.ensemble import merge_chunks, open_ensembles, open_lazily
+    from jamrepro.io.ensemble import merge_chunks, open_lazily
     paths = []
     for seeds in ([0, 1], [2, 3]):
         ds = make_ensemble(16, 2, seeds, protocol="delta_phi", values=[1e-3, 1e-1])
         paths.append(tmp_path / f"c{seeds[0]}.nc")
         write_ensemble(ds, paths[-1])
     merged = merge_chunks(paths, tmp_path / "m.nc")
-    a, b = open_ensembles(paths), open_lazily(merged)
+    a, b = concatenated(paths), open_lazily(merged)
     assert b.sizes["packing"] == a.sizes["packing"] == 8
     for v in list(a.data_vars) + ["packing"]:
         assert np.array_equal(a[v].values, b[v].values, equal_nan=True), v

@@ -18,9 +18,11 @@ from jamrepro.observables.moduli import elastic_moduli, strain_directions, strai
 from jamrepro.observables.modes import (density_of_states, log_bins, omega_star, participation_ratio,
                                         vibrational_modes)
 from jamrepro.observables.nonaffine import contact_displacements
-from jamrepro.observables.stress import energy_and_forces, stress_tensor
+from jamrepro.observables.stress import stress_tensor
 from jamrepro.protocols.jamming import compress_to, find_phi_c, random_packing
 from jamrepro.solvers.minimize import minimize
+
+from conftest import energy_and_forces
 
 
 def _triangular(nx, ny, a, alpha=2.0):

@@ -6,14 +6,14 @@ import pytest
 
 from jamrepro.model.box import Box
 from jamrepro.model.packing import Packing
-from jamrepro.model.spheres import contacts, energy_forces, hessian_blocks, sparse_hessian, stress_sum
+from jamrepro.model.spheres import SphereParams, contacts, energy_forces, hessian_blocks, stress_sum
 from jamrepro.observables.contacts import contact_network
-from jamrepro.observables.stress import energy_and_forces, pressure
+from jamrepro.observables.stress import pressure
 from jamrepro.protocols.jamming import random_packing
 from jamrepro.solvers.minimize import minimize
-from jamrepro.solvers.neighbors import pair_list
+from jamrepro.geometry.neighbors import pair_list
 
-from conftest import numerical_forces
+from conftest import energy_and_forces, numerical_forces, sphere_hessian
 
 CASES = [(d, a) for d in (2, 3) for a in (1.5, 2.0, 2.5)]
 
@@ -26,7 +26,7 @@ def _kernel_inputs(p, shear=0.0):
 def _energy(p, shear=0.0):
     R, L, s, pi, pj = _kernel_inputs(p, shear)
     f = np.empty_like(p.positions)
-    return lambda x: energy_forces(x, R, L, s, pi, pj, p.alpha, p.eps, f)
+    return lambda x: energy_forces(x, SphereParams(R, L, s, p.alpha, p.eps), pi, pj, f)
 
 
 @pytest.mark.parametrize("dim,alpha", CASES)
@@ -34,7 +34,7 @@ def test_forces_are_minus_gradient(dim, alpha):
     p = random_packing(24, dim, 0.9 if dim == 2 else 0.7, seed=3, alpha=alpha)
     R, L, s, pi, pj = _kernel_inputs(p)
     f = np.empty_like(p.positions)
-    energy_forces(p.positions, R, L, s, pi, pj, alpha, 1.0, f)
+    energy_forces(p.positions, SphereParams(R, L, s, alpha, 1.0), pi, pj, f)
     fd = numerical_forces(_energy(p), p.positions)
     assert np.max(np.abs(f - fd)) < 1e-7 * np.max(np.abs(f))
     assert np.allclose(f.sum(axis=0), 0.0, atol=1e-13 * np.abs(f).sum())
@@ -46,7 +46,7 @@ def test_forces_under_shear_are_minus_gradient(dim, alpha):
     p = Packing(p.positions, p.radii, p.box.with_shear(0.13), alpha)
     R, L, s, pi, pj = _kernel_inputs(p, 0.13)
     f = np.empty_like(p.positions)
-    energy_forces(p.positions, R, L, s, pi, pj, alpha, 1.0, f)
+    energy_forces(p.positions, SphereParams(R, L, s, alpha, 1.0), pi, pj, f)
     fd = numerical_forces(_energy(p, 0.13), p.positions)
     assert np.max(np.abs(f - fd)) < 1e-7 * np.max(np.abs(f))
 
@@ -74,8 +74,8 @@ def test_pressure_is_minus_dE_dV(dim, alpha):
 def test_hessian_matches_finite_differences(dim, alpha):
     p = random_packing(24, dim, 0.9 if dim == 2 else 0.7, seed=6, alpha=alpha)
     R, L, s, pi, pj = _kernel_inputs(p)
-    ci, cj, delta, r, n = contacts(p.positions, R, L, s, pi, pj)
-    H = sparse_hessian(p.n, ci, cj, hessian_blocks(ci, cj, R, delta, r, n, alpha, 1.0)).toarray()
+    ci, cj, delta, r, n = contacts(p.positions, SphereParams(R, L, s, alpha, 1.0), pi, pj)
+    H = sphere_hessian(p.n, p.dim, ci, cj, hessian_blocks(ci, cj, R, delta, r, n, alpha, 1.0)).toarray()
     h = min(1e-6, 1e-3 * delta.min())   # stay inside the smallest overlap (no contact switches)
     Hn = np.zeros_like(H)
     f = np.empty_like(p.positions)
@@ -83,7 +83,7 @@ def test_hessian_matches_finite_differences(dim, alpha):
         for sgn in (1, -1):
             x = p.positions.copy().ravel()
             x[k] += sgn * h
-            energy_forces(x.reshape(p.positions.shape), R, L, s, pi, pj, alpha, 1.0, f)
+            energy_forces(x.reshape(p.positions.shape), SphereParams(R, L, s, alpha, 1.0), pi, pj, f)
             Hn[:, k] -= sgn * f.ravel() / (2 * h)
     assert np.max(np.abs(H - Hn)) < 1e-6 * np.max(np.abs(H))
     assert np.max(np.abs(H - H.T)) <= 4 * np.finfo(float).eps * np.abs(H).max()   # symmetric to round-off
@@ -128,7 +128,7 @@ def test_compressed_triangular_lattice():
     assert e / p.n == pytest.approx(3 * 0.5 * (1 - a) ** 2, rel=1e-12)
     assert np.max(np.abs(f)) < 1e-13
     # stress is isotropic for the triangular lattice
-    s = stress_sum(net.i, net.j, p.radii, net.delta, net.r, net.n, 2.0, 1.0) / box.volume
+    s = stress_sum(net.i, net.j, p.radii, net.delta, net.r, net.normal, 2.0, 1.0) / box.volume
     assert s[0, 0] == pytest.approx(s[1, 1], rel=1e-12) and abs(s[0, 1]) < 1e-14
 
 
@@ -144,7 +144,7 @@ def test_minimum_image_under_shear():
 
 @pytest.mark.parametrize("dim,shear", [(2, 0.0), (2, 0.3), (3, 0.0), (3, -0.2)])
 def test_cell_list_matches_brute_force(dim, shear):
-    from jamrepro.solvers.neighbors import _pairs_brute, _pairs_cells, cell_counts
+    from jamrepro.geometry.neighbors import _pairs_brute, _pairs_cells, cell_counts
     p = random_packing(400, dim, 0.85 if dim == 2 else 0.64, seed=7)
     L = p.box.lengths
     rc = 1.7

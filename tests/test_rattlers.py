@@ -1,7 +1,7 @@
 """Iterative rattler removal on hand-made contact graphs."""
 import numpy as np
 
-from jamrepro.solvers.contacts import rattler_mask
+from jamrepro.geometry.contacts import rattler_mask
 
 
 def _mask(pairs, n, d):

@@ -8,7 +8,7 @@ V verified in a retrieved source, V-q trend verified/number from memory, M memor
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 OHERN_2003 = "C. S. O'Hern, L. E. Silbert, A. J. Liu, S. R. Nagel, PRE 68, 011306 (2003)"
 GOODRICH_2012 = "C. P. Goodrich, A. J. Liu, S. R. Nagel, PRL 109, 095704 (2012)"
@@ -26,9 +26,6 @@ class Published:
     tolerance: float
     why: str
     status: str
-
-    def asdict(self) -> dict:
-        return asdict(self)
 
 
 TABLE = {p.key: p for p in [

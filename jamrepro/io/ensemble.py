@@ -211,19 +211,6 @@ def packing_from_dataset(ds: xr.Dataset, index: int) -> Packing:
                    box, float(ds.attrs["alpha"]), float(ds.attrs["eps"]))
 
 
-def open_ensembles(paths) -> xr.Dataset:
-    """Concatenate ensemble chunks (seed ranges of one ensemble) along ``packing``."""
-    from .netcdf import open_dataset
-    parts = [open_dataset(p) for p in paths]
-    if not parts:
-        raise ValueError("open_ensembles needs at least one path")
-    ds = xr.concat(parts, dim="packing", data_vars="minimal", coords="minimal", compat="override",
-                   join="override", combine_attrs="override") if len(parts) > 1 else parts[0]
-    ds = ds.assign_coords(packing=np.arange(ds.sizes["packing"]))
-    ds.attrs["seed"] = np.concatenate([np.atleast_1d(p.attrs["seed"]) for p in parts])
-    return ds
-
-
 def packings_by_target(ds: xr.Dataset, targets) -> dict:
     """{Delta phi target: [(seed, Packing), ...]} of the jammed, converged packings at each target."""
     out = {}

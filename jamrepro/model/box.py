@@ -52,13 +52,6 @@ class Box:
         """Box volume (area in 2D); simple shear preserves it."""
         return float(np.prod(self.lengths))
 
-    @property
-    def matrix(self) -> np.ndarray:
-        """Box matrix h whose columns are the periodic lattice vectors."""
-        h = np.diag(self.lengths)
-        h[0, 1] = self.shear * self.lengths[1]
-        return h
-
     def scaled(self, factor: float) -> "Box":
         """The box with every length multiplied by ``factor`` (affine compression < 1)."""
         return Box(self.lengths * factor, self.shear)

@@ -8,6 +8,7 @@ import numpy as np
 from .box import Box
 from .particles import packing_fraction
 from .potentials import check_alpha, check_eps
+from .spheres import SPHERES
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,11 @@ class Packing:
         object.__setattr__(self, "radii", R)
         object.__setattr__(self, "alpha", check_alpha(self.alpha))
         object.__setattr__(self, "eps", check_eps(self.eps))
+
+    @property
+    def model(self):
+        """The particle model these states belong to (:data:`~.spheres.SPHERES`)."""
+        return SPHERES
 
     @property
     def n(self) -> int:

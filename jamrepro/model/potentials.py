@@ -44,6 +44,16 @@ def power(delta, p):
     return delta ** p
 
 
+def contact_force_array(delta, sigma, alpha, eps):
+    """Vectorized :func:`pair_force`, f = (eps/sigma) delta^(alpha-1), for numpy arrays (m,)."""
+    return eps / sigma * delta ** (alpha - 1.0)
+
+
+def contact_stiffness_array(delta, sigma, alpha, eps):
+    """Vectorized :func:`pair_stiffness`, k = (eps/sigma^2)(alpha-1) delta^(alpha-2), arrays (m,)."""
+    return eps / sigma ** 2 * (alpha - 1.0) * delta ** (alpha - 2.0)
+
+
 @nb.njit(inline="always", cache=True)
 def pair_energy(delta, alpha, eps):
     """V = (eps/alpha) delta^alpha for delta > 0."""

@@ -1,29 +1,58 @@
-"""Numba kernels for soft frictionless spheres: energy, forces, stress, contacts, Hessian.
+"""Soft frictionless spheres: numba kernels (energy, forces, stress, contacts, Hessian blocks)
+and the :data:`SPHERES` model bundle that the solvers and observables ask.
 
-Every kernel takes positions ``x`` (N, d), radii ``R`` (N,), the box as
-``(L, shear)`` and a candidate pair list ``(pi, pj)`` (from
-:mod:`jamrepro.solvers.neighbors`); only pairs with overlap delta > 0 interact.
-The pair potential is that of :mod:`jamrepro.model.potentials`.
+Every kernel takes positions ``x`` (N, d), the parameter tuple :class:`SphereParams`
+(radii, box, pair law) and a candidate pair list ``(pi, pj)`` (from
+:mod:`jamrepro.geometry.neighbors`); only pairs with overlap delta > 0 interact.
+The pair law is that of :mod:`jamrepro.model.potentials`.  Degrees of freedom: the N d
+centre coordinates (no orientations).
 """
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
 from .box import minimum_image
-from .potentials import pair_energy, pair_force, pair_stiffness
+from .particle_model import OVERLAP_ZERO, ContactBlocks, DofLayout, ParticleModel
+from .potentials import (contact_force_array, contact_stiffness_array, pair_energy, pair_force,
+                         pair_stiffness)
+
+
+class SphereParams(NamedTuple):
+    """What every sphere kernel needs besides positions and pairs (numba accepts it as is).
+
+    Args:
+        R: radii (N,), d_small.
+        L: box edge lengths (d,), d_small.
+        shear: xy simple-shear strain of the box (Lees-Edwards images).
+        alpha: exponent of V = (eps/alpha) delta^alpha.
+        eps: energy scale, eps.
+    """
+
+    R: np.ndarray
+    L: np.ndarray
+    shear: float
+    alpha: float
+    eps: float
+
+
+def sphere_params(p) -> SphereParams:
+    """The :class:`SphereParams` of a :class:`~.packing.Packing`."""
+    return SphereParams(p.radii, p.box.lengths, p.box.shear, p.alpha, p.eps)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def energy_forces(x, R, L, shear, pi, pj, alpha, eps, f):
-    """Total energy; writes the forces F_i = -dE/dx_i into ``f`` (N, d).
+def energy_forces(x, prm, pi, pj, f):
+    """Total energy (eps); writes the forces F_i = -dE/dx_i (eps/d_small) into ``f`` (N, d).
 
     The hot loop of every minimization: specialized by hand for d = 2 and 3.
     """
     f[:] = 0.0
     if x.shape[1] == 2:
-        return _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, f)
-    return _energy_forces_3d(x, R, L, shear, pi, pj, alpha, eps, f)
+        return _energy_forces_2d(x, prm.R, prm.L, prm.shear, pi, pj, prm.alpha, prm.eps, f)
+    return _energy_forces_3d(x, prm.R, prm.L, prm.shear, pi, pj, prm.alpha, prm.eps, f)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -92,16 +121,19 @@ def _energy_forces_3d(x, R, L, shear, pi, pj, alpha, eps, f):
 
 @nb.njit(cache=True)
 def flat_energy_forces(q, args, g):
-    """:func:`energy_forces` on flat coordinate and force vectors (the FIRE interface)."""
-    R, L, shear, pi, pj, alpha, eps = args
-    d = L.shape[0]
+    """:func:`energy_forces` on flat coordinate and force vectors (the FIRE interface);
+    ``args = (prm, pi, pj)``."""
+    prm, pi, pj = args
+    d = prm.L.shape[0]
     n = q.shape[0] // d
-    return energy_forces(q.reshape((n, d)), R, L, shear, pi, pj, alpha, eps, g.reshape((n, d)))
+    return energy_forces(q.reshape((n, d)), prm, pi, pj, g.reshape((n, d)))
 
 
 @nb.njit(cache=True)
-def contacts(x, R, L, shear, pi, pj):
-    """Contacts (delta > 0): indices ``(ci, cj)``, overlaps, separations r and unit vectors n_ij."""
+def contacts(x, prm, pi, pj):
+    """Contacts (delta > 0) among candidate pairs: indices ``(ci, cj)``, overlaps delta,
+    centre distances r (d_small) and unit normals n_ij from i to j, (m, d)."""
+    R, L, shear = prm.R, prm.L, prm.shear
     n, d = x.shape
     m = pi.shape[0]
     keep = np.zeros(m, dtype=np.bool_)
@@ -134,7 +166,11 @@ def contacts(x, R, L, shear, pi, pj):
 
 @nb.njit(cache=True)
 def stress_sum(ci, cj, R, delta, r, nvec, alpha, eps):
-    """Virial sum  S_ab = sum_contacts f_ij r_ij n_a n_b  (stress tensor = S / V, review Sec. 3)."""
+    """Virial sum  S_ab = sum_contacts f_ij r_ij n_a n_b  (stress tensor = S / V, review Sec. 3).
+
+    Args: contact indices ci, cj (m,), radii R (N,), overlaps delta, distances r (m,), normals
+    nvec (m, d), the pair law (alpha, eps).  Returns S (d, d) in eps.
+    """
     d = nvec.shape[1]
     s = np.zeros((d, d))
     for k in range(ci.shape[0]):
@@ -148,10 +184,11 @@ def stress_sum(ci, cj, R, delta, r, nvec, alpha, eps):
 
 @nb.njit(cache=True)
 def hessian_blocks(ci, cj, R, delta, r, nvec, alpha, eps):
-    """d x d stiffness block K of every contact,  K = V'' n n^T + (V'/r)(I - n n^T).
+    """d x d stiffness block K of every contact,  K = V'' n n^T + (V'/r)(I - n n^T)  (m, d, d).
 
     The Hessian has +K on the (i,i) and (j,j) blocks and -K on (i,j), (j,i);
     the second term is the stress (tension) term of the dynamical matrix.
+    Args as :func:`stress_sum`; units eps/d_small^2.
     """
     m = ci.shape[0]
     d = nvec.shape[1]
@@ -167,17 +204,59 @@ def hessian_blocks(ci, cj, R, delta, r, nvec, alpha, eps):
     return K
 
 
-def sparse_hessian(n: int, ci: np.ndarray, cj: np.ndarray, K: np.ndarray):
-    """Assemble the dN x dN Hessian (CSR) from the contact blocks K of :func:`hessian_blocks`."""
-    import scipy.sparse as sp
+def _coordinates(p) -> np.ndarray:
+    return p.positions.ravel().copy()
 
-    d = K.shape[1]
-    a = np.arange(d)
-    ra = (ci[:, None] * d + a)[:, :, None]          # rows of particle i, (m, d, 1)
-    rb = (cj[:, None] * d + a)[:, :, None]
-    ca = (ci[:, None] * d + a)[:, None, :]          # columns of particle i, (m, 1, d)
-    cb = (cj[:, None] * d + a)[:, None, :]
-    rows = np.concatenate([np.broadcast_to(r, K.shape).ravel() for r in (ra, rb, ra, rb)])
-    cols = np.concatenate([np.broadcast_to(c, K.shape).ravel() for c in (ca, cb, cb, ca)])
-    vals = np.concatenate([K.ravel(), K.ravel(), -K.ravel(), -K.ravel()])
-    return sp.csr_matrix((vals, (rows, cols)), shape=(n * d, n * d))
+
+def _with_coordinates(p, q):
+    return p.with_positions(q.reshape(p.n, p.dim).copy())
+
+
+def _contact_kernel(p, q, pi, pj):
+    return contacts(q.reshape(p.n, p.dim), sphere_params(p), pi, pj)
+
+
+def _contact_sigma(p, c) -> np.ndarray:
+    return p.radii[c.i] + p.radii[c.j]
+
+
+def _contact_blocks(p, c) -> ContactBlocks:
+    K = hessian_blocks(c.i, c.j, p.radii, c.delta, c.r, c.normal, p.alpha, p.eps)
+    return ContactBlocks(K, -K, K)
+
+
+def energy_zero(p) -> float:
+    """E/N = (eps/alpha) OVERLAP_ZERO^alpha: every overlap ~1e-11, a thousand times below the
+    smallest Delta phi the suite studies (1e-8)."""
+    return p.eps / p.alpha * OVERLAP_ZERO ** p.alpha
+
+
+def typical_stiffness(p, c) -> float:
+    """k(<delta>) sigma^2 at the mean overlap and the mean diameter sigma (eps)."""
+    sig = 2.0 * np.mean(p.radii)
+    return pair_stiffness(float(np.mean(c.delta)), sig, p.alpha, p.eps) * sig ** 2
+
+
+#: Soft frictionless spheres (discs in 2D) through the model seam.  Rattlers have fewer than
+#: d + 1 contacts; a rigid periodic packing of N' particles needs d(N'-1) + 1 contacts
+#: (Goodrich, Liu, Nagel, PRL 109, 095704 (2012)).
+SPHERES = ParticleModel(
+    name="soft_spheres",
+    force_kernel=flat_energy_forces,
+    kernel_args=lambda p, pi, pj: (sphere_params(p), pi, pj),
+    layout=lambda p: DofLayout(p.n, p.dim),
+    coordinates=_coordinates,
+    with_coordinates=_with_coordinates,
+    cutoff=lambda p: 2.0 * float(p.radii.max()),
+    contact_kernel=_contact_kernel,
+    contact_force=lambda p, c: contact_force_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps),
+    contact_stiffness=lambda p, c: contact_stiffness_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps),
+    overlap_length=lambda p, c: _contact_sigma(p, c) * c.delta,
+    contact_blocks=_contact_blocks,
+    stress_sum=lambda p, c: stress_sum(c.i, c.j, p.radii, c.delta, c.r, c.normal, p.alpha, p.eps),
+    min_contacts=lambda dim: dim + 1,
+    isostatic_count=lambda n_prime, dim: dim * (n_prime - 1) + 1,
+    energy_zero=energy_zero,
+    nonlinear=lambda p: p.alpha != 2.0,
+    typical_stiffness=typical_stiffness,
+)

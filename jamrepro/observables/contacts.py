@@ -1,10 +1,10 @@
 """Contacts, rattlers, contact number z and the isostatic excess of a packing.
 
-Contacts are pairs with overlap delta > 0 (review Eq. (1)); rattlers are removed
-iteratively (fewer than d+1 contacts, repeated until none remain); z counts
-contacts among the remaining N' particles, z = 2 N_c / N'.  A finite periodic
-packing needs N_c >= d(N'-1) + 1 contacts to be rigid (Goodrich, Liu, Nagel,
-PRL 109, 095704 (2012)); ``isostatic_excess`` is N_c - [d(N'-1) + 1].
+Contacts are pairs with overlap delta > 0 (review Eq. (1)); rattlers are removed iteratively
+(fewer than the model's minimum, d+1 for frictionless spheres, repeated until none remain); z
+counts contacts among the remaining N' particles, z = 2 N_c / N'.  A finite periodic packing of
+frictionless spheres needs N_c >= d(N'-1) + 1 contacts to be rigid (Goodrich, Liu, Nagel, PRL
+109, 095704 (2012)); ``isostatic_excess`` is N_c minus the model's isostatic count.
 """
 from __future__ import annotations
 
@@ -12,21 +12,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.packing import Packing
-from ..model.spheres import contacts
-from ..solvers.contacts import backbone_contacts, rattler_mask
-from ..solvers.neighbors import pair_list
+from ..geometry.contacts import Contacts, backbone_contacts, find_contacts, rattler_mask
+from ..geometry.neighbors import pair_list
+from ..solvers.minimize import check_no_coincident
 
 
 @dataclass(frozen=True)
 class ContactNetwork:
-    i: np.ndarray              # contact pairs (all contacts, rattlers included)
-    j: np.ndarray
-    delta: np.ndarray          # overlaps
-    r: np.ndarray              # centre distances
-    n: np.ndarray              # unit vectors from i to j (m, d)
-    is_rattler: np.ndarray     # (N,)
-    backbone: np.ndarray       # (m,) contact between two non-rattlers
+    """All contacts of a state with its rattlers.
+
+    Args:
+        contacts: the :class:`~jamrepro.geometry.contacts.Contacts` record (rattlers included).
+        is_rattler: (N,) rattler mask.
+        backbone: (m,) contact between two non-rattlers.
+        isostatic_count: contacts a rigid backbone of N' particles needs (the model's rule).
+    """
+
+    contacts: Contacts
+    is_rattler: np.ndarray
+    backbone: np.ndarray
+    isostatic_count: int
+
+    # the contact record's fields, for readability at the call sites
+    i = property(lambda self: self.contacts.i)
+    j = property(lambda self: self.contacts.j)
+    delta = property(lambda self: self.contacts.delta)
+    r = property(lambda self: self.contacts.r)
+    normal = property(lambda self: self.contacts.normal)
+    branch = property(lambda self: self.contacts.branch)
 
     @property
     def n_rattlers(self) -> int:
@@ -44,18 +57,29 @@ class ContactNetwork:
 
     @property
     def isostatic_excess(self) -> int:
-        """N_c - [d(N'-1)+1] over the backbone (meaningless, returned as 0, without one)."""
-        n_prime = self.is_rattler.size - self.n_rattlers
-        if n_prime == 0:
+        """N_c - N_iso(N') over the backbone (meaningless, returned as 0, without one)."""
+        if self.is_rattler.size == self.n_rattlers:
             return 0
-        d = self.n.shape[1] if self.n.ndim == 2 else 0
-        return self.n_backbone_contacts - (d * (n_prime - 1) + 1)
+        return self.n_backbone_contacts - self.isostatic_count
+
+    def backbone_contacts(self) -> Contacts:
+        """The contacts between two non-rattlers."""
+        return self.contacts.select(self.backbone)
 
 
-def contact_network(p: Packing) -> ContactNetwork:
-    """All contacts of ``p`` and its rattlers (O(N) through a cell list)."""
-    pi, pj = pair_list(p.positions, p.box.lengths, p.box.shear, 2.0 * p.radii.max())
-    ci, cj, delta, r, nvec = contacts(p.positions, p.radii, p.box.lengths, p.box.shear, pi, pj)
-    ratt = rattler_mask(ci, cj, p.n, p.dim + 1)
-    nvec = nvec if nvec.size else np.zeros((0, p.dim))
-    return ContactNetwork(ci, cj, delta, r, nvec, ratt, backbone_contacts(ci, cj, ratt))
+def contact_network(p, model=None) -> ContactNetwork:
+    """All contacts of the state ``p`` and its rattlers (O(N) through a cell list).
+
+    Args: p, a model state (a Packing for spheres); model, default ``p.model``.
+    Raises ValueError for coincident particles.
+    """
+    model = model or p.model
+    layout = model.layout(p)
+    q = model.coordinates(p)
+    x = layout.translations(q)
+    pi, pj = pair_list(x, p.box.lengths, p.box.shear, model.cutoff(p))
+    check_no_coincident(p.box, x, pi, pj, model.cutoff(p))
+    c = find_contacts(model, p, q, pi, pj)
+    ratt = rattler_mask(c.i, c.j, layout.n_particles, model.min_contacts(layout.dim))
+    n_prime = layout.n_particles - int(ratt.sum())
+    return ContactNetwork(c, ratt, backbone_contacts(c.i, c.j, ratt), model.isostatic_count(n_prime, layout.dim))

@@ -3,37 +3,51 @@ and its pseudo-inverse on force fields that exert no net force.
 
     D = sum_contacts [ V'' n n^T + (V'/r)(I - n n^T) ]     (review Eq. (9)-(11), incl. the stress term)
 
-assembled sparse over the backbone degrees of freedom (d N' x d N').  Zero modes are counted
-scale-free: eigenvalues below ``rel_tol`` times the largest.
+for spheres; in general the model's per-contact blocks, assembled sparse over the backbone
+degrees of freedom (d N' x d N' for spheres).  Orientational rows and columns are divided by
+the model's orientation length l (moment of inertia m l^2 at unit mass), so every eigenvalue
+is a squared frequency in the units of the translations.  Zero modes are counted scale-free:
+eigenvalues below ``rel_tol`` times the largest.
 """
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
-import scipy.sparse.linalg as spla
+import scipy.sparse as sp
 
-from ..model.packing import Packing
-from ..model.spheres import hessian_blocks, sparse_hessian
+from ..model.particle_model import DofLayout, assemble_hessian
+from ..solvers.linear import SingularMatrixError, factorize
 from .contacts import ContactNetwork, contact_network
 
 
-def dynamical_matrix(p: Packing, net: ContactNetwork | None = None, remove_rattlers: bool = True):
+def dynamical_matrix(p, net: ContactNetwork | None = None, remove_rattlers: bool = True, model=None):
     """Sparse dynamical matrix of all contacts, or, with ``remove_rattlers``, of the backbone:
     rows and columns of non-rattlers and only contacts between two of them.
+
+    Args: p, a model state; net, its contact network (computed if None); model, default p.model.
+    Returns CSR (n_dof, n_dof) in the DOF order of the (backbone) layout, eps/d_small^2.
 
     A rattler's residual contact must go with it: a Hertzian stiffness ~ delta^(1/2) stays
     sizeable at a float64-floor overlap, and keeping it on the backbone diagonal would tie the
     backbone to a removed particle and lift the translation zero modes.
     """
-    net = net or contact_network(p)
-    c = net.backbone if remove_rattlers else np.ones(net.i.size, dtype=bool)
-    K = hessian_blocks(net.i[c], net.j[c], p.radii, net.delta[c], net.r[c], net.n[c], p.alpha, p.eps)
-    H = sparse_hessian(p.n, net.i[c], net.j[c], K)
+    model = model or p.model
+    net = net or contact_network(p, model)
+    layout = model.layout(p)
+    c = net.contacts.select(net.backbone if remove_rattlers else np.ones(net.i.size, dtype=bool))
+    H = assemble_hessian(layout, c.i, c.j, model.contact_blocks(p, c))
+    if layout.n_orientation:
+        scale = np.where(layout.is_translation(), 1.0, 1.0 / layout.orientation_length)
+        H = (sp.diags(scale) @ H @ sp.diags(scale)).tocsr()
     if not remove_rattlers:
         return H
-    keep = np.repeat(~net.is_rattler, p.dim)
+    _, keep = layout.subset(~net.is_rattler)
     return H[keep][:, keep].tocsr()
+
+
+def backbone_layout(p, net: ContactNetwork, model=None) -> DofLayout:
+    """The :class:`DofLayout` of the non-rattlers (the rows of :func:`dynamical_matrix`)."""
+    model = model or p.model
+    return model.layout(p).subset(~net.is_rattler)[0]
 
 
 def zero_mode_count(eigenvalues: np.ndarray, rel_tol: float = 1e-10) -> int:
@@ -48,35 +62,40 @@ class SingularResponseError(RuntimeError):
     """The backbone dynamical matrix has zero modes beyond the d global translations."""
 
 
-def translation_free_solver(H, dim: int):
+def translation_free_solver(H, layout: DofLayout, symmetric: bool = True):
     """Solve H u = F for a force field F with zero net force; returns ``solve(F) -> u``.
 
-    F's mean (its round-off net force, a translation component) is removed first.
+    Args:
+        H: sparse (n_dof, n_dof) backbone matrix in the order of ``layout``.
+        layout: the backbone's :class:`DofLayout` (only its translations are pinned and
+            mean-subtracted; orientations are solved for as they are).
+        symmetric: factorize in SuperLU's symmetric mode (False: general LU, for a model whose
+            stiffness is not symmetric; see ``solvers.linear``).
+    ``solve`` takes and returns flat (n_dof,) vectors.
 
-    The d global translations span the null space of a stable periodic backbone.  Pinning one
-    particle removes them; the pinned rows are satisfied automatically because the columns of
-    H and the entries of F both sum to zero per direction (Newton's third law).  The returned
-    u has zero mean, i.e. it is the pseudo-inverse solution H^+ F.  Factorized once (sparse LU
-    in symmetric mode), so several strains cost one factorization.  Raises
-    :class:`SingularResponseError` when H has further zero modes.
+    F's mean translational part (its round-off net force) is removed first.  The d global
+    translations span the null space of a stable periodic backbone.  Pinning one particle's
+    translations removes them; the pinned rows are satisfied automatically because the columns
+    of H and the entries of F both sum to zero per direction (Newton's third law).  The returned
+    u has zero mean translation, i.e. it is the pseudo-inverse solution H^+ F.  Factorized once,
+    so several strains cost one factorization.  Raises :class:`SingularResponseError` when H has
+    further zero modes.
     """
     n_dof = H.shape[0]
-    if n_dof % dim or n_dof < 2 * dim:
-        raise ValueError(f"H must be (d N', d N') with N' >= 2 for dim={dim}, got {H.shape}")
-    free = np.arange(dim, n_dof)
-    Hf = H[free][:, free].tocsc()
+    if n_dof != layout.n_dof or layout.n_particles < 2:
+        raise ValueError(f"H must be ({layout.n_dof}, {layout.n_dof}) for a layout of N' >= 2 particles, "
+                         f"got {H.shape} with N' = {layout.n_particles}")
+    free = np.setdiff1d(np.arange(n_dof), layout.dof_index([0])[0, :layout.dim])
     h_norm = float(np.sqrt((H.data ** 2).sum())) if hasattr(H, "data") else float(np.linalg.norm(H))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", spla.MatrixRankWarning)
-        try:
-            lu = spla.splu(Hf, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                           options=dict(SymmetricMode=True))
-        except (spla.MatrixRankWarning, RuntimeError) as err:
-            raise SingularResponseError(f"backbone dynamical matrix is singular: {err}") from None
+    try:
+        lu = factorize(H[free][:, free], symmetric)
+    except SingularMatrixError as err:
+        raise SingularResponseError(f"backbone dynamical matrix is singular: {err}") from None
 
     def solve(F: np.ndarray) -> np.ndarray:
-        F = np.asarray(F, float).reshape(-1, dim)
-        F = (F - F.mean(axis=0)).reshape(n_dof)      # drop the round-off net force (translations)
+        F = np.array(F, dtype=float).reshape(n_dof)
+        Ft = layout.translations(F)
+        Ft -= Ft.mean(axis=0)                         # drop the round-off net force (translations)
         u = np.zeros(n_dof)
         u[free] = lu.solve(F[free])
         if not np.all(np.isfinite(u)):
@@ -85,7 +104,8 @@ def translation_free_solver(H, dim: int):
         err = np.linalg.norm(H @ u - F) / (h_norm * np.linalg.norm(u) + np.linalg.norm(F) + 1e-300)
         if err > 1e-8:
             raise SingularResponseError(f"response backward error {err:.2e}: extra zero modes in the backbone")
-        u = u.reshape(-1, dim)
-        return u - u.mean(axis=0)
+        ut = layout.translations(u)
+        ut -= ut.mean(axis=0)
+        return u
 
     return solve

@@ -2,9 +2,10 @@
 
 A homogeneous strain maps every contact vector r_ij -> (I + s e) r_ij.  To second order in s
 the energy of the affinely deformed packing changes by (1/2) s^2 sum_c a_c . K_c a_c, with
-a_c = e r_ij and K_c = V'' n n^T + (V'/r)(I - n n^T) the contact block of the dynamical matrix;
-the affine strain also unbalances the forces, Xi_i = sum_j K_ij a_ij, and the particles relax
-by u = H^+ Xi (per unit s).  The relaxed second derivative is (O'Hern et al. PRE 68, 011306
+a_c = e r_ij (the branch vector strained) and K_c the translational part of the contact's
+H_jj block (for spheres V'' n n^T + (V'/r)(I - n n^T)); the affine strain also unbalances the
+generalized forces, Xi_i = -H_ij[:, t] a_c and Xi_j = -H_jj[:, t] a_c (t: translations;
+orientations stay put in the affine map), and the particles relax by u = H^+ Xi (per unit s).  The relaxed second derivative is (O'Hern et al. PRE 68, 011306
 (2003); Lemaitre & Maloney, J. Stat. Phys. 123, 415 (2006))
 
     d^2E/ds^2 = sum_c a_c . K_c a_c  -  Xi^T H^+ Xi .
@@ -23,21 +24,29 @@ from itertools import permutations
 
 import numpy as np
 
-from ..model.packing import Packing
-from ..model.spheres import hessian_blocks
 from .contacts import ContactNetwork, contact_network
-from .hessian import dynamical_matrix, translation_free_solver
+from .hessian import backbone_layout, dynamical_matrix, translation_free_solver
 from .stress import pressure
 
 
 @dataclass(frozen=True)
 class StrainResponse:
-    """Linear response to the strain ``strain`` (per unit strain amplitude s)."""
-    strain: np.ndarray          # (d, d) strain direction e
-    affine: float               # (1/V) sum_c a.K a
-    relaxed: float              # (1/V) d^2E/ds^2 after the non-affine relaxation
-    u: np.ndarray               # (N, d) non-affine displacement per unit s (NaN for rattlers)
-    xi: np.ndarray              # (N, d) force field of the affine strain (0 for rattlers)
+    """Linear response to the strain ``strain`` (per unit strain amplitude s).
+
+    Args:
+        strain: (d, d) strain direction e.
+        affine: (1/V) sum_c a.K a (eps/d_small^d).
+        relaxed: (1/V) d^2E/ds^2 after the non-affine relaxation.
+        u: (N, d) non-affine displacement per unit s (NaN for rattlers), d_small.
+        xi: (N, d) force field of the affine strain (0 for rattlers), eps/d_small.
+        u_orientation: (N, k) non-affine rotation per unit s (NaN for rattlers); k = 0 for spheres.
+    """
+    strain: np.ndarray
+    affine: float
+    relaxed: float
+    u: np.ndarray
+    xi: np.ndarray
+    u_orientation: np.ndarray
 
 
 def strain_directions(dim: int) -> dict[str, np.ndarray]:
@@ -53,55 +62,65 @@ def strain_directions(dim: int) -> dict[str, np.ndarray]:
     return out
 
 
-def _backbone(p: Packing, net: ContactNetwork):
+def strain_responses(p, strains: dict[str, np.ndarray] | None = None,
+                     net: ContactNetwork | None = None, model=None) -> dict[str, StrainResponse]:
+    """Affine and relaxed response to each strain direction (one factorization of H for all).
+
+    Args: p, a model state; strains, name -> (d, d) direction (default :func:`strain_directions`);
+    net, its contact network; model, default p.model.
+    """
+    model = model or p.model
+    net = net or contact_network(p, model)
+    d = p.box.dim
+    strains = strain_directions(d) if strains is None else strains
     keep = ~net.is_rattler
-    c = net.backbone
-    index = np.cumsum(keep) - 1          # particle -> row among backbone particles
-    K = hessian_blocks(net.i[c], net.j[c], p.radii, net.delta[c], net.r[c], net.n[c], p.alpha, p.eps)
-    rvec = net.n[c] * net.r[c][:, None]
-    return index[net.i[c]], index[net.j[c]], K, rvec, keep
-
-
-def strain_responses(p: Packing, strains: dict[str, np.ndarray] | None = None,
-                     net: ContactNetwork | None = None) -> dict[str, StrainResponse]:
-    """Affine and relaxed response to each strain direction (one factorization of H for all)."""
-    net = net or contact_network(p)
-    strains = strain_directions(p.dim) if strains is None else strains
-    bi, bj, K, rvec, keep = _backbone(p, net)
-    n_b = int(keep.sum())
-    if n_b < 2 or bi.size == 0:
+    c = net.backbone_contacts()
+    index = np.cumsum(keep) - 1                       # particle -> row among backbone particles
+    layout = backbone_layout(p, net, model)
+    if layout.n_particles < 2 or c.size == 0:
         raise ValueError("packing has no rigid backbone (all particles are rattlers); it is not jammed")
-    solve = translation_free_solver(dynamical_matrix(p, net), p.dim)
+    blocks = model.contact_blocks(p, c)
+    gi, gj = layout.dof_index(index[c.i]), layout.dof_index(index[c.j])
+    solve = translation_free_solver(dynamical_matrix(p, net, model=model), layout, model.symmetric)
+    n_all = keep.size
     V = p.box.volume
     out = {}
     for name, e in strains.items():
         e = np.asarray(e, float)
-        if e.shape != (p.dim, p.dim):
-            raise ValueError(f"strain {name!r} must be a ({p.dim}, {p.dim}) matrix, got {e.shape}")
-        a = rvec @ e.T                                   # affine change of every contact vector
-        Ka = np.einsum("mab,mb->ma", K, a)
-        xi = np.zeros((n_b, p.dim))
-        np.add.at(xi, bi, Ka)
-        np.add.at(xi, bj, -Ka)
+        if e.shape != (d, d):
+            raise ValueError(f"strain {name!r} must be a ({d}, {d}) matrix, got {e.shape}")
+        a = c.branch @ e.T                                # affine change of every contact vector
+        Ka = np.einsum("mab,mb->ma", blocks.jj[:, :, :d], a)
+        Kia = -np.einsum("mab,mb->ma", blocks.ij[:, :, :d], a)
+        xi = np.zeros(layout.n_dof)
+        np.add.at(xi, gi, Kia)
+        np.add.at(xi, gj, -Ka)
         u = solve(xi)
-        affine = float(np.einsum("ma,ma->", a, Ka)) / V
-        relaxed = affine - float(np.einsum("ia,ia->", xi, u)) / V
-        u_all = np.full((p.n, p.dim), np.nan)
-        u_all[keep] = u
-        xi_all = np.zeros((p.n, p.dim))
-        xi_all[keep] = xi
-        out[name] = StrainResponse(e, affine, relaxed, u_all, xi_all)
+        affine = float(np.einsum("ma,ma->", a, Ka[:, :d])) / V
+        relaxed = affine - float(np.einsum("i,i->", xi, u)) / V
+        u_all = np.full((n_all, d), np.nan)
+        u_all[keep] = layout.translations(u)
+        xi_all = np.zeros((n_all, d))
+        xi_all[keep] = layout.translations(xi)
+        rot = np.full((n_all, layout.n_orientation), np.nan)
+        rot[keep] = layout.orientations(u)
+        out[name] = StrainResponse(e, affine, relaxed, u_all, xi_all, rot)
     return out
 
 
-def elastic_moduli(p: Packing, net: ContactNetwork | None = None,
-                   responses: dict[str, StrainResponse] | None = None) -> dict[str, float]:
+def elastic_moduli(p, net: ContactNetwork | None = None,
+                   responses: dict[str, StrainResponse] | None = None, model=None) -> dict[str, float]:
     """Pressure P, bulk modulus K and shear modulus G (mean over simple-shear directions),
-    relaxed and affine, in units eps / d_small^d."""
-    net = net or contact_network(p)
-    responses = responses or strain_responses(p, net=net)
-    d = p.dim
-    P = pressure(p, net)
+    relaxed and affine, in units eps / d_small^d.
+
+    Args: p, a model state; net, its contact network; responses, from :func:`strain_responses`
+    (computed if None); model, default p.model.
+    """
+    model = model or p.model
+    net = net or contact_network(p, model)
+    responses = responses or strain_responses(p, net=net, model=model)
+    d = p.box.dim
+    P = pressure(p, net, model)
     comp = responses["compression"]
     shears = [r for k, r in responses.items() if k.startswith("shear_")]
     return {"P": P,

@@ -12,31 +12,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.packing import Packing
 from .contacts import ContactNetwork
 from .moduli import StrainResponse
 
 
 @dataclass(frozen=True)
 class ContactDisplacements:
+    """Per backbone contact, per unit strain."""
     u_par: np.ndarray       # (m,) along n_ij, per unit strain (units d_small)
     u_perp: np.ndarray      # (m,) magnitude perpendicular to n_ij
     angle: np.ndarray       # (m,) displacement angle in [0, pi]
 
 
-def contact_displacements(p: Packing, net: ContactNetwork, response: StrainResponse,
+def contact_displacements(p, net: ContactNetwork, response: StrainResponse,
                           sign: float = 1.0) -> ContactDisplacements:
     """u_par, u_perp and alpha of every backbone contact for the strain ``sign * response.strain``.
+
+    Args: p, the state; net, its contact network; response, from ``moduli.strain_responses``;
+    sign, +1 or -1.  Central-force models: the relative displacement of the centres.
 
     ``sign = -1`` with the dilation gives compression (the review's convention: affine
     compression has u_par = -eps r_ij < 0).
     """
     if sign not in (1.0, -1.0):
         raise ValueError(f"sign must be +1 or -1, got {sign!r}")
-    c = net.backbone
-    n = net.n[c]
-    rvec = n * net.r[c][:, None]
-    du = sign * (rvec @ response.strain.T + response.u[net.j[c]] - response.u[net.i[c]])
+    c = net.backbone_contacts()
+    n = c.normal
+    du = sign * (c.branch @ response.strain.T + response.u[c.j] - response.u[c.i])
     u_par = np.einsum("ma,ma->m", du, n)
     u_perp = np.linalg.norm(du - u_par[:, None] * n, axis=1)
     return ContactDisplacements(u_par, u_perp, np.arctan2(u_perp, u_par))

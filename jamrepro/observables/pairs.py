@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.packing import Packing
-from ..solvers.neighbors import pair_list
+from ..geometry.neighbors import pair_list
 
 
 def pair_distances(p: Packing, xi_max: float = 2.2):

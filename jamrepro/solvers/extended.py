@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numba as nb
 import numpy as np
 
+from ..geometry.neighbors import pair_list
 from ..model.packing import Packing
-from .newton import backbone_state, newton_step
-from .neighbors import pair_list
+from .newton import force_state, newton_step
 
 SPLIT = 134217729.0  # 2^27 + 1, Dekker's splitter
 
@@ -171,22 +171,27 @@ def polish_extended(p: Packing, tol: float = 1e-13, max_steps: int = 12) -> Exte
         raise ValueError("the double-double polish supports unsheared boxes only (shear must be 0)")
     t0 = time.perf_counter()
     L = p.box.lengths
+    model, layout = p.model, p.model.layout(p)
     xh = p.box.wrap_centered(p.positions)
     xl = np.zeros_like(xh)
     pi, pj = pair_list(xh, L, 0.0, 2.0 * p.radii.max() + 0.1)
-    e, f64, cdata, ratt = backbone_state(xh, p.radii, L, 0.0, pi, pj, p.alpha, p.eps)
-    ci, cj, delta = cdata[0], cdata[1], cdata[2]
-    fbar = float(np.mean(p.eps / (p.radii[ci] + p.radii[cj]) * delta ** (p.alpha - 1.0)))
+    fs = force_state(model, p, xh.ravel(), pi, pj)
+    ratt = fs.rattler
+    fbar = float(np.mean(model.contact_force(p, fs.contacts)))
+    f64 = layout.translations(fs.f)
     res64 = float(np.sqrt(np.max(np.sum(f64[~ratt] ** 2, axis=1)))) / fbar
     res, merit, fh, fl = residual_dd(p, xh, xl, pi, pj, ratt, fbar)
     best = (res, xh, xl)
     steps = 0
     while best[0] > tol and steps < max_steps:
         x64 = xh + xl
-        _, _, cdata, _ = backbone_state(x64, p.radii, L, 0.0, pi, pj, p.alpha, p.eps)
-        dx = newton_step(x64, p.radii, L, 0.0, pi, pj, p.alpha, p.eps, cdata, ratt, fh + fl)
-        if dx is None:
+        fs = force_state(model, p, x64.ravel(), pi, pj)
+        # the step sees the double-double forces and the rattlers of the starting configuration
+        fs = replace(fs, f=(fh + fl).ravel(), rattler=ratt)
+        dq = newton_step(model, p, layout, fs)
+        if dq is None:
             break
+        dx = layout.translations(dq)
         nh, nl = np.empty_like(xh), np.empty_like(xh)
         for idx in np.ndindex(xh.shape):
             nh[idx], nl[idx] = dd_add(xh[idx], xl[idx], dx[idx], 0.0)
@@ -201,36 +206,3 @@ def polish_extended(p: Packing, tol: float = 1e-13, max_steps: int = 12) -> Exte
             best = (new, xh, xl)
     res, xh, xl = best
     return ExtendedResult(p.with_positions(xh + xl), xh, xl, res, res64, steps, time.perf_counter() - t0)
-
-
-def residual_decimal(p: Packing, xh, xl, ratt, digits: int = 40) -> float:
-    """Independent check: the relative residual recomputed with Python's decimal at ``digits`` digits."""
-    from decimal import Decimal, getcontext
-    getcontext().prec = digits
-    L = [Decimal(float(v)) for v in p.box.lengths]
-    n, d = xh.shape
-    X = [[Decimal(float(xh[i, a])) + Decimal(float(xl[i, a])) for a in range(d)] for i in range(n)]
-    pi, pj = pair_list(xh + xl, p.box.lengths, 0.0, 2.0 * p.radii.max() + 0.1)
-    F = [[Decimal(0)] * d for _ in range(n)]
-    fsum, m = Decimal(0), 0
-    alpha = Decimal(str(p.alpha))
-    for i, j in zip(pi.tolist(), pj.tolist()):
-        u = []
-        for a in range(d):
-            v = X[j][a] - X[i][a]
-            v -= L[a] * Decimal(round(float(v / L[a])))
-            u.append(v)
-        r = sum(v * v for v in u).sqrt()
-        sig = Decimal(float(p.radii[i])) + Decimal(float(p.radii[j]))
-        if r >= sig:
-            continue
-        delta = 1 - r / sig
-        fm = Decimal(float(p.eps)) / sig * delta ** (alpha - 1)
-        fsum += fm
-        m += 1
-        for a in range(d):
-            F[i][a] -= fm * u[a] / r
-            F[j][a] += fm * u[a] / r
-    fbar = fsum / m
-    worst = max((sum(c * c for c in F[i]).sqrt() for i in range(n) if not ratt[i]), default=Decimal(0))
-    return float(worst / fbar)

@@ -10,6 +10,15 @@ list is stale; a run also stops once the energy falls below ``e_stop``
 absolute value.  A run returns when it converges, when the neighbor list must
 be rebuilt, when it hits ``max_steps``, or when the power stays negative for
 ``n_neg_max`` steps; the FIRE state (``v`` and ``state``) carries over calls.
+
+Per-contact state (a tangential spring with history) must be *anchored to the coordinates*:
+FIRE moves ``q`` without calling the force function (the half step back after an uphill step),
+so a state advanced with ``v dt`` inside the force function would fall out of step with the
+positions.  The hook is the force function itself: ``args`` may carry mutable arrays holding
+the per-pair state and the coordinates ``q_anchor`` at which it was last advanced; each call
+advances the state by the displacement ``q - q_anchor`` (whatever moved q in between) and sets
+``q_anchor = q``.  Then the state is a function of the path of evaluated coordinates, and every
+displacement, half steps back included, reaches it (tests/test_seam.py).
 """
 from __future__ import annotations
 

@@ -1,17 +1,21 @@
-"""Energy minimization of a soft-sphere packing: FIRE 2.0, then a Newton polish.
+"""Energy minimization of any particle model (a :class:`~jamrepro.model.particle_model.ParticleModel`):
+FIRE 2.0, then a Newton polish.
 
 Convergence is judged by the force residual
 
     residual = max_{i not rattler} |F_i| / <|f_ij|>_contacts ,
 
-or, with ``criterion="absolute"``, by max_i |F_i| (all particles, units eps/d_small).
-Float64 cannot balance forces better than the rounding of the overlaps: with
-coordinates of size L each overlap carries an absolute error ~ eps_mach*L, so
+or, with ``criterion="absolute"``, by max_i |F_i| (all particles, units eps/d_small; torques
+count divided by the model's orientation length).  Float64 cannot balance forces better than
+the rounding of the overlaps: with coordinates of size L each overlap carries an absolute error
+~ eps_mach*L, so
 
     floor = eps_mach * L / <sigma_ij delta_ij>
 
-(relative).  The minimizer converges to ``max(tol, floor_factor*floor)`` and
-records both; it never loops on an unreachable target.
+(relative; sigma delta is the model's overlap length).  The minimizer converges to
+``max(tol, floor_factor*floor)`` and records both; it never loops on an unreachable target.
+The driver knows no pair law: forces, contacts, stiffnesses and Hessian blocks come from the
+model, degrees of freedom from its :class:`~jamrepro.model.particle_model.DofLayout`.
 """
 from __future__ import annotations
 
@@ -21,19 +25,18 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..model.packing import Packing
-from ..model.potentials import pair_stiffness
-from ..model.spheres import flat_energy_forces, stress_sum
+from ..geometry.contacts import Contacts
+from ..geometry.neighbors import NeighborList
+from ..model.particle_model import OVERLAP_ZERO, DofLayout, ParticleModel
 from . import fire
-from .neighbors import NeighborList
-from .newton import backbone_state, newton_step
+from .newton import ForceState, force_state, newton_step
 
 EPS_MACH = np.finfo(np.float64).eps
 CRITERIA = ("relative", "absolute")
 log = logging.getLogger(__name__)
-OVERLAP_ZERO = 1e-11     # typical overlap below which a state counts as unjammed
-# Levenberg-Marquardt dampings tried per step (units of the mean contact stiffness); harmonic
-# packings use the plain step only: there the damped retry rarely helps and each one costs a factorization
+# Levenberg-Marquardt dampings tried per step (units of the mean contact stiffness); linear
+# (harmonic) contacts use the plain step only: there the damped retry rarely helps and each one
+# costs a factorization
 DAMPINGS = (0.0, 1e-2)
 UNJAMMED_FLOOR = 1e-2   # a relative float64 floor this large means overlaps of ~100 eps_mach L
 CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
@@ -45,7 +48,13 @@ class NotConvergedError(RuntimeError):
 
 @dataclass
 class MinimizeResult:
-    packing: Packing
+    """A minimized state and how it was reached.
+
+    ``packing`` is the minimized model state (a :class:`~jamrepro.model.packing.Packing` for
+    spheres); forces in eps/d_small, stress in eps/d_small^d.
+    """
+
+    packing: object
     energy: float
     residual: float            # relative force residual on non-rattlers
     fmax: float                # largest |F_i| over all particles (eps/d_small)
@@ -65,46 +74,79 @@ class MinimizeResult:
         return float(np.trace(self.stress)) / self.stress.shape[0]
 
 
-def float64_floor(packing: Packing, delta: np.ndarray, ci, cj) -> float:
-    """eps_mach * L / <sigma delta> over contacts (inf without contacts)."""
-    if delta.size == 0:
+@dataclass(frozen=True)
+class Measures:
+    """Convergence measures of one configuration (on top of its :class:`~.newton.ForceState`).
+
+    Args:
+        fs: energy, forces, contacts, rattlers.
+        fnorm: per-particle force norms (N,), eps/d_small.
+        fmax: largest of them; fbar: mean contact force <|f_ij|>.
+        res: relative residual max_{non-rattler} |F_i| / fbar; floor: its float64 floor.
+    """
+
+    fs: ForceState
+    fnorm: np.ndarray
+    fmax: float
+    fbar: float
+    res: float
+    floor: float
+
+    @property
+    def energy(self) -> float:
+        return self.fs.energy
+
+    @property
+    def contacts(self) -> Contacts:
+        return self.fs.contacts
+
+
+def float64_floor(model: ParticleModel, state, contacts: Contacts) -> float:
+    """eps_mach * L / <sigma delta> over contacts (inf without contacts); L the largest box edge."""
+    if contacts.size == 0:
         return np.inf
-    h = np.mean((packing.radii[ci] + packing.radii[cj]) * delta)
-    return EPS_MACH * float(packing.box.lengths.max()) / h
+    h = np.mean(model.overlap_length(state, contacts))
+    return EPS_MACH * float(state.box.lengths.max()) / h
 
 
-def _measures(p: Packing, x, pi, pj):
-    e, f, cdata, ratt = backbone_state(x, p.radii, p.box.lengths, p.box.shear, pi, pj, p.alpha, p.eps)
-    ci, cj, delta, r, nvec = cdata
-    fnorm = np.sqrt(np.sum(f * f, axis=1))
+def measures(model: ParticleModel, state, q, pi, pj) -> Measures:
+    """:class:`Measures` of coordinates q (n_dof,) with candidate pairs (pi, pj)."""
+    fs = force_state(model, state, q, pi, pj)
+    fnorm = model.layout(state).particle_force_norms(fs.f)
     fmax = float(fnorm.max())
-    if delta.size:
-        sig = p.radii[ci] + p.radii[cj]
-        fbar = float(np.mean(p.eps / sig * delta ** (p.alpha - 1.0)))
+    ratt = fs.rattler
+    if fs.contacts.size:
+        fbar = float(np.mean(model.contact_force(state, fs.contacts)))
         # without a backbone (all rattlers) nothing is balanced yet: judge every particle
         res = float(fnorm[~ratt].max() if not ratt.all() else fmax) / fbar
-        floor = float64_floor(p, delta, ci, cj)
+        floor = float64_floor(model, state, fs.contacts)
     else:
         fbar, res, floor = 0.0, 0.0, np.inf
-    return dict(e=e, f=f, cdata=cdata, ratt=ratt, fmax=fmax, fbar=fbar, res=res, floor=floor,
-                fnorm=fnorm)
+    return Measures(fs, fnorm, fmax, fbar, res, floor)
 
 
-def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
+def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
              floor_factor: float = 10.0, max_steps: int = 1_000_000, newton: bool = True,
              newton_switch: float = 1e-4, skin: float = 0.3, energy_zero: float | None = None,
              params: fire.FireParameters | None = None, raise_on_fail: bool = True,
-             precondition: bool | None = None) -> MinimizeResult:
-    """Minimize the energy of ``packing`` at fixed box.
+             precondition: bool | None = None, model: ParticleModel | None = None) -> MinimizeResult:
+    """Minimize the energy of a state at fixed box: FIRE 2.0, then Newton.
 
-    tol        : target force residual (relative, or absolute per ``criterion``)
-    floor_factor : converge to max(tol, floor_factor * float64 floor) (relative criterion)
-    newton_switch : FIRE runs until the relative residual is below this, then Newton polishes
-    precondition : FIRE masses proportional to the contact stiffness (Jacobi preconditioning);
-                   default on for alpha != 2, where stiffnesses vary as delta^(alpha-2)
-    energy_zero : energy per particle below which the state counts as unjammed
-                  (default (eps/alpha) * (1e-11)^alpha: every overlap ~1e-11, a thousand times below
-                  the smallest Delta phi the suite studies, 1e-8)
+    Args:
+        packing: the state (its ``box`` and the model's coordinates); for spheres a Packing.
+        tol: target force residual (relative, or absolute per ``criterion``).
+        criterion: "relative" (residual over the mean contact force) or "absolute" (max |F_i|).
+        floor_factor: converge to max(tol, floor_factor * float64 floor) (relative criterion).
+        max_steps: FIRE iteration limit (NotConvergedError, or flagged with raise_on_fail=False).
+        newton, newton_switch: FIRE runs until the relative residual is below newton_switch,
+            then Newton polishes.
+        skin: neighbor-list skin, d_small.
+        energy_zero: energy per particle (eps) below which the state counts as unjammed
+            (default: the model's, for spheres (eps/alpha)(1e-11)^alpha).
+        params: FIRE parameters.
+        precondition: FIRE masses proportional to the contact stiffness (Jacobi preconditioning);
+            default on for nonlinear contacts (alpha != 2), whose stiffnesses vary with overlap.
+        model: the particle model; default ``packing.model``.
     """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
@@ -114,24 +156,29 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
         raise ValueError(f"floor_factor must be >= 1, got {floor_factor!r}")
     if int(max_steps) < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
+    model = model or packing.model
     params = params or fire.FireParameters()
+    nonlinear = model.nonlinear(packing)
     if precondition is None:
-        precondition = packing.alpha != 2.0
+        precondition = nonlinear
     t0 = time.perf_counter()
     p = packing
-    n, d = p.n, p.dim
+    layout = model.layout(p)
+    n, d = layout.n_particles, layout.dim
     L, shear = p.box.lengths, p.box.shear
     if energy_zero is None:
-        energy_zero = p.eps / p.alpha * OVERLAP_ZERO ** p.alpha
+        energy_zero = model.energy_zero(p)
     e_stop = energy_zero * n
-    x = p.box.wrap_centered(p.positions)
-    nl = NeighborList(2.0 * p.radii.max(), skin)
+    q = model.coordinates(p)
+    x = layout.translations(q)          # a view: FIRE and Newton move q, the list sees x
+    x[:] = p.box.wrap_centered(x)       # half the rounding error of coordinates in [0, L)
+    nl = NeighborList(model.cutoff(p), skin)
     pi, pj = nl.build(x, L, shear)
-    _check_no_coincident(p, x, pi, pj)
-    m = _measures(p, x, pi, pj)
-    q = x.ravel()
-    v, state = fire.new_state(_scaled_dt(params, p, m), q.size)
-    inv_mass = _inverse_masses(p, m) if precondition else np.ones(q.size)
+    check_no_coincident(p.box, x, pi, pj, model.cutoff(p))
+    m = measures(model, p, q, pi, pj)
+    v, state = fire.new_state(_scaled_dt(params, model, p, m), q.size)
+    base_inv_mass = layout.inverse_masses()
+    inv_mass = _inverse_masses(model, p, layout, m) if precondition else base_inv_mass
     fire_steps = newton_steps = 0
     switch = newton_switch
     status_msg = ""
@@ -140,24 +187,24 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
     # convergence target depends on the configuration (floor), re-evaluated at each stop
     while True:
         if criterion == "relative":
-            target = max(tol, floor_factor * m["floor"]) if np.isfinite(m["floor"]) else tol
-            fire_tol = max(switch, target) * m["fbar"] if newton else target * m["fbar"]
+            target = max(tol, floor_factor * m.floor) if np.isfinite(m.floor) else tol
+            fire_tol = max(switch, target) * m.fbar if newton else target * m.fbar
         else:
             target = tol
-            fire_tol = max(tol, switch * m["fbar"]) if newton else tol
+            fire_tol = max(tol, switch * m.fbar) if newton else tol
         fire_tol = max(fire_tol, 1e-300)
-        pv = _scaled_dt(params, p, m).array()
+        pv = _scaled_dt(params, model, p, m).array()
         if precondition and status_prev != fire.REBUILD:
             # masses follow the contact stiffnesses; FIRE restarts from rest in the new metric
-            inv_mass = _inverse_masses(p, m)
+            inv_mass = _inverse_masses(model, p, layout, m)
             v[:] = 0.0
         remaining = max_steps - fire_steps
         if remaining <= 0:
             status_msg = f"FIRE hit max_steps={max_steps}"
             break
         status, e, fm, steps = fire.fire_run(
-            flat_energy_forces, (p.radii, L, shear, pi, pj, p.alpha, p.eps), q, v, state, inv_mass,
-            q.size, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
+            model.force_kernel, model.kernel_args(p, pi, pj), q, v, state, inv_mass,
+            layout.n_translation, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
         fire_steps += steps
         status_prev = status
         log.debug("FIRE status %d after %d steps: fmax %.3e (tol %.3e), E/N %.3e", status, fire_steps,
@@ -165,9 +212,9 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
         if status == fire.REBUILD:
             pi, pj = nl.build(x, L, shear)
             continue
-        m = _measures(p, x, pi, pj)
-        if status == fire.ZERO_ENERGY or m["e"] < e_stop or m["floor"] > UNJAMMED_FLOOR or \
-                (m["cdata"][2].size and np.mean(m["cdata"][2]) < OVERLAP_ZERO):
+        m = measures(model, p, q, pi, pj)
+        if status == fire.ZERO_ENERGY or m.energy < e_stop or m.floor > UNJAMMED_FLOOR or \
+                (m.contacts.size and np.mean(m.contacts.delta) < OVERLAP_ZERO):
             # zero energy, or overlaps at round-off level: no jammed state
             converged, jammed = True, False
             break
@@ -176,15 +223,15 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
         if status == fire.STALLED:
             switch = min(switch, 1e-3)
         if newton and not _done(m, criterion, tol, 1.0):
-            x_new, m_new, k = polish(p, x, pi, pj, m, criterion, tol, nl)
+            q_new, m_new, k = polish(model, p, layout, q, pi, pj, m, criterion, tol, nl, nonlinear)
             newton_steps += k
-            log.debug("Newton: %d steps, residual %.3e -> %.3e (target %.3e)", k, m["res"], m_new["res"],
-                      max(tol, floor_factor * m_new["floor"]))
+            log.debug("Newton: %d steps, residual %.3e -> %.3e (target %.3e)", k, m.res, m_new.res,
+                      max(tol, floor_factor * m_new.floor))
             if k:
-                x[:] = x_new
+                q[:] = q_new
                 if nl.stale(x, L, shear):
                     pi, pj = nl.build(x, L, shear)
-                m = _measures(p, x, pi, pj)
+                m = measures(model, p, q, pi, pj)
                 v[:] = 0.0  # FIRE restarts from the polished state
         if _done(m, criterion, tol, floor_factor):
             converged, jammed = True, True
@@ -195,111 +242,112 @@ def minimize(packing: Packing, tol: float = 1e-12, criterion: str = "relative",
             break
         switch = max(switch * 1e-2, 1e-300)
     wall = time.perf_counter() - t0
-    res_p = Packing(x.copy(), p.radii, p.box, p.alpha, p.eps)
-    floor = m["floor"]
+    res_p = model.with_coordinates(p, q)
+    floor = m.floor
     target = max(tol, floor_factor * floor) if (criterion == "relative" and np.isfinite(floor)) else tol
-    ci, cj, delta, r, nvec = m["cdata"]
-    stress = stress_sum(ci, cj, p.radii, delta, r, nvec, p.alpha, p.eps) / p.box.volume
-    out = MinimizeResult(res_p, float(m["e"]), m["res"], m["fmax"], floor, target, converged, jammed,
+    stress = model.stress_sum(p, m.contacts) / p.box.volume
+    out = MinimizeResult(res_p, float(m.energy), m.res, m.fmax, floor, target, converged, jammed,
                          fire_steps, newton_steps, nl.builds, wall, stress, status_msg)
     if not converged and raise_on_fail:
-        raise NotConvergedError(f"minimization did not converge: {status_msg}; residual {m['res']:.3g}, "
-                                f"fmax {m['fmax']:.3g}, target {target:.3g}")
+        raise NotConvergedError(f"minimization did not converge: {status_msg}; residual {m.res:.3g}, "
+                                f"fmax {m.fmax:.3g}, target {target:.3g}")
     return out
 
 
-def _check_no_coincident(p: Packing, x, pi, pj) -> None:
-    """Two particles at the same point have no force direction: refuse them (ValueError)."""
+def check_no_coincident(box, x: np.ndarray, pi: np.ndarray, pj: np.ndarray, scale: float) -> None:
+    """Two particles at the same point have no force direction: refuse them (ValueError).
+
+    Args: box, positions x (N, d), candidate pairs (pi, pj), and the contact scale (d_small):
+    centres closer than 1e-12 of it count as coincident.
+    """
     if not pi.size:
         return
-    d = p.box.displacement(x[pi], x[pj])
+    d = box.displacement(x[pi], x[pj])
     r = np.sqrt(np.sum(d * d, axis=1))
-    bad = np.flatnonzero(r < 1e-12 * (p.radii[pi] + p.radii[pj]))
+    bad = np.flatnonzero(r < 1e-12 * scale)
     if bad.size:
         k = bad[0]
         raise ValueError(f"positions: particles {pi[k]} and {pj[k]} coincide (distance {r[k]:.3g}); "
-                         "centre distances must be > 1e-12 contact diameters")
+                         f"centre distances must be > 1e-12 contact diameters ({1e-12 * scale:.3g})")
 
 
-def _inverse_masses(p: Packing, m) -> np.ndarray:
+def _inverse_masses(model: ParticleModel, p, layout: DofLayout, m: Measures) -> np.ndarray:
     """Jacobi preconditioner for FIRE: masses proportional to each particle's summed contact stiffness.
 
     Normalized to mean 1 and clipped to a factor 100 either way; particles without contacts keep
     mass 1.  Equalizes the local vibration frequencies, which near J differ by orders of magnitude
     for Hertzian contacts (k ~ delta^(1/2)).
     """
-    ci, cj, delta = m["cdata"][0], m["cdata"][1], m["cdata"][2]
-    if not delta.size:
-        return np.ones(p.n * p.dim)
-    sig = p.radii[ci] + p.radii[cj]
-    k = p.eps / sig ** 2 * (p.alpha - 1.0) * delta ** (p.alpha - 2.0)     # V''(r), vectorized
-    dsum = np.bincount(ci, k, p.n) + np.bincount(cj, k, p.n)
+    c = m.contacts
+    if not c.size:
+        return layout.inverse_masses()
+    k = model.contact_stiffness(p, c)
+    dsum = np.bincount(c.i, k, p.n) + np.bincount(c.j, k, p.n)
     has = dsum > 0
     mass = np.ones(p.n)
     mass[has] = np.clip(dsum[has] / np.mean(dsum[has]), 1e-2, 1e2)
-    return np.repeat(1.0 / mass, p.dim)
+    return layout.inverse_masses(mass)
 
 
-def _scaled_dt(params: fire.FireParameters, p: Packing, m) -> fire.FireParameters:
-    """MD step scaled by the typical contact stiffness k(<delta>), re-evaluated at every FIRE stop.
+def _scaled_dt(params: fire.FireParameters, model: ParticleModel, p, m: Measures) -> fire.FireParameters:
+    """MD step scaled by the model's typical contact stiffness, re-evaluated at every FIRE stop.
 
     Hertzian contacts (alpha > 2) soften as delta -> 0 and allow ever larger steps near J;
-    alpha < 2 contacts stiffen and need smaller ones.  Harmonic contacts keep ``params.dt``.
+    alpha < 2 contacts stiffen and need smaller ones.  Linear contacts keep ``params.dt``.
     """
-    delta = m["cdata"][2]
-    if not delta.size or p.alpha == 2.0:
+    if not m.contacts.size or not model.nonlinear(p):
         return params
-    k = pair_stiffness(float(np.mean(delta)), 2.0 * np.mean(p.radii), p.alpha, p.eps) * (2.0 * np.mean(p.radii)) ** 2
+    k = model.typical_stiffness(p, m.contacts)
     return replace(params, dt=float(np.clip(params.dt / np.sqrt(k), 1e-3, 1e3)))
 
 
-def _done(m, criterion, tol, floor_factor) -> bool:
+def _done(m: Measures, criterion, tol, floor_factor) -> bool:
     if criterion == "relative":
-        return m["res"] <= max(tol, floor_factor * m["floor"])
-    return m["fmax"] <= tol
+        return m.res <= max(tol, floor_factor * m.floor)
+    return m.fmax <= tol
 
 
-def _at_floor(m, criterion, tol, floor_factor) -> bool:
+def _at_floor(m: Measures, criterion, tol, floor_factor) -> bool:
     """Absolute criterion below what float64 allows: accept the floor, flagged in the message."""
-    return criterion == "absolute" and m["fbar"] > 0 and m["fmax"] <= floor_factor * m["floor"] * m["fbar"] \
-        and m["res"] <= floor_factor * m["floor"]
+    return criterion == "absolute" and m.fbar > 0 and m.fmax <= floor_factor * m.floor * m.fbar \
+        and m.res <= floor_factor * m.floor
 
 
-def polish(p: Packing, x, pi, pj, m, criterion, tol, nl, max_steps: int = 20):
-    """Newton iterations from x toward ``tol``; returns (x, measures, accepted steps).
+def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, criterion, tol, nl,
+           damped_retry: bool, max_steps: int = 20):
+    """Newton iterations from q toward ``tol``; returns (q, measures, accepted steps).
 
     Plain Newton steps near the minimum; where a step fails to lower the force norm (H
     indefinite or the contact network still changing) it is first shortened (backtracking, which
-    costs force evaluations only), then damped Levenberg-Marquardt style, (H + lambda I) dx = F
-    with lambda in ``DAMPINGS`` (one factorization each); if none helps, FIRE takes over again.  Stops when a step no
-    longer halves the force norm twice in a row (round-off floor).
+    costs force evaluations only), then, with ``damped_retry``, damped Levenberg-Marquardt style,
+    (H + lambda I) dq = F with lambda in ``DAMPINGS`` (one factorization each); if none helps,
+    FIRE takes over again.  Stops when a step no longer halves the force norm twice in a row
+    (round-off floor).
     """
-    x = x.copy()
-    L, shear = p.box.lengths, p.box.shear
+    q = q.copy()
     key = "res" if criterion == "relative" else "fmax"
-    best = (m[key], x, m)        # near the floor, round-off makes steps noisy: keep the best iterate
+    best = (getattr(m, key), q, m)   # near the floor, round-off makes steps noisy: keep the best iterate
     k = 0
     stall = 0
     for _ in range(max_steps):
         # polish toward tol itself (not the floor-relaxed target): extra steps are cheap and
         # stop by themselves at the round-off floor
-        if _done(m, criterion, tol, 1.0) or m["ratt"].all():
+        if _done(m, criterion, tol, 1.0) or m.fs.rattler.all():
             break
-        merit = np.linalg.norm(m["fnorm"])
+        merit = np.linalg.norm(m.fnorm)
         accepted = False
-        for damping in (DAMPINGS if p.alpha != 2.0 else DAMPINGS[:1]):
-            dx = newton_step(x, p.radii, L, shear, pi, pj, p.alpha, p.eps, m["cdata"], m["ratt"], m["f"],
-                             damping)
-            if dx is None or np.sum(dx * m["f"]) <= 0:   # not a descent direction of the energy
+        for damping in (DAMPINGS if damped_retry else DAMPINGS[:1]):
+            dq = newton_step(model, p, layout, m.fs, damping)
+            if dq is None or np.sum(dq * m.fs.f) <= 0:   # not a descent direction of the energy
                 continue
-            step = np.sqrt(np.max(np.sum(dx * dx, axis=1)))
+            step = np.sqrt(np.max(np.sum(layout.translations(dq) ** 2, axis=1)))
             if step > 0.25 * nl.skin:
-                dx *= 0.25 * nl.skin / step
+                dq *= 0.25 * nl.skin / step
             lam = 1.0
             for _ in range(5):                           # backtracking costs force evaluations only
-                xt = x + lam * dx
-                mt = _measures(p, xt, pi, pj)
-                if np.linalg.norm(mt["fnorm"]) < merit:
+                qt = q + lam * dq
+                mt = measures(model, p, qt, pi, pj)
+                if np.linalg.norm(mt.fnorm) < merit:
                     accepted = True
                     break
                 lam *= 0.5
@@ -309,11 +357,11 @@ def polish(p: Packing, x, pi, pj, m, criterion, tol, nl, max_steps: int = 20):
         if not accepted:
             break
         # a full Newton step that no longer halves the force norm: round-off floor
-        stall = stall + 1 if (not damped and np.linalg.norm(mt["fnorm"]) > 0.5 * merit) else 0
-        x, m = xt, mt
+        stall = stall + 1 if (not damped and np.linalg.norm(mt.fnorm) > 0.5 * merit) else 0
+        q, m = qt, mt
         k += 1
-        if m[key] < best[0]:
-            best = (m[key], x, m)
+        if getattr(m, key) < best[0]:
+            best = (getattr(m, key), q, m)
         if stall >= 2:   # no longer quadratic: round-off floor reached
             break
     return best[1], best[2], k

@@ -5,6 +5,10 @@ of perpendicular width each, so every pair closer than ``r_list`` lies in
 adjacent cells also under shear.  The half list (i < j) is rebuilt only when
 some particle has moved more than half the skin since the last build
 (:meth:`NeighborList.stale`).
+
+Pair identity: every pair i < j carries the key i N + j (:func:`pair_keys`), so per-pair state
+(a tangential spring, a contact age) survives a rebuild through :func:`carry`, which moves it
+to the pair's new slot and drops it for pairs that left the list.
 """
 from __future__ import annotations
 
@@ -125,23 +129,57 @@ def _pairs_cells(x, L, shear, rc, nc):
 
 
 def cell_counts(lengths: np.ndarray, shear: float, rc: float) -> np.ndarray:
-    """Cells per dimension such that each cell is at least ``rc`` wide perpendicular to its faces."""
+    """Cells per dimension (d,) such that each cell is at least ``rc`` wide perpendicular to its
+    faces, for a box of edges ``lengths`` (d,) under xy shear ``shear``."""
     width = np.array(lengths, dtype=float)
     width[0] /= math.sqrt(1.0 + shear * shear)
     return np.floor(width / rc).astype(np.int64)
 
 
 def pair_list(x: np.ndarray, lengths: np.ndarray, shear: float, rc: float):
-    """All pairs i < j closer than ``rc`` (minimum image), as index arrays ``(pi, pj)``."""
+    """All pairs i < j closer than ``rc`` (minimum image), as index arrays ``(pi, pj)``.
+
+    Args:
+        x: positions (N, d), d_small.
+        lengths: box edge lengths (d,); shear: xy simple-shear strain.
+        rc: cutoff distance, d_small.
+    """
     nc = cell_counts(lengths, shear, rc)
     if np.any(nc < 3):
         return _pairs_brute(x, lengths, shear, rc)
     return _pairs_cells(x, lengths, shear, rc, nc)
 
 
+def pair_keys(pi: np.ndarray, pj: np.ndarray, n: int) -> np.ndarray:
+    """Key i N + j (int64, (m,)) of every pair i < j of n particles: a pair's identity across rebuilds."""
+    return pi.astype(np.int64) * int(n) + pj
+
+
+def carry(values: np.ndarray, old_keys: np.ndarray, new_keys: np.ndarray, fill=0.0) -> np.ndarray:
+    """Per-pair state moved across a neighbor-list rebuild.
+
+    Args:
+        values: state of the old pairs, (m_old, ...) aligned with ``old_keys``.
+        old_keys, new_keys: :func:`pair_keys` of the old and new lists (any order, unique).
+        fill: value for pairs new to the list.
+    Returns: (m_new, ...) array: a pair still listed keeps its value, a new pair gets ``fill``,
+    and the state of pairs that left is dropped.
+    """
+    values = np.asarray(values)
+    out = np.full((new_keys.size,) + values.shape[1:], fill, dtype=values.dtype)
+    if old_keys.size == 0 or new_keys.size == 0:
+        return out
+    order = np.argsort(old_keys, kind="stable")
+    sorted_keys = old_keys[order]
+    pos = np.clip(np.searchsorted(sorted_keys, new_keys), 0, sorted_keys.size - 1)
+    found = sorted_keys[pos] == new_keys
+    out[found] = values[order[pos[found]]]
+    return out
+
+
 @nb.njit(cache=True)
 def max_displacement2(x, x_ref):
-    """Largest squared displacement of any particle since ``x_ref`` (unwrapped coordinates)."""
+    """Largest squared displacement of any particle since ``x_ref`` (both (N, d), unwrapped)."""
     n, d = x.shape
     m = 0.0
     for i in range(n):
@@ -155,7 +193,12 @@ def max_displacement2(x, x_ref):
 
 
 class NeighborList:
-    """Verlet half list with cutoff ``r_cut + skin``; rebuild with :meth:`build` when :meth:`stale`."""
+    """Verlet half list with cutoff ``r_cut + skin``; rebuild with :meth:`build` when :meth:`stale`.
+
+    Args:
+        r_cut: largest interaction distance (d_small); skin: extra list range (d_small).
+    After :meth:`build`, ``pi, pj`` hold the pairs and ``keys`` their :func:`pair_keys`.
+    """
 
     def __init__(self, r_cut: float, skin: float):
         if not (r_cut > 0 and skin > 0):
@@ -167,18 +210,16 @@ class NeighborList:
         self.box_key = None
 
     def build(self, x: np.ndarray, lengths: np.ndarray, shear: float):
+        """Rebuild from positions x (N, d) in the box (lengths, shear); returns (pi, pj)."""
         self.pi, self.pj = pair_list(x, lengths, shear, self.r_cut + self.skin)
+        self.keys = pair_keys(self.pi, self.pj, x.shape[0])
         self.x_ref = x.copy()
         self.box_key = (tuple(lengths), shear)
         self.builds += 1
         return self.pi, self.pj
 
     def stale(self, x: np.ndarray, lengths: np.ndarray, shear: float) -> bool:
+        """True when the box changed or a particle moved more than half the skin since the build."""
         if self.x_ref is None or self.box_key != (tuple(lengths), shear):
             return True
         return max_displacement2(x, self.x_ref) > (0.5 * self.skin) ** 2
-
-    def update(self, x, lengths, shear):
-        if self.stale(x, lengths, shear):
-            self.build(x, lengths, shear)
-        return self.pi, self.pj

@@ -1,0 +1,96 @@
+"""Contact records and contact-network bookkeeping shared by every particle model.
+
+:class:`Contacts` is the one record of touching pairs that solvers and observables pass
+around: indices, overlaps, centre distances, unit normals and branch vectors.  A rattler is a
+particle with fewer than ``min_contacts`` contacts (d+1 for frictionless spheres) once the
+contacts of other rattlers are discarded; the removal is repeated until no new rattler appears
+(O'Hern et al. 2003).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Touching pairs (overlap delta > 0) of a configuration.
+
+    Args:
+        i, j: particle indices (m,), i < j.
+        delta: dimensionless overlaps (m,).
+        r: centre distances (m,), d_small.
+        normal: unit vectors from i to j (m, d); for non-spherical models the contact normal.
+        branch: centre-to-centre vectors r_ij (m, d), d_small (minimum image).
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    delta: np.ndarray
+    r: np.ndarray
+    normal: np.ndarray
+    branch: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return int(self.i.size)
+
+    def select(self, mask: np.ndarray) -> "Contacts":
+        """The contacts where ``mask`` (m,) is True."""
+        return Contacts(self.i[mask], self.j[mask], self.delta[mask], self.r[mask], self.normal[mask],
+                        self.branch[mask])
+
+
+def find_contacts(model, state, q: np.ndarray, pi: np.ndarray, pj: np.ndarray) -> Contacts:
+    """The :class:`Contacts` among candidate pairs (pi, pj) at coordinates q, from ``model``'s kernel."""
+    ci, cj, delta, r, normal = model.contact_kernel(state, q, pi, pj)
+    d = model.layout(state).dim
+    normal = normal if normal.size else np.zeros((0, d))
+    return Contacts(ci, cj, delta, r, normal, normal * r[:, None])
+
+
+@nb.njit(cache=True)
+def rattler_mask(ci, cj, n, min_contacts):
+    """Boolean mask (n,) of rattlers from the contact list (ci, cj) (m,) of n particles."""
+    count = np.zeros(n, dtype=np.int64)
+    for k in range(ci.shape[0]):
+        count[ci[k]] += 1
+        count[cj[k]] += 1
+    # adjacency in CSR form so that each removal only updates its neighbours
+    start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        start[i + 1] = start[i] + count[i]
+    nbr = np.empty(start[n], dtype=np.int64)
+    fill = start[:-1].copy()
+    for k in range(ci.shape[0]):
+        nbr[fill[ci[k]]] = cj[k]
+        fill[ci[k]] += 1
+        nbr[fill[cj[k]]] = ci[k]
+        fill[cj[k]] += 1
+    rattler = np.zeros(n, dtype=np.bool_)
+    stack = np.empty(n, dtype=np.int64)
+    top = 0
+    for i in range(n):
+        if count[i] < min_contacts:
+            rattler[i] = True
+            stack[top] = i
+            top += 1
+    while top > 0:
+        top -= 1
+        i = stack[top]
+        for t in range(start[i], start[i + 1]):
+            j = nbr[t]
+            if not rattler[j]:
+                count[j] -= 1
+                if count[j] < min_contacts:
+                    rattler[j] = True
+                    stack[top] = j
+                    top += 1
+    return rattler
+
+
+def backbone_contacts(ci: np.ndarray, cj: np.ndarray, rattler: np.ndarray) -> np.ndarray:
+    """Mask (m,) of contacts (ci, cj) between two non-rattlers; ``rattler`` is (N,)."""
+    return ~(rattler[ci] | rattler[cj])

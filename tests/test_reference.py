@@ -1,0 +1,25 @@
+"""Bit identity across the model-seam refactor: phi_c packings, Delta phi ladders, the
+double-double polish, moduli and modes equal, to the last bit, the reference files that
+tests/data/make_reference.py wrote at commit fc54a13 (before the refactor)."""
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+DATA = Path(__file__).parent / "data"
+spec = importlib.util.spec_from_file_location("make_reference", DATA / "make_reference.py")
+make_reference = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(make_reference)
+
+
+@pytest.mark.parametrize("case", make_reference.CASES, ids=lambda c: f"{c[0]}d-a{c[1]:g}-N{c[2]}-s{c[3]}")
+def test_bit_identical_to_reference(case):
+    dim, alpha, n, seed, _ = case
+    ref = np.load(DATA / f"reference_{dim}d_a{alpha:g}_N{n}_s{seed}.npz")
+    now = make_reference.case_arrays(*case)
+    assert sorted(now) == sorted(ref.files)
+    for key in ref.files:
+        a, b = np.asarray(now[key]), ref[key]
+        assert a.shape == b.shape, key
+        assert np.array_equal(a, b, equal_nan=True), f"{key} differs: max |diff| {np.nanmax(np.abs(a - b)):.3g}"
