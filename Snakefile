@@ -3,6 +3,7 @@
 #   snakemake --cores 2 --config scale=paper          paper scale (or --configfile config/paper.yaml)
 #   snakemake --report report.html                    figures and check tables
 # Ensembles are made once, in canonical seed chunks, and shared by every figure that needs them.
+import dataclasses
 import json
 
 import yaml
@@ -58,7 +59,7 @@ rule ensemble_phic:
         n=lambda w: int(w.n), alpha=lambda w: float(w.alpha), seed0=lambda w: int(w.seed0),
         seed1=lambda w: int(w.seed1), dim=lambda w: SYSTEMS[w.system]["dim"],
         size_distribution=lambda w: SYSTEMS[w.system]["size_distribution"],
-        phi_start=lambda w: SYSTEMS[w.system]["phi_start"], tol=config["tol"],
+        phi_start=lambda w: SYSTEMS[w.system].get("phi_start"), tol=config["tol"],
     threads: 1
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
@@ -109,7 +110,7 @@ rule merge_ensemble:
 
 def figure_data_params(fig):
     return dict(figure=fig, scale=config["scale"], n_boot=config["n_boot"],
-                groups=json.dumps(GROUPS[fig], sort_keys=True),
+                groups=json.dumps({k: dataclasses.asdict(r) for k, r in GROUPS[fig].items()}, sort_keys=True),
                 settings=json.dumps(config[fig], sort_keys=True),
                 # accuracy_cost re-runs other figures' analyses on subsets: it needs their settings
                 context=json.dumps({"config": dict(config), "paper": PAPER} if fig == "accuracy_cost" else {},
@@ -120,7 +121,7 @@ for _fig in FIGURES:
     rule:
         name: f"{_fig}_data"
         input:
-            ensembles=list(GROUPS[_fig].values()),
+            ensembles=[r.path for r in GROUPS[_fig].values()],
             # accuracy_cost reads the costs of its ensembles from the workflow's benchmark records
             benchmarks=[plan.benchmark_path(r, j) for r, j in plan.figure_jobs(config, _fig)
                         if not r.endswith("_data")] if _fig == "accuracy_cost" else [],

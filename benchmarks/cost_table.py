@@ -127,17 +127,16 @@ def _figure_cost(cfg, cfgs, model, fig, quick_cfg, paper=False, only=None):
         if rule == "merge_ensemble":
             q = [record(r, j) for r, j in plan.figure_jobs(quick_cfg, fig) if r == rule]
             q = [x for x in q if x]
-            vol = lambda c: sum(plan.parse_merged(p)[3] * plan.parse_merged(p)[4] for p in plan.groups(c)[fig].values())
+            vol = lambda c: sum(r.n * r.packings for r in plan.groups(c)[fig].values())
             return (np.mean([x[0] for x in q]) * vol(cfg) / vol(quick_cfg) / max(1, len(plan.groups(cfg)[fig])),
                     max(x[1] for x in q), False)
         q = record(rule, job)
         q = q or record(f"{fig}_data", f"{fig}_data")
-        size = lambda c: sum(plan.parse_merged(p)[4] * plan.parse_merged(p)[3] ** (3 if fig == "dos" else 1)
-                             for p in plan.groups(c)[fig].values())
+        size = lambda c: sum(r.packings * r.n ** (3 if fig == "dos" else 1) for r in plan.groups(c)[fig].values())
         ratio = size(cfg) / size(quick_cfg)
         rss = q[1]
         if fig == "dos":    # dense eigh: matrix, eigenvectors and workspace, ~3 (d N)^2 doubles
-            dof = lambda c: max(3 * plan.parse_merged(p)[3] for p in plan.groups(c)[fig].values())
+            dof = lambda c: max(r.dim * r.n for r in plan.groups(c)[fig].values())
             rss += 3 * 8 * (dof(cfg) ** 2 - dof(quick_cfg) ** 2) / 2 ** 20
         return q[0] * ratio, rss, False
     tot, meas, rss = 0.0, 0.0, 0.0

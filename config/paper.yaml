@@ -5,8 +5,8 @@ tol: 1.0e-12
 n_boot: 2000
 chunk_work: 4096
 systems:
-  2d-bi:   {dim: 2, size_distribution: bidisperse, phi_start: 0.86}
-  3d-mono: {dim: 3, size_distribution: monodisperse, phi_start: 0.66}
+  2d-bi:   {dim: 2, size_distribution: bidisperse}
+  3d-mono: {dim: 3, size_distribution: monodisperse}
 phic_width:
   alpha: 2.0
   packings:

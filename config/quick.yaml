@@ -6,8 +6,8 @@ n_boot: 1000
 # asks for a (system, alpha, N) ensemble shares the same files; requests round up to whole chunks
 chunk_work: 4096          # C(N) = clip(chunk_work // N, 4, 100)
 systems:
-  2d-bi:   {dim: 2, size_distribution: bidisperse, phi_start: 0.86}
-  3d-mono: {dim: 3, size_distribution: monodisperse, phi_start: 0.66}
+  2d-bi:   {dim: 2, size_distribution: bidisperse}
+  3d-mono: {dim: 3, size_distribution: monodisperse}
 phic_width:
   alpha: 2.0
   packings:               # N -> packings per size

@@ -12,11 +12,12 @@ properties:
     type: object
     additionalProperties:
       type: object
-      required: [dim, size_distribution, phi_start]
+      required: [dim, size_distribution]
       properties:
         dim: {type: integer, enum: [2, 3]}
         size_distribution: {type: string, enum: [bidisperse, monodisperse]}
-        phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                    description: "optional override of jamrepro.model.particles.PHI_START"}
   gr_divergence:
     type: object
     required: [systems, delta_phi]

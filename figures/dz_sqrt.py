@@ -24,8 +24,10 @@ for system in ds.system.values:
         ax[1].plot(x, s.delta_z_iso, "o-", ms=4, label=lab)
         ax[1].axhline(2 / int(s.N), color="gray", lw=0.5)
 xx = np.array([x.min(), x.max()])
-ax[0].plot(xx, 3.5 * xx ** 0.5, "k--", lw=1, label=r"$3.5\,\Delta\phi^{1/2}$ (2D, O'Hern)")
-ax[0].plot(xx, 7.9 * xx ** 0.5, "k:", lw=1, label=r"$7.9\,\Delta\phi^{1/2}$ (3D, O'Hern)")
+beta = float(ds.published_beta)
+for system, style in zip(ds.system.values, ("k--", "k:")):
+    z0, d = float(ds.published_z0.sel(system=system)), int(ds.dimension.sel(system=system))
+    ax[0].plot(xx, z0 * xx ** beta, style, lw=1, label=fr"${z0:g}\,\Delta\phi^{{{beta:g}}}$ ({d}D, O'Hern)")
 ax[0].set(xscale="log", yscale="log", xlabel=r"$\Delta\phi$", ylabel=r"$\Delta z = z - 2d$",
           title=r"$\Delta z \sim \Delta\phi^{1/2}$ (points with $z > 2d$)")
 ax[0].legend(fontsize=7)

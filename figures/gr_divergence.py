@@ -11,7 +11,7 @@ fig, ax = plt.subplots(len(ds.system), 3, figsize=(14, 4.2 * len(ds.system)), co
                        squeeze=False)
 for row, system in enumerate(ds.system.values):
     s = ds.sel(system=system)
-    label = r"$\xi$" if system.startswith("2d") else r"$r/\sigma$"
+    label = r"$\xi$" if int(s.dimension) == 2 else r"$r/\sigma$"
     for dp in s.delta_phi.values:
         t = s.sel(delta_phi=dp)
         ax[row, 0].plot(s.h, t.z_excess_cumulative, "o-", ms=3,
@@ -23,7 +23,7 @@ for row, system in enumerate(ds.system.values):
     low = s.sel(delta_phi=s.delta_phi.min())
     ref = float(low.z_excess_cumulative.interp(h=np.sqrt(lo * hi)))
     ax[row, 0].plot(hh, ref * (hh / np.sqrt(lo * hi)) ** (1 - g), "k-", lw=2,
-                    label=fr"fit: $\gamma$ = {g:.3f} (review 0.5, mean field 0.413)")
+                    label=fr"fit: $\gamma$ = {g:.3f} (review {float(ds.published_gamma):g}, mean field 0.413)")
     ax[row, 0].axvspan(lo, hi, color="0.9")
     ax[row, 0].set(xscale="log", yscale="log", xlabel=r"$h = \xi - 1$", ylabel=r"$Z(h) - Z(0)$",
                    title=f"{system}: cumulative near-contact count")

@@ -30,7 +30,7 @@ for system in ds.system.values:
                   title=fr"{system} N={int(s.N)}, $\alpha$={alpha:g}: published P {alpha - 1:g}, "
                         fr"K {alpha - 2:g}, G {alpha - 1.5:g}")
         ax[k].legend(fontsize=7)
-        dz = s.z.values - 2 * int(2 if system.startswith("2d") else 3)
+        dz = s.z.values - 2 * int(s.dimension)
         ok = dz > 0
         ax[-1].plot(dz[ok], (s.G / s.K).values[ok], "o-", ms=4,
                     label=fr"$\alpha$={alpha:g} (slope {float(s.GK_dz_slope):.2f} in fit)")

@@ -16,7 +16,7 @@ for system in ds.system.values:
         lab = fr"z={float(s.z[k]):.2f} ($\Delta\phi$={float(s.delta_phi[k]):.0e})"
         ax[0].plot(s.angle, s.p_alpha_compression[k], "-", label=lab)
         ax[1].plot(s.angle, s.p_alpha_shear[k], "-", label=lab)
-    dz = s.z.values - 2 * (2 if system.startswith("2d") else 3)
+    dz = s.z.values - 2 * int(s.dimension)
     ok = dz > 0
     fit = ok & (s.in_fit.values == 1)
     ax[2].plot(dz[ok], s.w_shear.values[ok], "o", mfc="none", color="C3", label="shear")

@@ -10,7 +10,7 @@ ds = xr.open_dataset(sm.input.nc)
 fig, ax = plt.subplots(2, 3, figsize=(12, 7), constrained_layout=True)
 for row, system in enumerate(ds.system.values):
     s = ds.sel(system=system)
-    d = 2 if system.startswith("2d") else 3
+    d = int(s.dimension)
     sizes = [int(n) for n in s.N.values if np.isfinite(s.width.sel(N=n))]
     for n in sizes:
         ax[row, 0].plot(s.phi_bin, s.p_phi_c.sel(N=n), label=f"N = {n}")
@@ -22,10 +22,11 @@ for row, system in enumerate(ds.system.values):
     nn = np.array(sizes, float)
     om = float(s.omega)
     ax[row, 1].plot(nn, w[0] * (nn / nn[0]) ** (-om), "-", label=fr"fit $\Omega$ = {om:.3f}")
-    ax[row, 1].plot(nn, w[0] * (nn / nn[0]) ** (-0.5), "k--", label=r"$N^{-1/2}$ (review)")
+    om_pub = float(ds.published_omega)
+    ax[row, 1].plot(nn, w[0] * (nn / nn[0]) ** (-om_pub), "k--", label=fr"$N^{{-{om_pub:g}}}$ (O'Hern)")
     ax[row, 1].set(xscale="log", yscale="log", xlabel="N", ylabel="W (IQR/1.349)", title="width")
     ax[row, 1].legend(fontsize=8)
-    x = nn ** (-1 / (0.71 * d))
+    x = nn ** (-1 / (float(ds.published_nu) * d))
     p0 = s.phi_0.sel(N=sizes).values
     pci = s.phi_0_ci.sel(N=sizes)
     ax[row, 2].errorbar(x, p0, yerr=[p0 - pci.sel(bound="low").values, pci.sel(bound="high").values - p0],

@@ -9,7 +9,9 @@ M. van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010).  Public API:
     contact_network, stress_tensor, pressure   observables
     make_ensemble, write_ensemble, open_dataset, packing_from_dataset   datasets
 """
-__version__ = "0.1.0"
+from importlib.metadata import version as _version
+
+__version__ = _version("jamrepro")
 
 from .model.box import Box  # noqa: E402
 from .model.packing import Packing  # noqa: E402

@@ -17,6 +17,7 @@ def _seeds(text: str):
 
 def main(argv=None) -> int:
     from . import compress_to, contact_network, find_phi_c, make_ensemble, random_packing, write_ensemble
+    from .model.particles import default_phi_start
 
     ap = argparse.ArgumentParser(prog="jamrepro", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -35,8 +36,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
     if a.cmd == "pack":
-        jam = find_phi_c(random_packing(a.n, a.dim, 0.86 if a.dim == 2 else 0.66, a.seed, a.alpha,
-                                        a.size_distribution), tol=a.tol)
+        jam = find_phi_c(random_packing(a.n, a.dim, default_phi_start(a.dim, a.size_distribution), a.seed,
+                                        a.alpha, a.size_distribution), tol=a.tol)
         print(f"{a.dim}D N={a.n} alpha={a.alpha} seed={a.seed}: phi_c = {jam.phi_c:.10f} "
               f"({jam.minimizations} minimizations, {jam.wall_time:.2f} s)")
         print(f"{'delta_phi':>10} {'phi':>12} {'P':>11} {'z':>7} {'N_c-iso':>7} {'ratt':>5} "
@@ -48,8 +49,11 @@ def main(argv=None) -> int:
                   f"{net.isostatic_excess:7d} {net.n_rattlers:5d} {r.residual:9.2e} {r.floor:9.2e} "
                   f"{r.fire_steps:7d} {r.newton_steps:6d} {r.wall_time:6.2f}")
         return 0
-    ds = make_ensemble(a.n, a.dim, _seeds(a.seeds), "delta_phi", a.delta_phi, a.alpha,
-                       a.size_distribution, tol=a.tol)
+    from tqdm import tqdm
+    seeds = _seeds(a.seeds)
+    with tqdm(total=len(seeds), unit="seed", desc="ensemble") as bar:
+        ds = make_ensemble(a.n, a.dim, seeds, "delta_phi", a.delta_phi, a.alpha, a.size_distribution, tol=a.tol,
+                           progress=lambda done, total: bar.update(done - bar.n))
     write_ensemble(ds, a.output)
     print(ds)
     return 0

@@ -63,14 +63,15 @@ def test_same_seed_same_dataset(ensemble):
 def test_failed_seed_is_skipped_and_listed(monkeypatch, tmp_path):
     """A seed whose phi_c search fails is left out and listed; it does not sink the chunk."""
     import jamrepro.io.ensemble as ens
-    real = ens.find_phi_c
+    import jamrepro.protocols.ensembles as gen
+    real = gen.find_phi_c
 
     def flaky(start, **kw):
         if abs(start.positions[0, 0] - np.random.default_rng(1).random() * start.box.lengths[0]) < 1e-12:
             raise RuntimeError("forced failure for seed 1")
         return real(start, **kw)
 
-    monkeypatch.setattr(ens, "find_phi_c", flaky)
+    monkeypatch.setattr(gen, "find_phi_c", flaky)
     ds = ens.make_ensemble(32, 2, [0, 1, 2], "phi_c")
     assert ds.seed.values.tolist() == [0, 2]
     assert ds.attrs["failed_seeds"].tolist() == [1]
@@ -119,15 +120,15 @@ def test_paper_plan_is_consistent():
     for scale in ("quick", "paper"):
         cfg = yaml.safe_load((root / "config" / f"{scale}.yaml").read_text())
         for fig, grp in plan.groups(cfg).items():
-            for path in grp.values():
-                kind, system, alpha, n, p = plan.parse_merged(path)
-                assert p % plan.chunk_size(cfg, n) == 0
-                if kind == "dphi":
-                    assert plan.ladder(cfg, system, alpha, n), (fig, path)
+            for ref in grp.values():
+                assert ref.packings % plan.chunk_size(cfg, ref.n) == 0
+                assert ref.path.endswith(f"{ref.system}_a{ref.alpha:g}_N{ref.n}_p{ref.packings}.nc")
+                if ref.kind == "dphi":
+                    assert plan.ladder(cfg, ref.system, ref.alpha, ref.n), (fig, ref)
                 if fig in ("moduli", "p_alpha"):
-                    assert system.startswith("2d"), (fig, path)
+                    assert ref.dim == 2, (fig, ref)
                 if fig == "dos":
-                    assert system.startswith("3d") and alpha == 2.0
+                    assert ref.dim == 3 and ref.alpha == 2.0
             assert (f"{fig}_data", f"{fig}_data") in plan.figure_jobs(cfg, fig)
         # the moduli ladder holds every Delta phi the moduli figure asks for
         m = cfg["moduli"]

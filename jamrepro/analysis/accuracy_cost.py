@@ -66,7 +66,7 @@ def _power(ns, costs):
     return (lambda n: float(np.exp(lc) * n ** x)), float(x)
 
 
-def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict) -> dict:
+def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_sizes: list[int]) -> dict:
     """Extrapolated paper-scale cost of each check and the half-width it should reach there,
     following the statistical line hw ~ cost^(-1/2) from the quick configuration's point.
 
@@ -74,7 +74,7 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict) -> di
     moduli: the Delta z ensembles at N = 64..256; phi_c: every phi_c size)."""
     dzs = settings["dz"]
     dz_cpp, x_dz = _power(dzs["sizes"], [cost[f"dz|N{n}"] for n in dzs["sizes"]])
-    ph_n = sorted(int(k.split("|")[1]) for k in cost if k.startswith("phic|") and k.count("|") == 1)
+    ph_n = sorted(phic_sizes)
     ph_cpp, x_ph = _power(ph_n, [cost[f"phic|{n}"] for n in ph_n])
     sysd, sysm = dzs["system"], settings["moduli"]["system"]
     pd_, pm = paper["dz_sqrt"]["systems"][sysd], paper["moduli"]["systems"][sysm]
@@ -132,7 +132,7 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
            dz_check(_first_seeds(base, dzs["tol_packings"])))
 
     ph = settings["phic"]
-    by_n = {int(label.split("|")[1]): ds for label, ds in ens.items() if label.startswith("phic|")}
+    by_n = {ds.sizes["particle"]: ds for label, ds in ens.items() if label.startswith("phic|")}
     for f in ph["fractions"]:
         ks = {n: max(4, int(round(f * np.unique(ds.seed.values).size))) for n, ds in by_n.items()}
         draws = {n: _subsets(ds, ks[n], seed=n + int(1000 * f)) for n, ds in by_n.items()}
@@ -183,7 +183,7 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
                    {"long_name": "1 where the knob sits at the quick configuration", "units": "1"})},
         coords={"check": (("point",), [r["check"] for r in rows]), "knob": (("point",), [r["knob"] for r in rows])})
     if paper is not None:
-        marks = paper_marks(rows, cost, paper, settings)
+        marks = paper_marks(rows, cost, paper, settings, list(by_n))
         names = [k for k in marks if not k.startswith("_")]
         data = data.assign_coords(check_name=names)
         data["paper_cost"] = (("check_name",), [marks[k][0] for k in names],

@@ -8,11 +8,7 @@ status:
 """
 from __future__ import annotations
 
-import json
 import math
-import os
-import tempfile
-from pathlib import Path
 
 from .published import published
 
@@ -36,18 +32,6 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
             "citation": pub.citation, "status_of_published_value": pub.status,
             "tolerance": pub.tolerance, "tolerance_reason": pub.why, "deviation": dev,
             "status": status, "passed": status == "pass", "regime": regime, "note": note}
-
-
-def write_checks(checks: list[dict], path, figure: str, cost: dict | None = None) -> None:
-    """Write the check summary JSON atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"figure": figure, "checks": checks, "all_passed": all(c["passed"] for c in checks),
-           "cost": cost or {}}
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(doc, fh, indent=2, default=float)
-    os.replace(tmp, path)
 
 
 def checks_html(checks: list[dict], figure: str) -> str:

@@ -1,22 +1,13 @@
-"""Ensembles of packings as one netCDF dataset each (fixed N, d, alpha, size distribution, protocol).
+"""Ensemble datasets: schema, writers, readers and the streaming merge of chunks.
 
-Dimensions ``packing``, ``particle``, ``dim``.  Protocols:
-
-* ``"phi_c"``     the band packing at each seed's own phi_c only;
-* ``"delta_phi"`` every seed compressed to each requested Delta phi above its phi_c;
-* ``"pressure"``  every seed brought to each requested pressure;
-* ``"fixed_phi"`` the quench at ``phi_start`` alone (no phi_c search).
-
-Each seed's random start and minimizations are deterministic: the same seed gives the
-same positions to the last bit.
+One netCDF dataset per ensemble (dimensions ``packing``, ``particle``, ``dim``); the packings
+themselves are made by ``protocols.ensembles`` from an :class:`EnsembleSpec`, whose JSON is the
+dataset's ``parameters`` attribute.
 """
 from __future__ import annotations
 
 import json
 import logging
-import os
-import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -25,18 +16,17 @@ import xarray as xr
 from ..model import particles
 from ..model.box import Box
 from ..model.packing import Packing
-from ..model.potentials import check_alpha
 from ..observables.contacts import contact_network
-from ..protocols.jamming import (ENERGY_BAND, at_pressure, compress_packing, compress_to, find_phi_c,
-                                 random_packing)
-from ..solvers.minimize import MinimizeResult, NotConvergedError, minimize
+from ..protocols.ensembles import (PROTOCOLS, EnsembleSpec, JammedSeed, PackingRecord, compress_seeds,
+                                   generate)
+from ..protocols.jamming import ENERGY_BAND
+from .atomic import atomic_path
 from .netcdf import write_atomic
 from .provenance import provenance
 
-PROTOCOLS = ("phi_c", "delta_phi", "pressure", "fixed_phi")
-DEFAULT_PHI_START = {("2", "bidisperse"): 0.86, ("3", "monodisperse"): 0.66, ("3", "bidisperse"): 0.68,
-                     ("2", "monodisperse"): 0.91}
 log = logging.getLogger(__name__)
+__all__ = ["PROTOCOLS", "EnsembleSpec", "make_ensemble", "compress_ensemble", "write_ensemble",
+           "packing_from_dataset", "packings_by_target", "merge_chunks", "open_lazily"]
 
 # (long_name, units) of every per-packing variable
 VARIABLES = {
@@ -71,79 +61,48 @@ VARIABLES = {
 }
 
 
-def _record(res: MinimizeResult, phi_c: float, phi_band: float, wall_c: float, in_band: bool,
-            target_dphi: float, target_p: float, seed: int) -> dict:
+def _variables(rec: PackingRecord) -> dict:
+    """The per-packing variables of one record (schema :data:`VARIABLES`)."""
+    res = rec.result
     p = res.packing
     net = contact_network(p)
     return dict(
-        position=p.positions, box_length=p.box.lengths.copy(), phi=p.phi, phi_c=phi_c,
-        phi_band=phi_band, delta_phi=p.phi - phi_c, delta_phi_target=target_dphi,
-        pressure_target=target_p, pressure=res.pressure, stress=res.stress, energy=res.energy,
+        position=p.positions, box_length=p.box.lengths.copy(), phi=p.phi, phi_c=rec.phi_c,
+        phi_band=rec.phi_band, delta_phi=p.phi - rec.phi_c, delta_phi_target=rec.delta_phi_target,
+        pressure_target=rec.pressure_target, pressure=res.pressure, stress=res.stress, energy=res.energy,
         z=net.z if res.jammed else 0.0, n_contacts=net.n_backbone_contacts,
         isostatic_excess=net.isostatic_excess, n_rattlers=net.n_rattlers,
         is_rattler=net.is_rattler.astype(np.int8), force_residual=res.residual,
         float64_floor=res.floor, convergence_target=res.target, iterations=res.fire_steps,
-        newton_steps=res.newton_steps, wall_time=res.wall_time, wall_time_phi_c=wall_c,
-        converged=int(res.converged), jammed=int(res.jammed), in_band=int(in_band), seed=seed)
+        newton_steps=res.newton_steps, wall_time=res.wall_time, wall_time_phi_c=rec.wall_time_phi_c,
+        converged=int(res.converged), jammed=int(res.jammed), in_band=int(rec.in_band), seed=rec.seed)
 
 
 def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(), alpha: float = 2.0,
                   size_distribution: str | None = None, phi_start: float | None = None,
                   tol: float = 1e-12, band=ENERGY_BAND, progress=None) -> xr.Dataset:
-    """Make the packings of one ensemble and return them as a dataset (see module docstring).
+    """Make the packings of one ensemble (``protocols.ensembles.generate``) as a dataset.
 
-    ``values`` are the Delta phi (protocol "delta_phi") or pressures ("pressure") per seed.
-    ``progress`` is an optional callable(done, total) for logging.
+    Args as :class:`~jamrepro.protocols.ensembles.EnsembleSpec`; ``progress`` is an optional
+    callable(done, total).
     """
-    dim = particles.check_dim(dim)
-    n = particles.check_n(n)
-    alpha = check_alpha(alpha)
-    if protocol not in PROTOCOLS:
-        raise ValueError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
-    dist = size_distribution or particles.default_size_distribution(dim)
-    particles.radii(2, dist)  # validates the name
-    seeds = [int(s) for s in seeds]
-    if not seeds:
-        raise ValueError("seeds must be a non-empty sequence of integers")
-    values = [float(v) for v in values]
-    if protocol in ("delta_phi", "pressure") and not values:
-        raise ValueError(f"protocol {protocol!r} needs a non-empty list of values")
-    phi0 = float(phi_start or DEFAULT_PHI_START[(str(dim), dist)])
-    records, failed = [], []
-    t0 = time.perf_counter()
-    for k, seed in enumerate(seeds):
-        start = random_packing(n, dim, phi0, seed, alpha, dist)
-        nan = float("nan")
-        if protocol == "fixed_phi":
-            res = minimize(start, tol=tol)
-            records.append(_record(res, nan, nan, 0.0, False, nan, nan, seed))
-        else:
-            try:
-                jam = find_phi_c(start, band=band, tol=tol)
-            except (NotConvergedError, RuntimeError) as err:
-                # one stubborn seed must not sink a chunk of a hundred: skip it, loudly, and list it
-                log.warning("seed %d: phi_c search failed (%s); seed skipped", seed, err)
-                failed.append(seed)
-                continue
-            args = (jam.phi_c, jam.phi_band, jam.wall_time, jam.in_band)
-            if protocol == "phi_c":
-                records.append(_record(jam.result, *args, nan, nan, seed))
-            for v in values:
-                if protocol == "delta_phi":
-                    res = compress_to(jam, v, tol=tol, raise_on_fail=False)   # flagged, not fatal
-                    records.append(_record(res, *args, v, nan, seed))
-                elif protocol == "pressure":
-                    res = at_pressure(jam, v, tol=tol, raise_on_fail=False)
-                    records.append(_record(res, *args, nan, v, seed))
-        if progress:
-            progress(k + 1, len(seeds))
-        log.info("seed %d done (%d/%d), %.1f s", seed, k + 1, len(seeds), time.perf_counter() - t0)
-    if not records:
-        raise RuntimeError(f"no packing of seeds {seeds} could be made (failed: {failed})")
-    params = dict(n=n, dim=dim, alpha=alpha, eps=1.0, size_distribution=dist, protocol=protocol,
-                  values=values, seeds=seeds, phi_start=phi0, tol=tol, energy_band=list(band),
-                  failed_seeds=failed)
-    return _dataset(records, particles.radii(n, dist), params)
+    spec = EnsembleSpec(n, dim, tuple(seeds), protocol, tuple(values), alpha, size_distribution, phi_start,
+                        tol, tuple(band))
+    records, failed = generate(spec, progress)
+    return _dataset(records, particles.radii(spec.n, spec.size_distribution),
+                    dict(spec.parameters(), failed_seeds=failed))
+
+
+def jammed_seeds(phic: xr.Dataset) -> list[JammedSeed]:
+    """The phi_c packings of a ``"phi_c"`` ensemble, as compressions start from them."""
+    if phic.attrs.get("protocol") != "phi_c":
+        raise ValueError(f"compress_ensemble needs a 'phi_c' ensemble, got protocol {phic.attrs.get('protocol')!r}")
+    out = []
+    for k in range(phic.sizes["packing"]):
+        e = phic.isel(packing=k)
+        out.append(JammedSeed(packing_from_dataset(phic, k), float(e.phi_c), float(e.phi_band),
+                              float(e.wall_time_phi_c), bool(e.in_band), int(e.seed)))
+    return out
 
 
 def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress=None) -> xr.Dataset:
@@ -152,34 +111,26 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
     This is how figures share packings: one phi_c ensemble feeds the phi_c statistics and,
     compressed, every Delta phi ladder made from the same seeds.
     """
-    if phic.attrs.get("protocol") != "phi_c":
-        raise ValueError(f"compress_ensemble needs a 'phi_c' ensemble, got protocol {phic.attrs.get('protocol')!r}")
+    seeds = jammed_seeds(phic)
     values = [float(v) for v in delta_phis]
     if not values:
         raise ValueError("delta_phis must be a non-empty list")
-    records = []
-    for k in range(phic.sizes["packing"]):
-        e = phic.isel(packing=k)
-        pk = packing_from_dataset(phic, k)
-        args = (float(e.phi_c), float(e.phi_band), float(e.wall_time_phi_c), bool(e.in_band))
-        for v in values:
-            res = compress_packing(pk, float(e.phi_c), v, tol=tol, raise_on_fail=False)  # flagged, not fatal
-            records.append(_record(res, *args, v, float("nan"), int(e.seed)))
-        if progress:
-            progress(k + 1, phic.sizes["packing"])
+    records = compress_seeds(seeds, values, tol, progress)
     params = json.loads(phic.attrs["parameters"])
     params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c")
     return _dataset(records, phic.radius.values, params)
 
 
-def _dataset(records: list[dict], radius: np.ndarray, params: dict) -> xr.Dataset:
+def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> xr.Dataset:
+    rows = [_variables(r) for r in records]
+
     def stack(key):
-        return np.stack([r[key] for r in records])
+        return np.stack([r[key] for r in rows])
 
     dims = {"position": ("packing", "particle", "dim"), "box_length": ("packing", "dim"),
             "stress": ("packing", "dim", "dim_b"), "is_rattler": ("packing", "particle")}
     data = {}
-    for key in records[0]:
+    for key in rows[0]:
         data[key] = (dims.get(key, ("packing",)), stack(key))
     data["radius"] = (("particle",), radius)
     ds = xr.Dataset(data, coords={"packing": np.arange(len(records))})
@@ -236,11 +187,8 @@ def merge_chunks(paths, out) -> Path:
     if not paths:
         raise ValueError("merge_chunks needs at least one chunk")
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    os.close(fd)
     same = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance")
-    try:
+    with atomic_path(out) as tmp:
         with netCDF4.Dataset(paths[0]) as first, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
             first.set_auto_mask(False)             # raw values: NaN stays NaN, fill values are not applied
             dst.set_auto_mask(False)
@@ -282,10 +230,6 @@ def merge_chunks(paths, out) -> Path:
             if failed:
                 dst.setncattr("failed_seeds", np.concatenate(failed))
             dst.setncattr("merged_from", json.dumps([Path(p).name for p in paths]))
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
     return out
 
 

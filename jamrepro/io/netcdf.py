@@ -1,11 +1,12 @@
-"""Atomic netCDF writing and reading through xarray."""
+"""netCDF writing (atomic) and reading through xarray."""
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import xarray as xr
+
+from .atomic import atomic_path
 
 
 def write_atomic(ds: xr.Dataset, path: str | os.PathLike) -> Path:
@@ -13,19 +14,11 @@ def write_atomic(ds: xr.Dataset, path: str | os.PathLike) -> Path:
 
     An interrupted run leaves either the old file or none, never a truncated one.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        encoding = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars
-                    if ds[v].dtype.kind in "fiu" and ds[v].size > 1024}
+    encoding = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars
+                if ds[v].dtype.kind in "fiu" and ds[v].size > 1024}
+    with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
+    return Path(path)
 
 
 def open_dataset(path: str | os.PathLike) -> xr.Dataset:

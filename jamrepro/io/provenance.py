@@ -4,9 +4,16 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import subprocess
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from .. import __version__
+
+def package_version() -> str:
+    """jamrepro's version from the installed package metadata ("unknown" if not installed)."""
+    try:
+        return version("jamrepro")
+    except PackageNotFoundError:
+        return "unknown"
 
 
 def git_hash() -> str:
@@ -29,7 +36,7 @@ def provenance(parameters: dict) -> dict:
     """Global attributes: CF convention, jamrepro version, git hash, creation time, parameters (JSON)."""
     return {
         "Conventions": "CF-1.10",
-        "jamrepro_version": __version__,
+        "jamrepro_version": package_version(),
         "git_hash": git_hash(),
         "creation_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "parameters": json.dumps(parameters, sort_keys=True, default=float),

@@ -20,6 +20,17 @@ def default_size_distribution(dim: int) -> str:
     return "bidisperse" if dim == 2 else "monodisperse"
 
 
+#: packing fraction of the random (T = infinity) start, above jamming, by (dim, size distribution)
+PHI_START = {(2, "bidisperse"): 0.86, (3, "monodisperse"): 0.66, (3, "bidisperse"): 0.68,
+             (2, "monodisperse"): 0.91}
+
+
+def default_phi_start(dim: int, size_distribution: str | None = None) -> float:
+    """Starting packing fraction of the random start (the one place it is set)."""
+    dim = check_dim(dim)
+    return PHI_START[(dim, size_distribution or default_size_distribution(dim))]
+
+
 def check_dim(dim) -> int:
     if dim not in (2, 3):
         raise ValueError(f"dim must be 2 or 3, got {dim!r}")

@@ -9,7 +9,9 @@ File names:
 """
 from __future__ import annotations
 
+import json
 import math
+from dataclasses import asdict, dataclass
 
 FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
 
@@ -32,9 +34,37 @@ def chunks(config: dict, kind: str, system: str, alpha, n, packings) -> list[str
             for a in range(0, int(packings), c)]
 
 
-def merged(config: dict, kind: str, system: str, alpha, n, packings) -> str:
-    return (f"results/ensembles/merged/{kind}/{system}_a{float(alpha):g}_N{int(n)}_p"
-            f"{covered(config, n, packings)}.nc")
+@dataclass(frozen=True)
+class EnsembleRef:
+    """A merged ensemble a figure reads: what it holds, not a file name to parse back.
+
+    Args:
+        kind: "phic", "dphi" or "dphi-tol<t>"; system: a key of ``config["systems"]``;
+        dim: its dimension; alpha: pair-law exponent; n: particles; packings: the first
+        ``packings`` seeds (whole chunks); path: the merged file.
+    """
+
+    kind: str
+    system: str
+    dim: int
+    alpha: float
+    n: int
+    packings: int
+    path: str
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "EnsembleRef":
+        return cls(**d)
+
+
+def merged(config: dict, kind: str, system: str, alpha, n, packings) -> EnsembleRef:
+    """The :class:`EnsembleRef` of the first ``packings`` seeds of an ensemble (whole chunks)."""
+    k = covered(config, n, packings)
+    path = f"results/ensembles/merged/{kind}/{system}_a{float(alpha):g}_N{int(n)}_p{k}.nc"
+    return EnsembleRef(kind, system, int(config["systems"][system]["dim"]), float(alpha), int(n), k, path)
 
 
 def ladder(config: dict, system: str, alpha: float, n: int) -> list[float]:
@@ -61,8 +91,8 @@ def tol_kind(tol: float) -> str:
     return f"dphi-tol{tol:.0e}"
 
 
-def groups(config: dict) -> dict:
-    """figure -> {label: merged ensemble file}."""
+def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
+    """figure -> {label: EnsembleRef} of the merged ensembles it reads."""
     def m(kind, s, a, n, k):
         return merged(config, kind, s, a, n, k)
     pw, dz, gr, dos, mod, pa = (config[k] for k in ("phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli",
@@ -91,16 +121,18 @@ def groups(config: dict) -> dict:
     }
 
 
-def parse_merged(path: str) -> tuple[str, str, float, int, int]:
-    """(kind, system, alpha, N, packings) of a merged ensemble file name."""
-    kind = path.split("/")[-2]
-    stem = path.split("/")[-1].removesuffix(".nc")
-    system, a, n, p = stem.split("_")
-    return kind, system, float(a[1:]), int(n[1:]), int(p[1:])
-
-
 def producer(kind: str) -> str:
     return "ensemble_phic" if kind == "phic" else ("ensemble_dphi" if kind == "dphi" else "ensemble_dphi_tol")
+
+
+def phic_chunk(path: str, kind: str) -> str:
+    """The phi_c chunk a Delta phi chunk of ``kind`` is compressed from."""
+    return path.replace(f"/{kind}/", "/phic/")
+
+
+def benchmark_job(record: str) -> str:
+    """Job name of a benchmark record file (its stem)."""
+    return record.rsplit("/", 1)[-1].removesuffix(".tsv")
 
 
 def chunk_job(path: str) -> tuple[str, str]:
@@ -117,13 +149,13 @@ def figure_jobs(config: dict, fig: str) -> list[tuple[str, str]]:
     """(rule, job) of every job a figure's data depends on: chunks (a Delta phi chunk also needs
     its phi_c chunk), merges and the figure's own data job."""
     jobs = set()
-    for path in groups(config)[fig].values():
-        jobs.add(merge_job(path))
-        kind, system, alpha, n, p = parse_merged(path)
-        for c in chunks(config, kind, system, alpha, n, p):
+    for ref in groups(config)[fig].values():
+        jobs.add(merge_job(ref.path))
+        kind = ref.kind
+        for c in chunks(config, kind, ref.system, ref.alpha, ref.n, ref.packings):
             jobs.add(chunk_job(c))
             if kind != "phic":
-                jobs.add(chunk_job(c.replace(f"/{kind}/", "/phic/")))
+                jobs.add(chunk_job(phic_chunk(c, kind)))
     jobs.add((f"{fig}_data", f"{fig}_data"))
     return sorted(jobs)
 

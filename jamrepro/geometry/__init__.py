@@ -1,0 +1,1 @@
+"""Geometry: neighbor lists with pair identity, contact records and rattler bookkeeping."""

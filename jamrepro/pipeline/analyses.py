@@ -1,0 +1,110 @@
+"""One entry point per figure analysis: merged ensembles in, (dataset, checks) out.
+
+Each function takes ``refs`` (label -> :class:`~jamrepro.pipeline.plan.EnsembleRef`), the opened
+ensembles (label -> lazily opened dataset), the figure's config block and the bootstrap size,
+selects packings with the one selector (``io.ensemble.packings_by_target``: jammed and
+converged only) and calls the figure's analysis.  :data:`ANALYSES` maps figure -> function.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..analysis import accuracy_cost, dos, dz_sqrt, gr, moduli, p_alpha, phic_width
+from ..analysis.published import published
+from ..io.ensemble import packings_by_target
+from . import plan
+
+
+def phic_width_data(refs, ens, settings, n_boot, context=None):
+    by_system = {}
+    for label, ref in refs.items():
+        by_system.setdefault(ref.system, {})[ref.n] = ens[label]
+    return phic_width.analyze(by_system, n_boot=n_boot)
+
+
+def gr_divergence_data(refs, ens, settings, n_boot, context=None):
+    fit = {s: (v["h_min"], v["h_max"]) for s, v in settings["systems"].items()}
+    packs = {ref.system: {t: [p for _, p in ps] for t, ps in packings_by_target(ens[label], settings["delta_phi"]).items()}
+             for label, ref in refs.items()}
+    return gr.analyze(packs, fit, n_boot=n_boot)
+
+
+def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
+    keyed = {(ref.system, ref.alpha): ens[label].where(ens[label].delta_phi_target.isin(settings["delta_phi"]), drop=True)
+             for label, ref in refs.items()}
+    return dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]), n_boot)
+
+
+def dos_data(refs, ens, settings, n_boot, context=None):
+    packs = {ref.system: packings_by_target(ens[label], settings["delta_phi"]) for label, ref in refs.items()}
+    return dos.analyze(packs, settings, n_boot)
+
+
+def moduli_data(refs, ens, settings, n_boot, context=None):
+    packs = {(ref.system, ref.alpha): packings_by_target(ens[label], settings["delta_phi"])
+             for label, ref in refs.items()}
+    return moduli.analyze(packs, float(settings["min_dphi_n2"]), float(settings["max_dphi"]),
+                          float(settings["affine_max_dphi"]), n_boot)
+
+
+def p_alpha_data(refs, ens, settings, n_boot, context=None):
+    packs = {ref.system: packings_by_target(ens[label], settings["delta_phi"]) for label, ref in refs.items()}
+    return p_alpha.analyze(packs, settings, n_boot)
+
+
+def accuracy_cost_data(refs, ens, settings, n_boot, context):
+    """``context``: the workflow config (``config``), the paper config (``paper``) and the
+    benchmark records (``benchmarks``: record files of every job the figure depends on)."""
+    cpu = {plan.benchmark_job(f): float(pd.read_csv(f, sep="\t")["cpu_time"].iloc[0]) for f in context["benchmarks"]}
+    cfg = dict(context["config"])
+    cost, share = {}, {}
+    for label, ref in refs.items():
+        files = plan.chunks(cfg, ref.kind, ref.system, ref.alpha, ref.n, ref.packings)
+        own = sum(cpu[plan.chunk_job(f)[1]] for f in files)
+        phic = 0.0 if ref.kind == "phic" else sum(cpu[plan.chunk_job(plan.phic_chunk(f, ref.kind))[1]] for f in files)
+        n_packings = np.unique(ens[label].seed.values).size
+        cost[label] = (own + phic) / n_packings
+        cost[f"{label}|phic"] = phic / n_packings
+        if ref.kind != "phic":
+            w = ens[label].wall_time.groupby(ens[label].delta_phi_target).sum()
+            share[label] = {float(t): float(v / w.sum()) for t, v in zip(w.delta_phi_target.values, w.values)}
+    quick = {"dz_settings": cfg["dz_sqrt"], "dz_packings": cfg["dz_sqrt"]["systems"][settings["dz"]["system"]]["packings"],
+             "dz_n": cfg["dz_sqrt"]["systems"][settings["dz"]["system"]]["n"], "tol": cfg["tol"],
+             "moduli_settings": cfg["moduli"],
+             "moduli_packings": cfg["moduli"]["systems"][settings["moduli"]["system"]]["packings"]}
+    data, checks = accuracy_cost.analyze(ens, cost, share, settings, quick,
+                                         lambda ds, t: packings_by_target(ds, [t])[float(t)],
+                                         int(settings["n_boot"]), paper=context.get("paper"))
+    data["cost_per_packing"] = (("ensemble",), [cost[k] for k in refs],
+                                {"long_name": "CPU s per packing (phi_c search included), from benchmark records",
+                                 "units": "s"})
+    return data.assign_coords(ensemble=list(refs)), checks
+
+
+ANALYSES = {"phic_width": phic_width_data, "dz_sqrt": dz_sqrt_data, "gr_divergence": gr_divergence_data,
+            "dos": dos_data, "moduli": moduli_data, "p_alpha": p_alpha_data, "accuracy_cost": accuracy_cost_data}
+
+#: published reference lines each figure draws: variable name -> published-table key (scalar),
+#: or {dimension: key} for a line per system
+REFERENCE_LINES = {
+    "phic_width": {"published_omega": "phic_width_omega", "published_nu": "finite_size_nu"},
+    "dz_sqrt": {"published_beta": "dz_exponent", "published_z0": {2: "dz_prefactor_2d", 3: "dz_prefactor_3d"}},
+    "gr_divergence": {"published_gamma": "gr_exponent"},
+}
+
+
+def annotate(data, fig: str, refs) -> None:
+    """Write each system's dimension and the figure's published reference lines into ``data``."""
+    dims = {ref.system: ref.dim for ref in refs.values()}
+    if "system" in data.dims:
+        data["dimension"] = (("system",), [dims[str(s)] for s in data.system.values],
+                             {"long_name": "spatial dimension d", "units": "1"})
+    for name, key in REFERENCE_LINES.get(fig, {}).items():
+        if isinstance(key, dict):
+            pubs = [published(key[dims[str(s)]]) for s in data.system.values]
+            data[name] = (("system",), [p.value for p in pubs],
+                          {"long_name": pubs[0].quantity, "citation": pubs[0].citation, "units": "1"})
+        else:
+            p = published(key)
+            data[name] = ((), p.value, {"long_name": p.quantity, "citation": p.citation, "units": "1"})

@@ -1,0 +1,166 @@
+"""Ensembles of packings: one specification, one record per packing (fixed N, d, alpha, size
+distribution, protocol).  The dataset schema and its readers live in ``io.ensemble``.
+
+Protocols:
+
+* ``"phi_c"``     the band packing at each seed's own phi_c only;
+* ``"delta_phi"`` every seed compressed to each requested Delta phi above its phi_c;
+* ``"pressure"``  every seed brought to each requested pressure;
+* ``"fixed_phi"`` the quench at ``phi_start`` alone (no phi_c search).
+
+Each seed's random start and minimizations are deterministic: the same seed gives the same
+positions to the last bit.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import asdict, dataclass, field
+
+from ..model import particles
+from ..model.potentials import check_alpha
+from ..solvers.minimize import MinimizeResult, NotConvergedError
+from .jamming import ENERGY_BAND, at_pressure, compress_packing, find_phi_c, quench, random_packing
+
+PROTOCOLS = ("phi_c", "delta_phi", "pressure", "fixed_phi")
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class EnsembleSpec:
+    """What an ensemble is made of; serialized as JSON into every dataset (``parameters``).
+
+    Args:
+        n: particles N; dim: 2 or 3; alpha: exponent of V = (eps/alpha) delta^alpha.
+        seeds: random seeds, one packing start each.
+        protocol: one of :data:`PROTOCOLS`.
+        values: Delta phi ("delta_phi") or pressures in eps/d_small^d ("pressure") per seed.
+        size_distribution: default by dimension (2D bidisperse, 3D monodisperse).
+        phi_start: packing fraction of the random start (default by dimension and sizes,
+            ``particles.default_phi_start``).
+        tol: force-residual target of every minimization.
+        energy_band: O'Hern's band of E/N for phi_c (eps).
+    """
+
+    n: int
+    dim: int
+    seeds: tuple
+    protocol: str = "delta_phi"
+    values: tuple = ()
+    alpha: float = 2.0
+    size_distribution: str | None = None
+    phi_start: float | None = None
+    tol: float = 1e-12
+    energy_band: tuple = ENERGY_BAND
+    eps: float = field(default=1.0, init=False)
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("dim", particles.check_dim(self.dim))
+        set_("n", particles.check_n(self.n))
+        set_("alpha", check_alpha(self.alpha))
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f"protocol must be one of {PROTOCOLS}, got {self.protocol!r}")
+        dist = self.size_distribution or particles.default_size_distribution(self.dim)
+        particles.radii(2, dist)  # validates the name
+        set_("size_distribution", dist)
+        seeds = tuple(int(s) for s in self.seeds)
+        if not seeds:
+            raise ValueError("seeds must be a non-empty sequence of integers")
+        set_("seeds", seeds)
+        set_("values", tuple(float(v) for v in self.values))
+        if self.protocol in ("delta_phi", "pressure") and not self.values:
+            raise ValueError(f"protocol {self.protocol!r} needs a non-empty list of values")
+        set_("phi_start", float(self.phi_start or particles.default_phi_start(self.dim, dist)))
+        set_("energy_band", tuple(float(e) for e in self.energy_band))
+
+    def parameters(self) -> dict:
+        """The spec as a JSON-ready dict (lists for tuples)."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+@dataclass(frozen=True)
+class PackingRecord:
+    """One packing of an ensemble with its history.
+
+    Args:
+        result: the final minimization; phi_c, phi_band: the seed's jamming point (NaN for
+        "fixed_phi"); wall_time_phi_c: s spent on the seed's phi_c search; in_band: the search
+        ended in the energy band; delta_phi_target, pressure_target: the requested value (NaN
+        when not requested); seed.
+    """
+
+    result: MinimizeResult
+    phi_c: float
+    phi_band: float
+    wall_time_phi_c: float
+    in_band: bool
+    delta_phi_target: float
+    pressure_target: float
+    seed: int
+
+
+@dataclass(frozen=True)
+class JammedSeed:
+    """A seed's phi_c packing as an ensemble stores it (what compressions start from)."""
+
+    packing: object
+    phi_c: float
+    phi_band: float
+    wall_time_phi_c: float
+    in_band: bool
+    seed: int
+
+
+def generate(spec: EnsembleSpec, progress=None) -> tuple[list[PackingRecord], list[int]]:
+    """Make every packing of ``spec``; returns (records, seeds whose phi_c search failed).
+
+    ``progress`` is an optional callable(done, total).  A seed whose phi_c search fails is skipped
+    and listed, not fatal; non-converged compressions are recorded with their flag.
+    """
+    records, failed = [], []
+    nan = float("nan")
+    t0 = time.perf_counter()
+    for k, seed in enumerate(spec.seeds):
+        if spec.protocol == "fixed_phi":
+            res = quench(spec.n, spec.dim, spec.phi_start, seed, spec.alpha, spec.size_distribution, tol=spec.tol)
+            records.append(PackingRecord(res, nan, nan, 0.0, False, nan, nan, seed))
+        else:
+            start = random_packing(spec.n, spec.dim, spec.phi_start, seed, spec.alpha, spec.size_distribution)
+            try:
+                jam = find_phi_c(start, band=spec.energy_band, tol=spec.tol)
+            except (NotConvergedError, RuntimeError) as err:
+                # one stubborn seed must not sink a chunk of a hundred: skip it, loudly, and list it
+                log.warning("seed %d: phi_c search failed (%s); seed skipped", seed, err)
+                failed.append(seed)
+                continue
+            base = (jam.phi_c, jam.phi_band, jam.wall_time, jam.in_band)
+            if spec.protocol == "phi_c":
+                records.append(PackingRecord(jam.result, *base, nan, nan, seed))
+            for v in spec.values:
+                if spec.protocol == "delta_phi":
+                    res = compress_packing(jam.result.packing, jam.phi_c, v, tol=spec.tol, raise_on_fail=False)
+                    records.append(PackingRecord(res, *base, v, nan, seed))
+                elif spec.protocol == "pressure":
+                    res = at_pressure(jam, v, tol=spec.tol, raise_on_fail=False)
+                    records.append(PackingRecord(res, *base, nan, v, seed))
+        if progress:
+            progress(k + 1, len(spec.seeds))
+        log.info("seed %d done (%d/%d), %.1f s", seed, k + 1, len(spec.seeds), time.perf_counter() - t0)
+    if not records:
+        raise RuntimeError(f"no packing of seeds {list(spec.seeds)} could be made (failed: {failed})")
+    return records, failed
+
+
+def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, progress=None) -> list[PackingRecord]:
+    """Protocol (c) for stored phi_c packings: each compressed to every Delta phi (flagged, not fatal
+    when a minimization does not converge)."""
+    records = []
+    for k, s in enumerate(seeds):
+        for v in delta_phis:
+            res = compress_packing(s.packing, s.phi_c, v, tol=tol, raise_on_fail=False)
+            records.append(PackingRecord(res, s.phi_c, s.phi_band, s.wall_time_phi_c, s.in_band, v,
+                                         float("nan"), s.seed))
+        if progress:
+            progress(k + 1, len(seeds))
+    return records
