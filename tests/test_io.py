@@ -135,3 +135,32 @@ def test_paper_plan_is_consistent():
         for s, v in m["systems"].items():
             for a in m["alphas"]:
                 assert set(m["delta_phi"]) <= set(plan.ladder(cfg, s, a, v["n"]))
+
+
+def test_figures_select_only_jammed_converged_packings(monkeypatch):
+    """Every figure entry point (g(r) included) reads packings through the one selector, which
+    drops non-converged and unjammed packings."""
+    import xarray as xr
+
+    from jamrepro.pipeline import analyses
+    from jamrepro.pipeline.plan import EnsembleRef
+    ds = make_ensemble(16, 2, [0, 1, 2], "delta_phi", [1e-2])
+    ds["converged"].values[0] = 0
+    ds["jammed"].values[1] = 0
+    refs = {"2d-bi": EnsembleRef("dphi", "2d-bi", 2, 2.0, 16, 3, "unused.nc")}
+    seen = {}
+
+    def capture(name):
+        def analyze(packs, *args, **kw):
+            seen[name] = packs["2d-bi"][1e-2]
+            return xr.Dataset(), []
+        return analyze
+
+    for name in ("gr", "dos", "p_alpha"):
+        monkeypatch.setattr(getattr(analyses, name), "analyze", capture(name))
+    settings = {"systems": {"2d-bi": {"h_min": 1e-3, "h_max": 1e-1}}, "delta_phi": [1e-2]}
+    analyses.gr_divergence_data(refs, {"2d-bi": ds}, settings, 10)
+    analyses.dos_data(refs, {"2d-bi": ds}, settings, 10)
+    analyses.p_alpha_data(refs, {"2d-bi": ds}, settings, 10)
+    assert len(seen["gr"]) == 1 and np.array_equal(seen["gr"][0].positions, packing_from_dataset(ds, 2).positions)
+    assert [s for s, _ in seen["dos"]] == [s for s, _ in seen["p_alpha"]] == [2]

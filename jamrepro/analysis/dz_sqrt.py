@@ -15,19 +15,17 @@ import xarray as xr
 
 from .checks import make_check
 from .fits import bootstrap_joint, power_law
+from .tables import seed_table
 
 
 def _table(ds: xr.Dataset, var: str):
     """Rows = seeds, columns = Delta phi targets (only seeds with every packing jammed and converged)."""
-    targets = np.unique(ds.delta_phi_target.values)
-    seeds = np.unique(ds.seed.values)
-    t = np.full((len(seeds), len(targets)), np.nan)
     ok = (ds.jammed.values == 1) & (ds.converged.values == 1)
-    si = np.searchsorted(seeds, ds.seed.values)
-    ti = np.searchsorted(targets, ds.delta_phi_target.values)
-    t[si[ok], ti[ok]] = ds[var].values[ok]
-    good = ~np.isnan(t).any(axis=1)
-    return targets, t[good], int((~good).sum())
+    seed, target, value = ds.seed.values, ds.delta_phi_target.values, ds[var].values
+    per_target = {t: [(int(seed[k]), {var: value[k]}) for k in np.flatnonzero(ok & (target == t))]
+                  for t in np.unique(target)}
+    targets, _, tab, dropped = seed_table(per_target, [var], seeds=np.unique(seed).tolist())
+    return targets, tab[var], dropped
 
 
 def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,

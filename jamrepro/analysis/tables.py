@@ -8,13 +8,16 @@ from __future__ import annotations
 import numpy as np
 
 
-def seed_table(per_target: dict, keys) -> tuple[np.ndarray, np.ndarray, dict, int]:
-    """``per_target`` maps Delta phi -> [(seed, {key: value}), ...].
+def seed_table(per_target: dict, keys, seeds=None) -> tuple[np.ndarray, np.ndarray, dict, int]:
+    """``per_target`` maps Delta phi -> [(seed, {key: value}), ...]; ``seeds`` (default: every
+    seed that appears) are the candidate rows.
 
-    Returns (targets, seeds, {key: (seeds, targets) array}, number of seeds dropped).
+    Returns (targets, seeds kept, {key: (seeds, targets) array}, number of seeds dropped).
     """
     targets = np.array(sorted(per_target))
-    seeds = sorted({s for rows in per_target.values() for s, _ in rows})
+    if seeds is None:
+        seeds = {s for rows in per_target.values() for s, _ in rows}
+    seeds = sorted(seeds)
     index = {s: k for k, s in enumerate(seeds)}
     tab = {key: np.full((len(seeds), len(targets)), np.nan) for key in keys}
     for t_i, t in enumerate(targets):

@@ -17,7 +17,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ..model.box import minimum_image
+from ..model.box import separation2
 
 
 @nb.njit(cache=True)
@@ -47,12 +47,7 @@ def _pairs_brute(x, L, shear, rc):
             cnt = 0
         for i in range(n):
             for j in range(i + 1, n):
-                for a in range(d):
-                    dr[a] = x[j, a] - x[i, a]
-                minimum_image(dr, L, shear)
-                r2 = 0.0
-                for a in range(d):
-                    r2 += dr[a] * dr[a]
+                r2 = separation2(x, i, j, L, shear, dr)
                 if r2 < rc * rc:
                     if sweep == 1:
                         pi[cnt] = i
@@ -114,12 +109,7 @@ def _pairs_cells(x, L, shear, rc, nc):
                     j = order[t]
                     if j <= i:
                         continue
-                    for a in range(d):
-                        dr[a] = x[j, a] - x[i, a]
-                    minimum_image(dr, L, shear)
-                    r2 = 0.0
-                    for a in range(d):
-                        r2 += dr[a] * dr[a]
+                    r2 = separation2(x, i, j, L, shear, dr)
                     if r2 < rc * rc:
                         if sweep == 1:
                             pi[cnt] = i

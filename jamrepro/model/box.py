@@ -112,3 +112,15 @@ def minimum_image(dr, L, shear):
     dr[0] -= L[0] * np.round(dr[0] / L[0])
     for k in range(2, dr.shape[0]):
         dr[k] -= L[k] * np.round(dr[k] / L[k])
+
+
+@nb.njit(inline="always", cache=True)
+def separation2(x, i, j, L, shear, dr):
+    """Squared minimum-image distance of particles i and j of x (N, d); writes x_j - x_i into dr (d,)."""
+    for a in range(dr.shape[0]):
+        dr[a] = x[j, a] - x[i, a]
+    minimum_image(dr, L, shear)
+    r2 = 0.0
+    for a in range(dr.shape[0]):
+        r2 += dr[a] * dr[a]
+    return r2

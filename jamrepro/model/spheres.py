@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
-from .box import minimum_image
+from .box import separation2
 from .particle_model import OVERLAP_ZERO, ContactBlocks, DofLayout, ParticleModel
 from .potentials import (contact_force_array, contact_stiffness_array, pair_energy, pair_force,
                          pair_stiffness)
@@ -143,12 +143,7 @@ def contacts(x, prm, pi, pj):
     for k in range(m):
         i = pi[k]
         j = pj[k]
-        for a in range(d):
-            dr[a] = x[j, a] - x[i, a]
-        minimum_image(dr, L, shear)
-        r2 = 0.0
-        for a in range(d):
-            r2 += dr[a] * dr[a]
+        r2 = separation2(x, i, j, L, shear, dr)
         sig = R[i] + R[j]
         if r2 < sig * sig:
             keep[k] = True
