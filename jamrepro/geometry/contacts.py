@@ -44,7 +44,11 @@ class Contacts:
 
 
 def find_contacts(model, state, q: np.ndarray, pi: np.ndarray, pj: np.ndarray) -> Contacts:
-    """The :class:`Contacts` among candidate pairs (pi, pj) at coordinates q, from ``model``'s kernel."""
+    """The :class:`Contacts` among candidate pairs, from ``model``'s contact kernel.
+
+    Args: model, a ``ParticleModel``; state, its state; q (n_dof,) coordinates; pi, pj (m,)
+    candidate pairs.
+    """
     ci, cj, delta, r, normal = model.contact_kernel(state, q, pi, pj)
     d = model.layout(state).dim
     normal = normal if normal.size else np.zeros((0, d))
@@ -53,7 +57,11 @@ def find_contacts(model, state, q: np.ndarray, pi: np.ndarray, pj: np.ndarray) -
 
 @nb.njit(cache=True)
 def rattler_mask(ci, cj, n, min_contacts):
-    """Boolean mask (n,) of rattlers from the contact list (ci, cj) (m,) of n particles."""
+    """Rattlers, removed iteratively (a removed rattler's contacts no longer count).
+
+    Args: ci, cj (m,) contact indices; n particles; min_contacts, the model's rule (d+1 for
+    frictionless spheres).  Returns: boolean mask (n,).
+    """
     count = np.zeros(n, dtype=np.int64)
     for k in range(ci.shape[0]):
         count[ci[k]] += 1
@@ -92,5 +100,8 @@ def rattler_mask(ci, cj, n, min_contacts):
 
 
 def backbone_contacts(ci: np.ndarray, cj: np.ndarray, rattler: np.ndarray) -> np.ndarray:
-    """Mask (m,) of contacts (ci, cj) between two non-rattlers; ``rattler`` is (N,)."""
+    """Contacts between two non-rattlers.
+
+    Args: ci, cj (m,) contact indices; rattler (N,) mask.  Returns: boolean mask (m,).
+    """
     return ~(rattler[ci] | rattler[cj])

@@ -119,8 +119,11 @@ def _pairs_cells(x, L, shear, rc, nc):
 
 
 def cell_counts(lengths: np.ndarray, shear: float, rc: float) -> np.ndarray:
-    """Cells per dimension (d,) such that each cell is at least ``rc`` wide perpendicular to its
-    faces, for a box of edges ``lengths`` (d,) under xy shear ``shear``."""
+    """Cells per dimension such that each cell is at least ``rc`` wide perpendicular to its faces.
+
+    Args: lengths (d,) box edges, d_small; shear, the xy strain; rc, cutoff in d_small.
+    Returns: cell counts (d,), int64.
+    """
     width = np.array(lengths, dtype=float)
     width[0] /= math.sqrt(1.0 + shear * shear)
     return np.floor(width / rc).astype(np.int64)
@@ -141,7 +144,10 @@ def pair_list(x: np.ndarray, lengths: np.ndarray, shear: float, rc: float):
 
 
 def pair_keys(pi: np.ndarray, pj: np.ndarray, n: int) -> np.ndarray:
-    """Key i N + j (int64, (m,)) of every pair i < j of n particles: a pair's identity across rebuilds."""
+    """A pair's identity across rebuilds: the key i N + j.
+
+    Args: pi, pj (m,) pairs with i < j; n particles.  Returns: keys (m,), int64.
+    """
     return pi.astype(np.int64) * int(n) + pj
 
 
@@ -169,7 +175,10 @@ def carry(values: np.ndarray, old_keys: np.ndarray, new_keys: np.ndarray, fill=0
 
 @nb.njit(cache=True)
 def max_displacement2(x, x_ref):
-    """Largest squared displacement of any particle since ``x_ref`` (both (N, d), unwrapped)."""
+    """Largest squared displacement of any particle since the list was built (d_small^2).
+
+    Args: x, x_ref (N, d) current and reference positions (unwrapped), d_small.
+    """
     n, d = x.shape
     m = 0.0
     for i in range(n):

@@ -19,7 +19,13 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Box:
-    """Periodic box with edge lengths ``lengths`` (d,) and xy shear strain ``shear``."""
+    """Periodic box (a parallelepiped under xy simple shear, Lees-Edwards images).
+
+    Args:
+        lengths: edge lengths (d,), d = 2 or 3, d_small.
+        shear: xy simple-shear strain gamma in [-0.5, 0.5] (the image one box up in y is
+            displaced by gamma L_y along x).
+    """
 
     lengths: np.ndarray
     shear: float = 0.0
@@ -90,14 +96,22 @@ class Box:
 
 
 def fractional(x: np.ndarray, L: np.ndarray, shear: float) -> np.ndarray:
-    """Fractional coordinates s = h^-1 x."""
+    """Fractional coordinates s = h^-1 x.
+
+    Args: x (..., d) positions in d_small; L (d,) edge lengths; shear the xy strain.
+    Returns: s (..., d), dimensionless (the primary cell is [0, 1)^d).
+    """
     s = np.array(x, dtype=np.float64, copy=True)
     s[..., 0] -= shear * s[..., 1]
     return s / L
 
 
 def cartesian(s: np.ndarray, L: np.ndarray, shear: float) -> np.ndarray:
-    """Cartesian coordinates x = h s."""
+    """Cartesian coordinates x = h s.
+
+    Args: s (..., d) fractional coordinates; L (d,) edge lengths; shear the xy strain.
+    Returns: x (..., d) in d_small.
+    """
     x = s * L
     x[..., 0] += shear * x[..., 1]
     return x
@@ -105,7 +119,10 @@ def cartesian(s: np.ndarray, L: np.ndarray, shear: float) -> np.ndarray:
 
 @nb.njit(inline="always", cache=True)
 def minimum_image(dr, L, shear):
-    """Fold the separation ``dr`` (d,) in place onto its nearest periodic image."""
+    """Fold the separation ``dr`` (d,) in place onto its nearest periodic image.
+
+    Args: dr (d,) separation in d_small (overwritten); L (d,) edge lengths; shear the xy strain.
+    """
     ny = np.round(dr[1] / L[1])
     dr[0] -= shear * L[1] * ny
     dr[1] -= L[1] * ny
@@ -116,7 +133,11 @@ def minimum_image(dr, L, shear):
 
 @nb.njit(inline="always", cache=True)
 def separation2(x, i, j, L, shear, dr):
-    """Squared minimum-image distance of particles i and j of x (N, d); writes x_j - x_i into dr (d,)."""
+    """Squared minimum-image distance |x_j - x_i|^2 (d_small^2).
+
+    Args: x (N, d) positions; i, j particle indices; L (d,) edge lengths; shear the xy strain;
+    dr (d,) scratch array that receives the minimum-image separation x_j - x_i.
+    """
     for a in range(dr.shape[0]):
         dr[a] = x[j, a] - x[i, a]
     minimum_image(dr, L, shear)

@@ -13,10 +13,13 @@ from .spheres import SPHERES
 
 @dataclass(frozen=True)
 class Packing:
-    """Soft frictionless spheres in a periodic box.
+    """Soft frictionless spheres in a periodic box: the state of the :data:`~.spheres.SPHERES` model.
 
-    positions (N, d), radii (N,) in units of the small diameter; ``alpha`` and
-    ``eps`` define V = (eps/alpha) delta^alpha.
+    Args:
+        positions: centres (N, d), d_small.
+        radii: (N,), d_small.
+        box: the periodic :class:`~.box.Box`.
+        alpha, eps: the pair law V = (eps/alpha) delta^alpha (alpha > 1; eps in energy units).
     """
 
     positions: np.ndarray

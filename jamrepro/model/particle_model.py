@@ -113,11 +113,13 @@ class DofLayout(NamedTuple):
 
 
 class ContactBlocks(NamedTuple):
-    """Per-contact blocks of the Hessian, each (m, b, b) with b = d + k:
+    """Per-contact blocks of the Hessian (eps / d_small^2), for contacts (i, j):
 
         H_ii += ii,  H_ij += ij,  H_ji += ji,  H_jj += jj.
 
-    ``ji`` is None for a symmetric stiffness (then H_ji = ij^T).
+    Args:
+        ii, ij, jj: (m, b, b) arrays, b = d + k degrees of freedom per particle.
+        ji: (m, b, b), or None for a symmetric stiffness (then H_ji = ij^T).
     """
 
     ii: np.ndarray

@@ -39,13 +39,19 @@ class SphereParams(NamedTuple):
 
 
 def sphere_params(p) -> SphereParams:
-    """The :class:`SphereParams` of a :class:`~.packing.Packing`."""
+    """The :class:`SphereParams` of a :class:`~.packing.Packing`.
+
+    Args: p, the packing.  Returns: SphereParams(radii, box lengths, shear, alpha, eps).
+    """
     return SphereParams(p.radii, p.box.lengths, p.box.shear, p.alpha, p.eps)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def energy_forces(x, prm, pi, pj, f):
     """Total energy (eps); writes the forces F_i = -dE/dx_i (eps/d_small) into ``f`` (N, d).
+
+    Args: x (N, d) positions, d_small; prm, :class:`SphereParams`; pi, pj (m,) candidate pairs
+    i < j; f (N, d) output.
 
     The hot loop of every minimization: specialized by hand for d = 2 and 3.
     """
@@ -121,8 +127,10 @@ def _energy_forces_3d(x, R, L, shear, pi, pj, alpha, eps, f):
 
 @nb.njit(cache=True)
 def flat_energy_forces(q, args, g):
-    """:func:`energy_forces` on flat coordinate and force vectors (the FIRE interface);
-    ``args = (prm, pi, pj)``."""
+    """:func:`energy_forces` on flat coordinate and force vectors (the FIRE interface).
+
+    Args: q (N d,) coordinates; args = (prm, pi, pj); g (N d,) output forces.  Returns: E (eps).
+    """
     prm, pi, pj = args
     d = prm.L.shape[0]
     n = q.shape[0] // d
@@ -131,8 +139,12 @@ def flat_energy_forces(q, args, g):
 
 @nb.njit(cache=True)
 def contacts(x, prm, pi, pj):
-    """Contacts (delta > 0) among candidate pairs: indices ``(ci, cj)``, overlaps delta,
-    centre distances r (d_small) and unit normals n_ij from i to j, (m, d)."""
+    """Contacts (delta > 0) among candidate pairs.
+
+    Args: x (N, d) positions, d_small; prm, :class:`SphereParams`; pi, pj (m,) candidate pairs.
+    Returns: (ci, cj) indices (c,), overlaps delta (c,), centre distances r (c,) in d_small and
+    unit normals n_ij from i to j (c, d).
+    """
     R, L, shear = prm.R, prm.L, prm.shear
     n, d = x.shape
     m = pi.shape[0]
@@ -221,13 +233,19 @@ def _contact_blocks(p, c) -> ContactBlocks:
 
 
 def energy_zero(p) -> float:
-    """E/N = (eps/alpha) OVERLAP_ZERO^alpha: every overlap ~1e-11, a thousand times below the
-    smallest Delta phi the suite studies (1e-8)."""
+    """E/N = (eps/alpha) OVERLAP_ZERO^alpha (eps): every overlap ~1e-11, a thousand times below
+    the smallest Delta phi the suite studies (1e-8).
+
+    Args: p, a :class:`~.packing.Packing`.
+    """
     return p.eps / p.alpha * OVERLAP_ZERO ** p.alpha
 
 
 def typical_stiffness(p, c) -> float:
-    """k(<delta>) sigma^2 at the mean overlap and the mean diameter sigma (eps)."""
+    """k(<delta>) sigma^2 at the mean overlap and the mean diameter sigma (eps).
+
+    Args: p, a Packing; c, its contacts (``geometry.contacts.Contacts``).
+    """
     sig = 2.0 * np.mean(p.radii)
     return pair_stiffness(float(np.mean(c.delta)), sig, p.alpha, p.eps) * sig ** 2
 

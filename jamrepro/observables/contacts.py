@@ -63,7 +63,7 @@ class ContactNetwork:
         return self.n_backbone_contacts - self.isostatic_count
 
     def backbone_contacts(self) -> Contacts:
-        """The contacts between two non-rattlers."""
+        """The contacts between two non-rattlers (a :class:`~jamrepro.geometry.contacts.Contacts`)."""
         return self.contacts.select(self.backbone)
 
 

@@ -45,13 +45,19 @@ def dynamical_matrix(p, net: ContactNetwork | None = None, remove_rattlers: bool
 
 
 def backbone_layout(p, net: ContactNetwork, model=None) -> DofLayout:
-    """The :class:`DofLayout` of the non-rattlers (the rows of :func:`dynamical_matrix`)."""
+    """The :class:`DofLayout` of the non-rattlers (the rows of :func:`dynamical_matrix`).
+
+    Args: p, the state; net, its ContactNetwork; model, default p.model.
+    """
     model = model or p.model
     return model.layout(p).subset(~net.is_rattler)[0]
 
 
 def zero_mode_count(eigenvalues: np.ndarray, rel_tol: float = 1e-10) -> int:
-    """Number of eigenvalues with |lambda| below ``rel_tol`` times the largest |lambda|."""
+    """Number of eigenvalues with |lambda| below ``rel_tol`` times the largest |lambda|.
+
+    Args: eigenvalues (n,) of a dynamical matrix; rel_tol in (0, 1).
+    """
     if not (0 < rel_tol < 1):
         raise ValueError(f"rel_tol must lie in (0, 1), got {rel_tol!r}")
     ev = np.asarray(eigenvalues)
@@ -59,7 +65,10 @@ def zero_mode_count(eigenvalues: np.ndarray, rel_tol: float = 1e-10) -> int:
 
 
 class SingularResponseError(RuntimeError):
-    """The backbone dynamical matrix has zero modes beyond the d global translations."""
+    """The backbone dynamical matrix has zero modes beyond the d global translations.
+
+    Args: the message.
+    """
 
 
 def translation_free_solver(H, layout: DofLayout, symmetric: bool = True):

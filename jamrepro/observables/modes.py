@@ -22,6 +22,12 @@ DENSE_MAX_DOF = 6000      # dense eigh up to d N' = 6000 (~0.3 GB for the matrix
 
 @dataclass(frozen=True)
 class Modes:
+    """Vibrational modes of a backbone.
+
+    Args: omega, non-trivial frequencies ascending, sqrt(eps/(m d_small^2)); participation, the
+    participation ratio of each mode; n_zero, zero modes found; n_backbone, N'; complete, all
+    modes (dense) or only the low end (sparse).
+    """
     omega: np.ndarray               # non-trivial frequencies, ascending
     participation: np.ndarray       # participation ratio of each mode
     n_zero: int                     # zero modes found (d for a stable periodic backbone)
@@ -30,7 +36,10 @@ class Modes:
 
 
 def participation_ratio(vectors: np.ndarray, dim: int) -> np.ndarray:
-    """P = (1/N') (sum_i |u_i|^2)^2 / sum_i |u_i|^4 of each column (review Sec. 3.5.1, Silbert 2009)."""
+    """P = (1/N') (sum_i |u_i|^2)^2 / sum_i |u_i|^4 of each column (review Sec. 3.5.1, Silbert 2009).
+
+    Args: vectors (d N', modes) eigenvectors, particle-major; dim d.  Returns: (modes,) in [1/N', 1].
+    """
     v = np.asarray(vectors)
     w = (v.reshape(-1, dim, v.shape[1]) ** 2).sum(axis=1)        # |u_i|^2, (N', modes)
     return (w.sum(axis=0) ** 2 / (w ** 2).sum(axis=0)) / w.shape[0]
@@ -40,7 +49,11 @@ def vibrational_modes(p: Packing, net: ContactNetwork | None = None, n_low: int 
                       rel_tol: float = 1e-10) -> Modes:
     """All modes by dense ``eigh`` when d N' <= DENSE_MAX_DOF and ``n_low`` is None; otherwise
     the ``n_low`` lowest by sparse shift-invert Lanczos (``eigsh`` around a small negative shift,
-    which keeps the factorization regular despite the zero modes)."""
+    which keeps the factorization regular despite the zero modes).
+
+    Args: p, a packing; net, its ContactNetwork; n_low, the number of low modes (None: all);
+    rel_tol, the zero-mode threshold relative to the largest eigenvalue.  Returns: :class:`Modes`.
+    """
     net = net or contact_network(p)
     H = dynamical_matrix(p, net)
     n_dof, d = H.shape[0], p.dim
@@ -67,7 +80,10 @@ def vibrational_modes(p: Packing, net: ContactNetwork | None = None, n_low: int 
 
 
 def log_bins(omega_min: float, omega_max: float, per_decade: int = 10) -> np.ndarray:
-    """Log-spaced bin edges from omega_min to omega_max."""
+    """Log-spaced bin edges from omega_min to omega_max.
+
+    Args: omega_min < omega_max (frequency units); per_decade >= 1 bins.  Returns: edges (B+1,).
+    """
     if not (0 < omega_min < omega_max):
         raise ValueError(f"need 0 < omega_min < omega_max, got {omega_min!r}, {omega_max!r}")
     if per_decade < 1:
@@ -79,7 +95,8 @@ def log_bins(omega_min: float, omega_max: float, per_decade: int = 10) -> np.nda
 def density_of_states(omegas: list[np.ndarray], edges: np.ndarray) -> np.ndarray:
     """D(omega) per bin, normalized per mode: sum_bins D(omega) d omega = fraction of modes in range.
 
-    ``omegas`` holds the complete spectra of several packings (pooled: every mode counts once).
+    Args: omegas, the complete spectra of several packings (pooled: every mode counts once);
+    edges (B+1,) bin edges.  Returns: D (B,), per unit frequency.
     """
     allw = np.concatenate([np.asarray(w) for w in omegas])
     counts, _ = np.histogram(allw, edges)
@@ -95,6 +112,8 @@ def omega_star(edges: np.ndarray, D: np.ndarray, fraction: float = 0.5) -> float
     keeps the few isolated quasi-localized modes far below omega* (which make narrow low bins
     spike) from setting omega*.  NaN when D never falls below the threshold (omega* below the
     resolved range).
+
+    Args: edges (B+1,) bin edges; D (B,) density of states; fraction in (0, 1).
     """
     if not (0 < fraction < 1):
         raise ValueError(f"fraction must lie in (0, 1), got {fraction!r}")

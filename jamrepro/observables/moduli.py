@@ -50,7 +50,10 @@ class StrainResponse:
 
 
 def strain_directions(dim: int) -> dict[str, np.ndarray]:
-    """Dilation ``"compression"`` (e = I) and the simple shears ``"shear_ab"`` (e = e_a e_b^T)."""
+    """Dilation ``"compression"`` (e = I) and the simple shears ``"shear_ab"`` (e = e_a e_b^T).
+
+    Args: dim, 2 or 3.  Returns: name -> (d, d) strain direction.
+    """
     if dim not in (2, 3):
         raise ValueError(f"dim must be 2 or 3, got {dim!r}")
     out = {"compression": np.eye(dim)}

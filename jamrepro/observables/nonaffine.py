@@ -18,7 +18,10 @@ from .moduli import StrainResponse
 
 @dataclass(frozen=True)
 class ContactDisplacements:
-    """Per backbone contact, per unit strain."""
+    """Per backbone contact, per unit strain.
+
+    Args: u_par (m,), u_perp (m,) in d_small; angle (m,) in radians, [0, pi].
+    """
     u_par: np.ndarray       # (m,) along n_ij, per unit strain (units d_small)
     u_perp: np.ndarray      # (m,) magnitude perpendicular to n_ij
     angle: np.ndarray       # (m,) displacement angle in [0, pi]

@@ -12,7 +12,10 @@ from ..geometry.neighbors import pair_list
 
 
 def pair_distances(p: Packing, xi_max: float = 2.2):
-    """All pairs with xi < xi_max: returns (r, xi) as arrays."""
+    """All pairs with xi = r/(R_i + R_j) < xi_max.
+
+    Args: p, a packing; xi_max > 0, below half the box.  Returns: (r (m,) in d_small, xi (m,)).
+    """
     if not xi_max > 0:
         raise ValueError(f"xi_max must be > 0, got {xi_max!r}")
     rc = xi_max * 2.0 * p.radii.max()

@@ -12,12 +12,15 @@ from .contacts import ContactNetwork, contact_network
 
 
 def stress_tensor(p, net: ContactNetwork | None = None, model=None) -> np.ndarray:
-    """Virial stress (d, d) of the state ``p`` (eps/d_small^d); ``net`` reuses its contacts."""
+    """Virial stress (d, d) of a state, eps/d_small^d.
+
+    Args: p, the state; net, its ContactNetwork (computed if None); model, default p.model.
+    """
     model = model or p.model
     net = net or contact_network(p, model)
     return model.stress_sum(p, net.contacts) / p.box.volume
 
 
 def pressure(p, net: ContactNetwork | None = None, model=None) -> float:
-    """P = tr(sigma)/d (eps/d_small^d)."""
+    """P = tr(sigma)/d, eps/d_small^d.  Args as :func:`stress_tensor`."""
     return float(np.trace(stress_tensor(p, net, model))) / p.box.dim

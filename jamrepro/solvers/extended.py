@@ -55,6 +55,7 @@ def _two_prod(a, b):
 
 @nb.njit(inline="always", cache=True)
 def dd_add(ah, al, bh, bl):
+    """Args: a = (ah, al), b = (bh, bl) double-double numbers.  Returns: a + b as (hi, lo)."""
     s, e = _two_sum(ah, bh)
     t, f = _two_sum(al, bl)
     e += t
@@ -65,6 +66,7 @@ def dd_add(ah, al, bh, bl):
 
 @nb.njit(inline="always", cache=True)
 def dd_mul(ah, al, bh, bl):
+    """Args: a = (ah, al), b = (bh, bl) double-double numbers.  Returns: a * b as (hi, lo)."""
     p, e = _two_prod(ah, bh)
     e += ah * bl + al * bh
     return _quick_two_sum(p, e)
@@ -72,6 +74,7 @@ def dd_mul(ah, al, bh, bl):
 
 @nb.njit(inline="always", cache=True)
 def dd_div(ah, al, bh, bl):
+    """Args: a = (ah, al), b = (bh, bl).  Returns: a / b as (hi, lo) (three-term long division)."""
     q1 = ah / bh
     ph, pl = dd_mul(q1, 0.0, bh, bl)
     rh, rl = dd_add(ah, al, -ph, -pl)
@@ -85,6 +88,7 @@ def dd_div(ah, al, bh, bl):
 
 @nb.njit(inline="always", cache=True)
 def dd_sqrt(ah, al):
+    """Args: a = (ah, al).  Returns: sqrt(a) as (hi, lo) (one Newton correction; 0 for a <= 0)."""
     if ah <= 0.0:
         return 0.0, 0.0
     q = math.sqrt(ah)
@@ -102,7 +106,11 @@ def _dd_fold(uh, ul, length, n):
 
 @nb.njit(cache=True)
 def dd_forces(xh, xl, R, L, pi, pj, alpha, eps, fh, fl):
-    """Net forces F_i (double-double pairs fh + fl) of the contacts among candidate pairs (pi, pj)."""
+    """Net forces F_i (eps/d_small) in double-double, written into fh + fl (N, d).
+
+    Args: xh, xl (N, d) positions as double-double pairs, d_small; R (N,) radii; L (d,) box
+    edges (unsheared); pi, pj (m,) candidate pairs; alpha in {3/2, 2, 5/2}; eps.
+    """
     n, d = xh.shape
     fh[:] = 0.0
     fl[:] = 0.0
@@ -145,6 +153,12 @@ def dd_forces(xh, xl, R, L, pi, pj, alpha, eps, fh, fl):
 
 @dataclass
 class ExtendedResult:
+    """The double-double polish of one packing.
+
+    Args: packing, positions rounded to float64; x_hi, x_lo (N, d) the double-double positions;
+    residual, the relative residual in double-double; residual_float64, that of the float64
+    start; steps, Newton steps taken; wall_time, s.
+    """
     packing: Packing          # positions rounded to float64 (x_hi + x_lo)
     x_hi: np.ndarray
     x_lo: np.ndarray
@@ -155,7 +169,12 @@ class ExtendedResult:
 
 
 def residual_dd(p: Packing, xh, xl, pi, pj, ratt, fbar):
-    """(relative backbone residual, force norm over all particles, f_hi, f_lo) in double-double."""
+    """Force measures of double-double positions.
+
+    Args: p, the packing (radii, box, pair law); xh, xl (N, d) positions; pi, pj candidate pairs;
+    ratt (N,) rattler mask; fbar, the mean contact force (eps/d_small).
+    Returns: (max backbone |F_i| / fbar, |F| over every particle, f_hi, f_lo (N, d)).
+    """
     fh = np.empty_like(xh)
     fl = np.empty_like(xh)
     dd_forces(xh, xl, p.radii, p.box.lengths, pi, pj, p.alpha, p.eps, fh, fl)
@@ -164,7 +183,12 @@ def residual_dd(p: Packing, xh, xl, pi, pj, ratt, fbar):
 
 
 def polish_extended(p: Packing, tol: float = 1e-13, max_steps: int = 12) -> ExtendedResult:
-    """Newton steps in float64 on double-double positions, from a float64-converged packing ``p``."""
+    """Newton steps in float64 on double-double positions, from a float64-converged packing.
+
+    Args: p, a converged Packing (unsheared box, alpha in {3/2, 2, 5/2}); tol, the target
+    relative residual; max_steps, Newton steps at most.  Returns: :class:`ExtendedResult`
+    (the best iterate).
+    """
     if p.alpha not in (1.5, 2.0, 2.5):
         raise ValueError(f"alpha must be one of 1.5, 2, 2.5 for the double-double polish, got {p.alpha}")
     if p.box.shear != 0.0:

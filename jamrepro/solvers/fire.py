@@ -33,7 +33,12 @@ CONVERGED, REBUILD, MAX_STEPS, STALLED, ZERO_ENERGY = 0, 1, 2, 3, 4
 
 @dataclass(frozen=True)
 class FireParameters:
-    """Guénolé et al. (2020), Table 1; ``dt`` is the MD step in units of sqrt(m sigma^2/eps)."""
+    """FIRE 2.0 parameters, Guénolé et al. (2020), Table 1.
+
+    Args: dt, the MD step in sqrt(m d_small^2/eps); dt_max_factor, dt_min_factor: its bounds in
+    units of dt; n_delay: steps before dt may grow; f_inc, f_dec: dt growth and cut; alpha_start,
+    f_alpha: velocity mixing and its decay; n_neg_max: uphill steps in a row before FIRE stops.
+    """
 
     dt: float = 0.05
     dt_max_factor: float = 10.0
@@ -46,12 +51,18 @@ class FireParameters:
     n_neg_max: int = 2000
 
     def array(self) -> np.ndarray:
+        """The parameters as the kernel reads them: [dt_max, dt_min, n_delay, f_inc, f_dec,
+        alpha_start, f_alpha, n_neg_max]."""
         return np.array([self.dt * self.dt_max_factor, self.dt * self.dt_min_factor, self.n_delay,
                          self.f_inc, self.f_dec, self.alpha_start, self.f_alpha, self.n_neg_max])
 
 
 def new_state(params: FireParameters, n_dof: int):
-    """Zero velocities and the state vector [dt, alpha, n_pos, n_neg, steps]."""
+    """Zero velocities and the FIRE state vector.
+
+    Args: params, :class:`FireParameters`; n_dof, the length of q.
+    Returns: (v (n_dof,) zeros, state [dt, alpha, n_pos, n_neg, steps]).
+    """
     return np.zeros(n_dof), np.array([params.dt, params.alpha_start, 0.0, 0.0, 0.0])
 
 
@@ -82,7 +93,21 @@ def _power_and_fmax(f, v, n_pos, d):
 @nb.njit(error_model="numpy")
 def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol,
              e_stop, max_steps, p):
-    """Run FIRE 2.0 from (q, v, state) in place; returns (status, energy, fmax, steps taken)."""
+    """Run FIRE 2.0 from (q, v, state) in place.
+
+    Args:
+        force_fn: numba function (q, args, f) -> E writing f = -dE/dq; args: its arguments.
+        q, v: (n_dof,) coordinates and velocities; state: from :func:`new_state`.
+        inv_mass: (n_dof,) inverse masses.
+        n_pos, d: the first n_pos entries of q are positions in blocks of d.
+        q_ref: (n_pos,) positions at the last neighbor-list build; max_disp: displacement
+            (d_small) that makes the list stale.
+        fmax_tol: convergence threshold on the largest per-particle force norm (eps/d_small).
+        e_stop: energy (eps) below which the run stops (unjammed).
+        max_steps: iteration limit of this call; p: ``FireParameters.array()``.
+    Returns: (status, energy, fmax, steps taken); status one of CONVERGED, REBUILD, MAX_STEPS,
+    STALLED, ZERO_ENERGY.
+    """
     dt_max, dt_min, n_delay, f_inc, f_dec, a_start, f_a, n_neg_max = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
     dt, a, n_p, n_n, total = state[0], state[1], state[2], state[3], state[4]

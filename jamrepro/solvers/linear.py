@@ -15,7 +15,10 @@ import scipy.sparse.linalg as spla
 
 
 class SingularMatrixError(RuntimeError):
-    """The matrix could not be factorized (exactly singular to SuperLU's pivoting)."""
+    """The matrix could not be factorized (exactly singular to SuperLU's pivoting).
+
+    Args: the SuperLU message.
+    """
 
 
 def factorize(A, symmetric: bool = True):

@@ -43,15 +43,22 @@ CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
 
 
 class NotConvergedError(RuntimeError):
-    """Raised when a minimization hits its iteration limit (unless ``raise_on_fail=False``)."""
+    """Raised when a minimization hits its iteration limit (unless ``raise_on_fail=False``).
+
+    Args: the message (residual, fmax and target reached).
+    """
 
 
 @dataclass
 class MinimizeResult:
     """A minimized state and how it was reached.
 
-    ``packing`` is the minimized model state (a :class:`~jamrepro.model.packing.Packing` for
-    spheres); forces in eps/d_small, stress in eps/d_small^d.
+    Args:
+        packing: the minimized model state (a :class:`~jamrepro.model.packing.Packing` for spheres).
+        energy: eps.  residual: max non-rattler |F_i| / <|f_ij|>.  fmax: max |F_i|, eps/d_small.
+        floor: float64 floor of the residual.  target: what the run converged to.
+        converged, jammed: flags.  fire_steps, newton_steps, list_builds: work done.
+        wall_time: s.  stress: virial stress (d, d), eps/d_small^d.  message: why it stopped.
     """
 
     packing: object
@@ -102,7 +109,10 @@ class Measures:
 
 
 def float64_floor(model: ParticleModel, state, contacts: Contacts) -> float:
-    """eps_mach * L / <sigma delta> over contacts (inf without contacts); L the largest box edge."""
+    """eps_mach * L / <sigma delta> over contacts (inf without contacts); L the largest box edge.
+
+    Args: model, a ParticleModel; state, its state; contacts, the state's Contacts.
+    """
     if contacts.size == 0:
         return np.inf
     h = np.mean(model.overlap_length(state, contacts))
@@ -110,7 +120,11 @@ def float64_floor(model: ParticleModel, state, contacts: Contacts) -> float:
 
 
 def measures(model: ParticleModel, state, q, pi, pj) -> Measures:
-    """:class:`Measures` of coordinates q (n_dof,) with candidate pairs (pi, pj)."""
+    """Convergence measures of one configuration.
+
+    Args: model; state (parameters and box); q (n_dof,) coordinates; pi, pj candidate pairs.
+    Returns: :class:`Measures`.
+    """
     fs = force_state(model, state, q, pi, pj)
     fnorm = model.layout(state).particle_force_norms(fs.f)
     fmax = float(fnorm.max())
@@ -316,6 +330,10 @@ def _at_floor(m: Measures, criterion, tol, floor_factor) -> bool:
 def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, criterion, tol, nl,
            damped_retry: bool, max_steps: int = 20):
     """Newton iterations from q toward ``tol``; returns (q, measures, accepted steps).
+
+    Args: model; p, the state; layout, its DofLayout; q (n_dof,) start; pi, pj candidate pairs;
+    m, the Measures of q; criterion, tol: as :func:`minimize`; nl, the NeighborList (its skin
+    caps a step at a quarter skin); damped_retry: try Levenberg-Marquardt dampings.
 
     Plain Newton steps near the minimum; where a step fails to lower the force norm (H
     indefinite or the contact network still changing) it is first shortened (backtracking, which

@@ -43,7 +43,11 @@ class ForceState:
 
 
 def force_state(model: ParticleModel, state, q: np.ndarray, pi: np.ndarray, pj: np.ndarray) -> ForceState:
-    """:class:`ForceState` of coordinates q (n_dof,) with candidate pairs (pi, pj)."""
+    """Energy, forces, contacts and rattlers of one configuration.
+
+    Args: model; state (parameters and box); q (n_dof,) coordinates; pi, pj (m,) candidate pairs.
+    Returns: :class:`ForceState`.
+    """
     f = np.empty_like(q)
     e = model.force_kernel(q, model.kernel_args(state, pi, pj), f)
     c = find_contacts(model, state, q, pi, pj)
@@ -54,6 +58,9 @@ def force_state(model: ParticleModel, state, q: np.ndarray, pi: np.ndarray, pj: 
 def newton_step(model: ParticleModel, state, layout: DofLayout, fs: ForceState, damping: float = 0.0):
     """One Newton displacement dq (n_dof,) solving (H + damping I) dq = F; zero for the pinned
     particle's translations.
+
+    Args: model; state; layout, its DofLayout; fs, the ForceState of the configuration;
+    damping, Levenberg-Marquardt shift in units of the mean contact stiffness.
 
     ``damping`` > 0 (units of the mean contact stiffness) gives the Levenberg-Marquardt step,
     which stays a descent direction where H is indefinite (a state still far from its minimum).
