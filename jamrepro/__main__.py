@@ -16,6 +16,14 @@ def _seeds(text: str):
 
 
 def main(argv=None) -> int:
+    """Run the command line of the module docstring ("pack" or "ensemble").
+
+    Args:
+        argv: the arguments without the program name (default ``sys.argv[1:]``): --dim, --n,
+            --alpha, --size-distribution, --delta-phi (one or more), --tol; "pack" adds --seed,
+            "ensemble" --seeds (a:b or one seed) and -o/--output (the netCDF file).
+    Returns: the exit status, 0.
+    """
     from . import compress_to, contact_network, find_phi_c, make_ensemble, random_packing, write_ensemble
     from .model.particles import default_phi_start
 

@@ -71,7 +71,21 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
     following the statistical line hw ~ cost^(-1/2) from the quick configuration's point.
 
     Per-packing costs at the paper N come from power laws fitted over the quick sizes (dz and
-    moduli: the Delta z ensembles at N = 64..256; phi_c: every phi_c size)."""
+    moduli: the Delta z ensembles at N = 64..256; phi_c: every phi_c size).  The moduli cost is
+    the measured one scaled from N = 256 with the Delta z exponent.
+
+    Args:
+        rows: the points of :func:`analyze`, dicts with check, knob, setting, cost (CPU s),
+            halfwidth, deviation, measured, published and quick (1 at the quick configuration).
+        cost: ensemble label -> CPU s per packing, phi_c search included ("dz|N<n>", "phic|<n>",
+            "moduli", ...; see ``pipeline.plan.groups``).
+        paper: the paper-scale workflow config (``config/paper.yaml``): N and packings per system
+            of its dz_sqrt, phic_width and moduli blocks.
+        settings: the ``accuracy_cost`` config block (knobs of "dz", "phic", "moduli").
+        phic_sizes: the N of the phi_c ensembles.
+    Returns: {check key: (paper-scale CPU s of its packings, expected 95 % half-width)}, plus
+        "_exponents": {"dz_cost_vs_N": x, "phic_cost_vs_N": x} of the fits CPU s per packing ~ N^x.
+    """
     dzs = settings["dz"]
     dz_cpp, x_dz = _power(dzs["sizes"], [cost[f"dz|N{n}"] for n in dzs["sizes"]])
     ph_n = sorted(phic_sizes)
@@ -92,10 +106,25 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
 
 def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, packings_of, n_boot: int = 300,
             paper: dict | None = None):
-    """``ens``: label -> ensemble (see ``pipeline.plan.groups``); ``cost``: label -> CPU s per packing
-    (its phi_c search included); ``share``: label -> {Delta phi: fraction of the ladder's CPU};
-    ``quick``: the quick configuration's settings of each knob; ``packings_of(ds, t)``: the
-    jammed, converged (seed, Packing) pairs at Delta phi t."""
+    """Each check re-measured on subsets of the ensembles, one knob at a time (module docstring).
+
+    Args:
+        ens: label -> ensemble dataset (see ``pipeline.plan.groups``: "dz|N<n>", "dz|tol<t>",
+            "phic|<n>", "moduli").
+        cost: label -> CPU s per packing (its phi_c search included); "<label>|phic": the phi_c
+            search's part alone.
+        share: label -> {Delta phi: fraction of the ladder's CPU} (Delta phi ensembles only).
+        settings: the ``accuracy_cost`` config block: the knob settings of "dz", "phic", "moduli".
+        quick: the quick configuration's settings of each knob: "dz_settings" (its dz_sqrt block),
+            "dz_packings", "dz_n", "tol", "moduli_settings" (its moduli block), "moduli_packings".
+        packings_of: ``packings_of(ds, t)`` -> the jammed, converged [(seed, Packing), ...] at
+            Delta phi t.
+        n_boot: bootstrap replicas of every re-measured check.
+        paper: the paper-scale config; when given, :func:`paper_marks` are added to the dataset.
+    Returns: (dataset along ``point``: cost (s), halfwidth, deviation, measured, published, setting,
+        quick, with coords check and knob, plus the fitted ci_cost_slope_<check> scalars (1);
+        list of ci_cost_slope checks, one per check).
+    """
     rows = []
     dzs = settings["dz"]
     system, alpha = dzs["system"], float(dzs["alpha"])

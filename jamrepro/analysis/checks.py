@@ -14,6 +14,18 @@ from .published import published
 
 
 def make_check(key: str, value: float, low: float, high: float, regime: dict, note: str = "") -> dict:
+    """A measured value judged against the published value ``key`` (status as in the module docstring).
+
+    Args:
+        key: a key of the published table (:func:`~.published.published`).
+        value: the measured value, in the units of the published quantity (a non-finite value fails).
+        low, high: its 95 % interval (bootstrap); +-inf where unbounded.
+        regime: where it was measured (system, dim, alpha, N, packings, fit window, rules, ...).
+        note: free text (fit method, side results).
+    Returns: dict with key, quantity, measured, ci95 [low, high] (None where not finite),
+        ci_halfwidth, published, published_error, citation, status_of_published_value, tolerance,
+        tolerance_reason, deviation (measured - published), status, passed, regime and note.
+    """
     pub = published(key)
     dev = value - pub.value
     half = 0.5 * (high - low)
@@ -35,7 +47,13 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
 
 
 def checks_html(checks: list[dict], figure: str) -> str:
-    """The check table as a small HTML page (for ``snakemake --report``)."""
+    """The check table as a small HTML page (for ``snakemake --report``).
+
+    Args:
+        checks: records of :func:`make_check`.
+        figure: the figure name, for the heading.
+    Returns: the HTML text.
+    """
     def f(v):
         return "unbounded" if v is None else f"{v:.4g}"
     rows = "".join(

@@ -24,7 +24,20 @@ LOW, MID = (0.01, 0.1), (0.1, 1.0)
 
 
 def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
-    """``packings`` maps system -> {Delta phi: [(seed, Packing), ...]} (3D harmonic)."""
+    """D(omega), participation ratios and omega* per system; checks of the omega* slope and flatness.
+
+    Args:
+        packings: system -> {Delta phi: [(seed, Packing), ...]} (3D harmonic); only seeds present
+            at every Delta phi are used.
+        settings: the ``dos`` config block: omega_range (omega_min, omega_max), in
+            (eps/(m d_small^2))^1/2, and bins_per_decade of the log bins; min_dphi_n2 and
+            max_dphi, the bulk fit window (:func:`~.tables.fit_mask`).
+        n_boot: bootstrap replicas over packings.
+    Returns: (dataset over system, delta_phi, omega: dos (per mode, (eps/(m d_small^2))^-1/2),
+        participation (1), omega_star, delta_z = z - 2d, in_fit, omega_edges, the fitted
+        omega_star_slope and plateau_flatness (1); checks dos_omega_star_slope and
+        dos_plateau_flatness per system).
+    """
     lo_w, hi_w = settings["omega_range"]
     edges = log_bins(lo_w, hi_w, int(settings["bins_per_decade"]))
     centres = np.sqrt(edges[1:] * edges[:-1])

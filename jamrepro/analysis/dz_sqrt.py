@@ -30,7 +30,18 @@ def _table(ds: xr.Dataset, var: str):
 
 def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,
             n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
-    """``ensembles`` maps (system, alpha) -> Delta phi ensemble dataset."""
+    """Delta z against Delta phi per (system, alpha) and the fits of the module docstring.
+
+    Args:
+        ensembles: (system, alpha) -> Delta phi ensemble dataset (``io.ensemble`` schema); only
+            jammed, converged packings count, and only seeds that have one at every Delta phi.
+        min_dphi_n2: lower end of the fit window, Delta phi N^2 >= min_dphi_n2 (1).
+        max_dphi: upper end of the fit window (1).
+        n_boot: bootstrap replicas over packings.
+    Returns: (dataset over system, alpha, delta_phi: z, delta_z, delta_z_sem, delta_z_iso, in_fit,
+        beta, z0, z0_half, z0_corrected, z1_corrected (all 1); checks dz_exponent,
+        dz_prefactor_<d>d and z_c_<d>d per (system, alpha)).
+    """
     checks, parts = [], []
     for (system, alpha), ds in ensembles.items():
         d = int(ds.attrs["dimension"])

@@ -5,7 +5,12 @@ import numpy as np
 
 
 def power_law(x, y):
-    """Least-squares fit of log y = log a + b log x; returns (b, a)."""
+    """Least-squares fit of log y = log a + b log x.
+
+    Args:
+        x, y: (n,) positive samples (any units).
+    Returns: (b, a): exponent (1) and prefactor (units of y / x^b) of y = a x^b.
+    """
     lx, ly = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
     b, la = np.polyfit(lx, ly, 1)
     return float(b), float(np.exp(la))
@@ -14,10 +19,19 @@ def power_law(x, y):
 def bootstrap(samples: list[np.ndarray], statistic, n_boot: int = 1000, seed: int = 0, level: float = 0.95):
     """Bootstrap a statistic of several groups of per-packing samples.
 
-    ``samples`` is a list of arrays whose first axis is the packing; each group is resampled
-    with replacement independently (groups = system sizes made from different packings).  When
-    all values come from the same packings, use :func:`bootstrap_joint`, which resamples rows.
-    Returns (estimate, low, high, replicas).
+    Each group is resampled with replacement independently (groups = system sizes made from
+    different packings).  When all values come from the same packings, use
+    :func:`bootstrap_joint`, which resamples rows.
+
+    Args:
+        samples: list of arrays whose first axis is the packing.
+        statistic: function of such a list -> scalar or array; replicas where it raises
+            ValueError, FloatingPointError or LinAlgError are skipped.
+        n_boot: number of replicas drawn.
+        seed: seed of the resampling generator.
+        level: confidence level of the interval (0.95: the 2.5 % and 97.5 % quantiles).
+    Returns: (estimate on ``samples``, low, high (quantiles of the replicas, NaN ignored),
+        replicas (n_kept, ...)).
     """
     rng = np.random.default_rng(seed)
     est = statistic(samples)
@@ -35,7 +49,19 @@ def bootstrap(samples: list[np.ndarray], statistic, n_boot: int = 1000, seed: in
 
 
 def bootstrap_joint(table: np.ndarray, statistic, n_boot: int = 1000, seed: int = 0, level: float = 0.95):
-    """Bootstrap over rows of ``table`` (rows = packings, i.e. seeds, columns = Delta phi)."""
+    """Bootstrap over rows of ``table`` (rows = packings, i.e. seeds, columns = Delta phi).
+
+    Args:
+        table: (S, T, ...) array; rows (packings) are resampled whole, so values of one packing
+            at every Delta phi stay together.
+        statistic: function of a table of the same shape -> scalar or array (not guarded: an
+            exception in any replica propagates).
+        n_boot: number of replicas.
+        seed: seed of the resampling generator.
+        level: confidence level of the interval.
+    Returns: (estimate on ``table``, low, high (quantiles of the replicas, NaN ignored),
+        replicas (n_boot, ...)).
+    """
     rng = np.random.default_rng(seed)
     est = statistic(table)
     n = table.shape[0]
@@ -49,6 +75,10 @@ def robust_width(x: np.ndarray) -> float:
     """Width of a distribution as IQR / 1.349 (the standard deviation for a Gaussian).
 
     Insensitive to the few crystallized outliers that small monodisperse 3D systems produce.
+
+    Args:
+        x: (n,) samples (e.g. phi_c of the packings of one N).
+    Returns: the width, in the units of x.
     """
     q1, q3 = np.quantile(x, [0.25, 0.75])
     return float((q3 - q1) / 1.349)

@@ -32,13 +32,33 @@ def _per_packing(packings, xi_max: float):
 
 
 def cumulative_excess(packs, h):
-    """Z(h) - Z(0) averaged over packings: 2/N times the pairs with 0 <= xi - 1 < h."""
+    """Z(h) - Z(0) averaged over packings: 2/N times the pairs with 0 <= xi - 1 < h.
+
+    Args:
+        packs: per-packing records (dicts with "h", the sorted gaps xi - 1 >= 0 of the
+            non-contacting pairs, and "n", the number of particles), as made by ``_per_packing``.
+        h: (H,) gaps xi - 1 (1).
+    Returns: (H,) Z(h) - Z(0) (1).
+    """
     return np.mean([2.0 * np.searchsorted(pk["h"], h) / pk["n"] for pk in packs], axis=0)
 
 
 def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float = 2.2):
-    """``packings`` maps system -> {Delta phi: [jammed Packing, ...]}; ``fit_range`` maps
-    system -> (h_min, h_max); the exponent is fitted at each system's smallest Delta phi."""
+    """g(h), g(xi), the contact weight and the fitted gamma per system (module docstring).
+
+    The exponent is fitted at each system's smallest Delta phi; only 3D systems get a
+    gr_exponent check (the published value is for 3D monodisperse spheres).
+
+    Args:
+        packings: system -> {Delta phi: [jammed Packing, ...]}.
+        fit_range: system -> (h_min, h_max), the window in h = xi - 1 (1) of the fit of
+            Z(h) - Z(0) ~ h^(1 - gamma).
+        n_boot: bootstrap replicas over packings.
+        xi_max: largest rescaled distance r/(R_i+R_j) considered (1); g(xi) is binned on
+            0.8 <= xi < xi_max.  xi_max times the largest diameter must not exceed half the box.
+    Returns: (dataset over system, delta_phi, h, xi: z_excess_cumulative, g_h, g_xi,
+        contact_weight, gamma, fit_h_min, fit_h_max, n_packings (all 1); checks).
+    """
     checks, parts = [], []
     g_all = []
     hc = np.sqrt(H_BINS[1:] * H_BINS[:-1])

@@ -38,7 +38,13 @@ ATTRS = {"P": ("pressure", "eps d_small^-d"), "K": ("bulk modulus, relaxed", "ep
 
 
 def per_packing(p) -> dict | None:
-    """Moduli and z of one packing; None when its backbone has extra zero modes."""
+    """Moduli and z of one packing; None when its backbone has extra zero modes.
+
+    Args:
+        p: a jammed Packing.
+    Returns: {"P", "K", "G", "K_affine", "G_affine" (eps/d_small^d), "z" (1), "G_negative"
+        (1.0 where G < 0, else 0.0)}, or None (the response raised ``SingularResponseError``).
+    """
     net = contact_network(p)
     try:
         m = elastic_moduli(p, net)
@@ -52,11 +58,22 @@ AFFINE_LIKE = ("P", "K", "G_affine")
 
 def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, affine_max_dphi: float = 0.01,
             n_boot: int = 1000, observable=per_packing) -> tuple[xr.Dataset, list[dict]]:
-    """``packings`` maps (system, alpha) -> {Delta phi: [(seed, Packing), ...]}.
+    """Ensemble means of the moduli against Delta phi, their exponents and G/K against Delta z.
 
     Windows as in the module docstring; each check's note gives the exponent fitted in the other
-    window too, and the local slopes between neighbouring Delta phi are stored.  ``observable``
-    (default :func:`per_packing`) lets a caller reuse per-packing results across calls.
+    window too, and the local slopes between neighbouring Delta phi are stored.
+
+    Args:
+        packings: (system, alpha) -> {Delta phi: [(seed, Packing), ...]}.
+        min_dphi_n2, max_dphi: the bulk window Delta phi N^2 >= min_dphi_n2, Delta phi <= max_dphi
+            (fits of G and of G/K against Delta z).
+        affine_max_dphi: upper end of the window of P, K and G_affine (from the smallest Delta phi).
+        n_boot: bootstrap replicas over packings.
+        observable: Packing -> dict of :data:`QUANTITIES` or None (default :func:`per_packing`);
+            lets a caller reuse per-packing results across calls.
+    Returns: (dataset over system, alpha, delta_phi (delta_phi_mid for the local slopes): means and
+        standard errors of :data:`QUANTITIES` (units in :data:`ATTRS`), fitted exponents (1),
+        in_fit, in_affine_fit; checks moduli_<q>_exponent_a<alpha> and moduli_GK_dz_slope_a<alpha>).
     """
     checks, parts = [], []
     for (system, alpha), by_t in packings.items():

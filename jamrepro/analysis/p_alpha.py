@@ -29,6 +29,16 @@ SCALARS = ("z", "u_par_shear", "u_perp_shear", "w_shear", "u_par_compression", "
 
 
 def per_packing(p) -> dict | None:
+    """Typical contact displacements, peak widths and angle histograms of one packing.
+
+    Args:
+        p: a jammed Packing (2D).
+    Returns: {"z" (1); "u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression":
+        means over backbone contacts of |u_par| and u_perp (d_small per unit strain); "w_shear",
+        "w_compression": median over contacts of |alpha - pi/2| (rad); "hs<b>", "hc<b>": counts of
+        alpha in bin b of :data:`EDGES` under shear (xy and yx pooled) and compression}, or None
+        when the backbone has extra zero modes.
+    """
     net = contact_network(p)
     try:
         resp = strain_responses(p, net=net)
@@ -52,7 +62,18 @@ def per_packing(p) -> dict | None:
 
 
 def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
-    """``packings`` maps system -> {Delta phi: [(seed, Packing), ...]} (2D Hertzian)."""
+    """P(alpha), typical displacements and widths against Delta phi per system, with their fits.
+
+    Args:
+        packings: system -> {Delta phi: [(seed, Packing), ...]} (2D Hertzian).
+        settings: the ``p_alpha`` config block: min_dphi_n2 and max_dphi (bulk fit window);
+            z_show, the mean z whose closest Delta phi are shown (the smallest also picks the
+            Delta phi of the shear-peak check).
+        n_boot: bootstrap replicas over packings.
+    Returns: (dataset over system, delta_phi, angle: the :data:`SCALARS`, p_alpha_shear and
+        p_alpha_compression (rad^-1), shown, in_fit, fitted slopes and exponents (1); checks
+        p_alpha_width_slope, p_alpha_shear_peak and the four u exponents per system).
+    """
     keys = SCALARS + tuple(f"h{s}{b}" for s in "sc" for b in range(ANGLE_BINS))
     centres = 0.5 * (EDGES[1:] + EDGES[:-1])
     checks, parts = [], []

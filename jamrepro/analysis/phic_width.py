@@ -40,7 +40,17 @@ def _free_fit(groups, sizes, d):
 
 
 def analyze(ensembles: dict, n_boot: int = 1000, bins: int = 40) -> tuple[xr.Dataset, list[dict]]:
-    """``ensembles`` maps system name -> {N: phi_c ensemble dataset}.  Returns (dataset, checks)."""
+    """Width and peak of P(phi_c) against N and their finite-size fits (module docstring).
+
+    Args:
+        ensembles: system name -> {N: phi_c ensemble dataset}; only packings whose phi_c search
+            ended in the energy band (in_band == 1) count.
+        n_boot: bootstrap replicas over packings (n_boot // 4 for the free three-parameter fit).
+        bins: number of histogram bins of P(phi_c), common edges over every N of a system.
+    Returns: (dataset over system, N, bin: p_phi_c, phi_bin, width, phi_0 and their 95 % CIs,
+        n_packings, omega, phi_star, A, nu_free (all 1); checks phic_width_omega, phi_star_<d>d,
+        finite_size_A and, where the free fit succeeds, finite_size_nu).
+    """
     checks, parts = [], []
     for system, by_n in ensembles.items():
         sizes = sorted(by_n)

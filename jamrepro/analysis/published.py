@@ -17,6 +17,20 @@ REVIEW = "M. van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010)"
 
 @dataclass(frozen=True)
 class Published:
+    """One published value (an entry of :data:`TABLE`).
+
+    Args:
+        key: the name checks use (e.g. "dz_exponent").
+        quantity: what the number is, in words.
+        value: the published value, in the units of the quantity (most are dimensionless).
+        error: the published error (None where the source gives none).
+        system: the systems it applies to.
+        citation: the source(s).
+        tolerance: the largest |measured - published| a check accepts.
+        why: the reason for that tolerance.
+        status: how the number was verified (V, V-q, M, M?; module docstring).
+    """
+
     key: str
     quantity: str
     value: float
@@ -68,6 +82,12 @@ TABLE = {p.key: p for p in [
 
 
 def published(key: str) -> Published:
+    """The published value named ``key``.
+
+    Args:
+        key: a key of :data:`TABLE`.
+    Returns: its :class:`Published` entry; ValueError (listing the known keys) for another key.
+    """
     try:
         return TABLE[key]
     except KeyError:

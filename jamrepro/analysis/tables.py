@@ -9,10 +9,13 @@ import numpy as np
 
 
 def seed_table(per_target: dict, keys, seeds=None) -> tuple[np.ndarray, np.ndarray, dict, int]:
-    """``per_target`` maps Delta phi -> [(seed, {key: value}), ...]; ``seeds`` (default: every
-    seed that appears) are the candidate rows.
+    """Per-packing values arranged as rows = seeds, columns = Delta phi targets.
 
-    Returns (targets, seeds kept, {key: (seeds, targets) array}, number of seeds dropped).
+    Args:
+        per_target: Delta phi -> [(seed, {key: value}), ...].
+        keys: the value names to tabulate.
+        seeds: candidate rows (default: every seed that appears).
+    Returns: (targets (T,), seeds kept (S,), {key: (S, T) array}, number of seeds dropped).
     """
     targets = np.array(sorted(per_target))
     if seeds is None:
@@ -30,20 +33,39 @@ def seed_table(per_target: dict, keys, seeds=None) -> tuple[np.ndarray, np.ndarr
 
 def fit_mask(targets: np.ndarray, n: int, min_dphi_n2: float, max_dphi: float) -> np.ndarray:
     """Delta phi in the bulk-scaling window: Delta phi N^2 >= min_dphi_n2 and Delta phi <= max_dphi
-    (Goodrich, Liu, Nagel PRL 109, 095704 (2012))."""
+    (Goodrich, Liu, Nagel PRL 109, 095704 (2012)).
+
+    Args:
+        targets: (T,) Delta phi (1).
+        n: number of particles N.
+        min_dphi_n2: lower bound of Delta phi N^2 (1).
+        max_dphi: upper bound of Delta phi (1).
+    Returns: (T,) bool mask (both ends with a relative slack of 1e-9).
+    """
     return (targets >= min_dphi_n2 / n ** 2 * (1 - 1e-9)) & (targets <= max_dphi * (1 + 1e-9))
 
 
 def slope(x: np.ndarray, y: np.ndarray) -> float:
-    """Log-log least-squares slope; NaN unless every y > 0 (and x > 0)."""
+    """Log-log least-squares slope; NaN unless every y > 0 (and x > 0).
+
+    Args:
+        x, y: (n,) samples (any units); fewer than two points give NaN.
+    Returns: d log y / d log x (1).
+    """
     if np.any(y <= 0) or np.any(x <= 0) or len(x) < 2:
         return float("nan")
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
 def per_packing_rows(by_target: dict, observable) -> tuple[dict, int]:
-    """{Delta phi: [(seed, observable(packing)), ...]} and the number of packings for which
-    ``observable`` returned None (a backbone with extra zero modes)."""
+    """An observable evaluated on every packing, keyed like the input.
+
+    Args:
+        by_target: Delta phi -> [(seed, Packing), ...].
+        observable: Packing -> {key: value} or None (a backbone with extra zero modes).
+    Returns: ({Delta phi: [(seed, observable(packing)), ...]} without the None results, number
+        of packings for which ``observable`` returned None).
+    """
     rows, skipped = {}, 0
     for t, lst in by_target.items():
         rows[t] = []

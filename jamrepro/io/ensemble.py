@@ -83,8 +83,23 @@ def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(
                   tol: float = 1e-12, band=ENERGY_BAND, progress=None) -> xr.Dataset:
     """Make the packings of one ensemble (``protocols.ensembles.generate``) as a dataset.
 
-    Args as :class:`~jamrepro.protocols.ensembles.EnsembleSpec`; ``progress`` is an optional
-    callable(done, total).
+    The arguments are those of :class:`~jamrepro.protocols.ensembles.EnsembleSpec`, plus ``progress``.
+
+    Args:
+        n: number of particles N.
+        dim: 2 or 3.
+        seeds: random seeds, one packing start each.
+        protocol: one of :data:`PROTOCOLS`.
+        values: Delta phi ("delta_phi") or pressures in eps/d_small^d ("pressure"), the same for
+            every seed.
+        alpha: exponent of V = (eps/alpha) delta^alpha.
+        size_distribution: default by dimension (2D bidisperse, 3D monodisperse).
+        phi_start: packing fraction of the random start (default by dimension and sizes).
+        tol: force-residual target of every minimization.
+        band: O'Hern's band of E/N for phi_c (eps).
+        progress: optional callable(done, total), called after each seed.
+    Returns: the ensemble dataset (schema :data:`VARIABLES`; dimensions packing, particle, dim),
+        seeds whose phi_c search failed in its ``failed_seeds`` attribute.
     """
     spec = EnsembleSpec(n, dim, tuple(seeds), protocol, tuple(values), alpha, size_distribution, phi_start,
                         tol, tuple(band))
@@ -94,7 +109,12 @@ def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(
 
 
 def jammed_seeds(phic: xr.Dataset) -> list[JammedSeed]:
-    """The phi_c packings of a ``"phi_c"`` ensemble, as compressions start from them."""
+    """The phi_c packings of a ``"phi_c"`` ensemble, as compressions start from them.
+
+    Args:
+        phic: an ensemble dataset of protocol "phi_c" (ValueError otherwise).
+    Returns: [JammedSeed, ...], one per entry along ``packing``.
+    """
     if phic.attrs.get("protocol") != "phi_c":
         raise ValueError(f"compress_ensemble needs a 'phi_c' ensemble, got protocol {phic.attrs.get('protocol')!r}")
     out = []
@@ -110,6 +130,14 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
 
     This is how figures share packings: one phi_c ensemble feeds the phi_c statistics and,
     compressed, every Delta phi ladder made from the same seeds.
+
+    Args:
+        phic: an ensemble dataset of protocol "phi_c".
+        delta_phis: the Delta phi = phi - phi_c to reach (1), non-empty.
+        tol: force-residual target of every minimization.
+        progress: optional callable(done, total), called after each seed.
+    Returns: a "delta_phi" ensemble dataset (``source_protocol`` "phi_c" in its parameters),
+        one packing per (seed, Delta phi); non-converged compressions are flagged, not dropped.
     """
     seeds = jammed_seeds(phic)
     values = [float(v) for v in delta_phis]
@@ -151,11 +179,24 @@ def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> 
 
 
 def write_ensemble(ds: xr.Dataset, path) -> None:
+    """Write an ensemble dataset to netCDF atomically (:func:`~.netcdf.write_atomic`).
+
+    Args:
+        ds: the ensemble dataset.
+        path: the target file.
+    """
     write_atomic(ds, path)
 
 
 def packing_from_dataset(ds: xr.Dataset, index: int) -> Packing:
-    """Rebuild the :class:`Packing` of entry ``index`` of an ensemble dataset."""
+    """Rebuild the :class:`Packing` of entry ``index`` of an ensemble dataset.
+
+    Args:
+        ds: an ensemble dataset.
+        index: position along ``packing``.
+    Returns: the Packing: positions (N, d) and radii (N,) in d_small, its box, alpha and eps
+        from the dataset's attributes.
+    """
     e = ds.isel(packing=index)
     box = Box(np.asarray(e["box_length"].values, dtype=float))
     return Packing(np.asarray(e["position"].values, dtype=float), np.asarray(ds["radius"].values, float),
@@ -163,7 +204,14 @@ def packing_from_dataset(ds: xr.Dataset, index: int) -> Packing:
 
 
 def packings_by_target(ds: xr.Dataset, targets) -> dict:
-    """{Delta phi target: [(seed, Packing), ...]} of the jammed, converged packings at each target."""
+    """{Delta phi target: [(seed, Packing), ...]} of the jammed, converged packings at each target.
+
+    Args:
+        ds: a Delta phi ensemble dataset.
+        targets: Delta phi targets (1), matched to ``delta_phi_target`` by ``np.isclose`` with
+            rtol=1e-9 (and numpy's default atol=1e-8).
+    Returns: {float(target): [(seed, Packing), ...]}, in dataset order.
+    """
     out = {}
     for t in targets:
         sel = np.flatnonzero(np.isclose(ds.delta_phi_target.values, t, rtol=1e-9) & (ds.jammed.values == 1)
@@ -177,9 +225,15 @@ def merge_chunks(paths, out) -> Path:
 
     Streams with netCDF4 onto an unlimited ``packing`` dimension, so memory stays at one chunk
     (paper-scale ensembles need not fit in memory); every variable keeps its attributes and
-    compression.  The chunks must come from one ensemble: same dimension, alpha, N, protocol
-    and Delta phi list (else ValueError).  Seeds and failed seeds are concatenated into the
-    attributes, ``packing`` is renumbered, and the file is written atomically.
+    compression.  Seeds and failed seeds are concatenated into the attributes, ``packing`` is
+    renumbered, and the file is written atomically.
+
+    Args:
+        paths: the chunk files, in the order their packings are to appear (at least one).  They
+            must come from one ensemble: same dimension, alpha, eps, size distribution, protocol,
+            tolerance, N and Delta phi list (else ValueError).
+        out: the merged file.
+    Returns: ``Path(out)``.
     """
     import netCDF4
 
@@ -234,5 +288,10 @@ def merge_chunks(paths, out) -> Path:
 
 
 def open_lazily(path) -> xr.Dataset:
-    """A merged ensemble opened without loading it (packings are read as they are used)."""
+    """A merged ensemble opened without loading it (packings are read as they are used).
+
+    Args:
+        path: the ensemble file.
+    Returns: the lazily opened dataset (netCDF4 engine; the file stays open).
+    """
     return xr.open_dataset(path, engine="netcdf4")

@@ -33,7 +33,14 @@ def git_hash() -> str:
 
 
 def provenance(parameters: dict) -> dict:
-    """Global attributes: CF convention, jamrepro version, git hash, creation time, parameters (JSON)."""
+    """Global attributes: CF convention, jamrepro version, git hash, creation time, parameters (JSON).
+
+    Args:
+        parameters: what made the dataset (JSON-able; stored with sorted keys, other numbers as
+            floats).
+    Returns: {"Conventions", "jamrepro_version", "git_hash", "creation_time" (UTC, ISO 8601),
+        "parameters"}.
+    """
     return {
         "Conventions": "CF-1.10",
         "jamrepro_version": package_version(),

@@ -17,6 +17,16 @@ from . import plan
 
 
 def phic_width_data(refs, ens, settings, n_boot, context=None):
+    """Figure phic_width: the phi_c ensembles grouped by system and N, into ``phic_width.analyze``.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``phic_width`` config block (unused: refs carry system and N).
+        n_boot: bootstrap replicas.
+        context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.phic_width.analyze`.
+    """
     by_system = {}
     for label, ref in refs.items():
         by_system.setdefault(ref.system, {})[ref.n] = ens[label]
@@ -24,6 +34,17 @@ def phic_width_data(refs, ens, settings, n_boot, context=None):
 
 
 def gr_divergence_data(refs, ens, settings, n_boot, context=None):
+    """Figure gr_divergence: jammed, converged packings at each Delta phi, into ``gr.analyze``.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``gr_divergence`` config block: delta_phi, and per system h_min, h_max
+            (the fit window in h = xi - 1).
+        n_boot: bootstrap replicas.
+        context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.gr.analyze`.
+    """
     fit = {s: (v["h_min"], v["h_max"]) for s, v in settings["systems"].items()}
     packs = {ref.system: {t: [p for _, p in ps] for t, ps in packings_by_target(ens[label], settings["delta_phi"]).items()}
              for label, ref in refs.items()}
@@ -31,17 +52,47 @@ def gr_divergence_data(refs, ens, settings, n_boot, context=None):
 
 
 def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
+    """Figure dz_sqrt: each ensemble restricted to the figure's Delta phi, into ``dz_sqrt.analyze``.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``dz_sqrt`` config block: delta_phi, min_dphi_n2, max_dphi.
+        n_boot: bootstrap replicas.
+        context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.dz_sqrt.analyze`.
+    """
     keyed = {(ref.system, ref.alpha): ens[label].where(ens[label].delta_phi_target.isin(settings["delta_phi"]), drop=True)
              for label, ref in refs.items()}
     return dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]), n_boot)
 
 
 def dos_data(refs, ens, settings, n_boot, context=None):
+    """Figure dos: jammed, converged packings at each Delta phi, into ``dos.analyze``.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``dos`` config block (delta_phi and the settings of ``dos.analyze``).
+        n_boot: bootstrap replicas.
+        context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.dos.analyze`.
+    """
     packs = {ref.system: packings_by_target(ens[label], settings["delta_phi"]) for label, ref in refs.items()}
     return dos.analyze(packs, settings, n_boot)
 
 
 def moduli_data(refs, ens, settings, n_boot, context=None):
+    """Figure moduli: jammed, converged packings at each Delta phi, into ``moduli.analyze``.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``moduli`` config block: delta_phi, min_dphi_n2, max_dphi, affine_max_dphi.
+        n_boot: bootstrap replicas.
+        context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.moduli.analyze`.
+    """
     packs = {(ref.system, ref.alpha): packings_by_target(ens[label], settings["delta_phi"])
              for label, ref in refs.items()}
     return moduli.analyze(packs, float(settings["min_dphi_n2"]), float(settings["max_dphi"]),
@@ -49,13 +100,36 @@ def moduli_data(refs, ens, settings, n_boot, context=None):
 
 
 def p_alpha_data(refs, ens, settings, n_boot, context=None):
+    """Figure p_alpha: jammed, converged packings at each Delta phi, into ``p_alpha.analyze``.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``p_alpha`` config block (delta_phi and the settings of ``p_alpha.analyze``).
+        n_boot: bootstrap replicas.
+        context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.p_alpha.analyze`.
+    """
     packs = {ref.system: packings_by_target(ens[label], settings["delta_phi"]) for label, ref in refs.items()}
     return p_alpha.analyze(packs, settings, n_boot)
 
 
 def accuracy_cost_data(refs, ens, settings, n_boot, context):
-    """``context``: the workflow config (``config``), the paper config (``paper``) and the
-    benchmark records (``benchmarks``: record files of every job the figure depends on)."""
+    """Figure accuracy_cost: CPU s per packing from the benchmark records, into ``accuracy_cost.analyze``.
+
+    The cost of a Delta phi ensemble adds the CPU of the phi_c chunks it was compressed from; the
+    ladder's CPU is split over its Delta phi in proportion to the stored per-packing wall times.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``accuracy_cost`` config block (its own n_boot is used).
+        n_boot: unused (``settings["n_boot"]`` instead).
+        context: the workflow config (``config``), the paper config (``paper``) and the
+            benchmark records (``benchmarks``: record files of every job the figure depends on).
+    Returns: (dataset of :func:`jamrepro.analysis.accuracy_cost.analyze` with cost_per_packing (s)
+        along ``ensemble``, checks).
+    """
     cpu = {plan.benchmark_job(f): float(pd.read_csv(f, sep="\t")["cpu_time"].iloc[0]) for f in context["benchmarks"]}
     cfg = dict(context["config"])
     cost, share = {}, {}
@@ -95,7 +169,13 @@ REFERENCE_LINES = {
 
 
 def annotate(data, fig: str, refs) -> None:
-    """Write each system's dimension and the figure's published reference lines into ``data``."""
+    """Write each system's dimension and the figure's published reference lines into ``data``.
+
+    Args:
+        data: the figure's dataset (modified in place).
+        fig: the figure name (a key of :data:`REFERENCE_LINES`, or none).
+        refs: label -> EnsembleRef of the figure (for the dimension of each system).
+    """
     dims = {ref.system: ref.dim for ref in refs.values()}
     if "system" in data.dims:
         data["dimension"] = (("system",), [dims[str(s)] for s in data.system.values],

@@ -6,7 +6,12 @@ import time
 
 
 def setup(snakemake) -> logging.Logger:
-    """Log to the rule's log file, set numba's threads from the rule's ``threads``."""
+    """Log to the rule's log file, set numba's threads from the rule's ``threads``.
+
+    Args:
+        snakemake: the ``snakemake`` object of a rule's script (log, threads, rule, params).
+    Returns: the "jamrepro.pipeline" logger.
+    """
     import numba
     log_file = snakemake.log[0] if len(snakemake.log) else None
     logging.basicConfig(filename=log_file, level=logging.INFO, force=True,
@@ -18,6 +23,13 @@ def setup(snakemake) -> logging.Logger:
 
 
 def progress(log, label: str):
+    """A progress callback that logs packings done, elapsed and estimated remaining time.
+
+    Args:
+        log: the logger.
+        label: prefix of every line (e.g. the output file).
+    Returns: callable(done, total), done >= 1.
+    """
     t0 = time.perf_counter()
 
     def report(done, total):

@@ -31,15 +31,19 @@ class EnsembleSpec:
     """What an ensemble is made of; serialized as JSON into every dataset (``parameters``).
 
     Args:
-        n: particles N; dim: 2 or 3; alpha: exponent of V = (eps/alpha) delta^alpha.
+        n: number of particles N.
+        dim: 2 or 3.
         seeds: random seeds, one packing start each.
         protocol: one of :data:`PROTOCOLS`.
-        values: Delta phi ("delta_phi") or pressures in eps/d_small^d ("pressure") per seed.
+        values: Delta phi ("delta_phi") or pressures in eps/d_small^d ("pressure"), each reached
+            from every seed.
+        alpha: exponent of V = (eps/alpha) delta^alpha.
         size_distribution: default by dimension (2D bidisperse, 3D monodisperse).
         phi_start: packing fraction of the random start (default by dimension and sizes,
             ``particles.default_phi_start``).
-        tol: force-residual target of every minimization.
+        tol: force-residual target of every minimization (relative to the mean contact force).
         energy_band: O'Hern's band of E/N for phi_c (eps).
+        eps: energy scale of the pair law, fixed to 1 (not an init argument).
     """
 
     n: int
@@ -84,10 +88,15 @@ class PackingRecord:
     """One packing of an ensemble with its history.
 
     Args:
-        result: the final minimization; phi_c, phi_band: the seed's jamming point (NaN for
-        "fixed_phi"); wall_time_phi_c: s spent on the seed's phi_c search; in_band: the search
-        ended in the energy band; delta_phi_target, pressure_target: the requested value (NaN
-        when not requested); seed.
+        result: the final minimization (its packing, energy, stress, convergence flags).
+        phi_c: the seed's jamming packing fraction (band phi minus its Delta phi estimate; NaN for
+            "fixed_phi").
+        phi_band: phi of the seed's band packing, O'Hern's phi_c (NaN for "fixed_phi").
+        wall_time_phi_c: s spent on the seed's phi_c search.
+        in_band: the search ended in the energy band.
+        delta_phi_target: the requested Delta phi (NaN when not requested).
+        pressure_target: the requested pressure, eps/d_small^d (NaN when not requested).
+        seed: the random seed of the start.
     """
 
     result: MinimizeResult
@@ -102,7 +111,16 @@ class PackingRecord:
 
 @dataclass(frozen=True)
 class JammedSeed:
-    """A seed's phi_c packing as an ensemble stores it (what compressions start from)."""
+    """A seed's phi_c packing as an ensemble stores it (what compressions start from).
+
+    Args:
+        packing: the band packing (a Packing; positions and radii in d_small).
+        phi_c: its jamming packing fraction (band phi minus its Delta phi estimate).
+        phi_band: its phi (O'Hern's phi_c).
+        wall_time_phi_c: s spent on the phi_c search.
+        in_band: the search ended in the energy band.
+        seed: the random seed of the start.
+    """
 
     packing: object
     phi_c: float
@@ -113,10 +131,16 @@ class JammedSeed:
 
 
 def generate(spec: EnsembleSpec, progress=None) -> tuple[list[PackingRecord], list[int]]:
-    """Make every packing of ``spec``; returns (records, seeds whose phi_c search failed).
+    """Make every packing of ``spec``.
 
-    ``progress`` is an optional callable(done, total).  A seed whose phi_c search fails is skipped
-    and listed, not fatal; non-converged compressions are recorded with their flag.
+    A seed whose phi_c search fails is skipped and listed, not fatal; non-converged compressions
+    are recorded with their flag.  RuntimeError when no packing at all could be made.
+
+    Args:
+        spec: the ensemble.
+        progress: optional callable(done, total), called after each seed that was not skipped.
+    Returns: (records, one per (seed, value), or per seed for "phi_c" and "fixed_phi"; seeds whose
+        phi_c search failed).
     """
     records, failed = [], []
     nan = float("nan")
@@ -154,7 +178,15 @@ def generate(spec: EnsembleSpec, progress=None) -> tuple[list[PackingRecord], li
 
 def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, progress=None) -> list[PackingRecord]:
     """Protocol (c) for stored phi_c packings: each compressed to every Delta phi (flagged, not fatal
-    when a minimization does not converge)."""
+    when a minimization does not converge).
+
+    Args:
+        seeds: the stored phi_c packings.
+        delta_phis: the Delta phi = phi - phi_c to reach (1).
+        tol: force-residual target of every minimization.
+        progress: optional callable(done, total), called after each seed.
+    Returns: records, seed-major: every Delta phi of the first seed, then of the next.
+    """
     records = []
     for k, s in enumerate(seeds):
         for v in delta_phis:

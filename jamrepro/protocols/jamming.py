@@ -35,7 +35,18 @@ ENERGY_BAND = (1e-16, 2e-16)
 
 def random_packing(n: int, dim: int, phi: float, seed: int, alpha: float = 2.0,
                    size_distribution: str | None = None) -> Packing:
-    """Uniformly random positions at packing fraction ``phi`` (the T = infinity start)."""
+    """Uniformly random positions at packing fraction ``phi`` (the T = infinity start).
+
+    Args:
+        n: number of particles N.
+        dim: 2 or 3.
+        phi: packing fraction of the undeformed particles (1).
+        seed: random seed of the positions.
+        alpha: exponent of V = (eps/alpha) delta^alpha.
+        size_distribution: default by dimension (2D bidisperse, 3D monodisperse).
+    Returns: the Packing: radii (N,) and positions (N, d) in d_small, in a cubic box whose edge
+        gives ``phi``.
+    """
     dim = particles.check_dim(dim)
     n = particles.check_n(n)
     phi = particles.check_phi(phi)
@@ -49,26 +60,47 @@ def random_packing(n: int, dim: int, phi: float, seed: int, alpha: float = 2.0,
 
 def quench(n: int, dim: int, phi: float, seed: int, alpha: float = 2.0,
            size_distribution: str | None = None, **minimize_kw) -> MinimizeResult:
-    """Protocol (a): infinite-temperature quench to the nearest energy minimum at fixed phi."""
+    """Protocol (a): infinite-temperature quench to the nearest energy minimum at fixed phi.
+
+    Args:
+        n, dim, phi, seed, alpha, size_distribution: the start, as in :func:`random_packing`.
+        **minimize_kw: passed to :func:`~jamrepro.solvers.minimize.minimize` (tol, ...).
+    Returns: the minimized state.
+    """
     return minimize(random_packing(n, dim, phi, seed, alpha, size_distribution), **minimize_kw)
 
 
 @dataclass
 class JammingResult:
-    """A packing in the energy band just above its own jamming point."""
+    """A packing in the energy band just above its own jamming point.
 
-    result: MinimizeResult     # the band packing
-    phi_c: float               # phi_band minus the packing's own Delta phi estimate
-    phi_band: float            # phi of the band packing (O'Hern's phi_c)
+    Args:
+        result: the band packing.
+        phi_c: phi_band minus the packing's own Delta phi estimate.
+        phi_band: phi of the band packing (O'Hern's phi_c).
+        minimizations: minimizations the search ran.
+        fire_steps, newton_steps: FIRE and Newton steps, summed over them.
+        wall_time: their wall time, s.
+        in_band: False if the bracket closed without landing in the band.
+    """
+
+    result: MinimizeResult
+    phi_c: float
+    phi_band: float
     minimizations: int
     fire_steps: int
     newton_steps: int
     wall_time: float
-    in_band: bool              # False if the bracket closed without landing in the band
+    in_band: bool
 
 
 def delta_phi_estimate(res: MinimizeResult) -> float:
-    """Distance to jamming of a jammed state, Delta phi ~ alpha phi E / (P V)."""
+    """Distance to jamming of a jammed state, Delta phi ~ alpha phi E / (P V).
+
+    Args:
+        res: a minimized state (energy in eps, pressure in eps/d_small^d).
+    Returns: the estimate (1); 0 when P V <= 0.
+    """
     p = res.packing
     pv = res.pressure * p.box.volume
     return p.alpha * p.phi * res.energy / pv if pv > 0 else 0.0
@@ -79,7 +111,17 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
                **minimize_kw) -> JammingResult:
     """Protocol (b): phi_c of one packing by bracketing on phi with affine rescaling.
 
-    ``start`` is a packing (minimized here) or an already minimized result.
+    Args:
+        start: a packing (minimized here) or an already minimized result.
+        band: (low, high) of E/N, eps, with 0 < low < high.
+        tol: force-residual target of every minimization.
+        max_minimizations: limit of the bracketing (RuntimeError beyond it).
+        phi_step: phi increment while compressing an unjammed start, and the fallback step down
+            from a jammed state while no unjammed phi is known (1).
+        **minimize_kw: further arguments of :func:`~jamrepro.solvers.minimize.minimize`
+            (``energy_zero`` is set here, to low / 100).
+    Returns: the :class:`JammingResult` (band packing, phi_c, phi_band, cost of the search);
+        RuntimeError when no jammed state exists below phi = 0.95.
     """
     lo_e, hi_e = band
     if not (0 < lo_e < hi_e):
@@ -135,12 +177,26 @@ def compress_to(jam: JammingResult, delta_phi: float, **minimize_kw) -> Minimize
 
     The result may be unjammed (``jammed`` False): a compression by a tiny delta_phi
     can fall into a different basin with no overlaps; callers must not record it as jammed.
+
+    Args:
+        jam: the result of :func:`find_phi_c`.
+        delta_phi: Delta phi = phi - phi_c, in (0, 1).
+        **minimize_kw: passed to :func:`~jamrepro.solvers.minimize.minimize`.
+    Returns: the minimized state at phi_c + delta_phi.
     """
     return compress_packing(jam.result.packing, jam.phi_c, delta_phi, **minimize_kw)
 
 
 def compress_packing(packing: Packing, phi_c: float, delta_phi: float, **minimize_kw) -> MinimizeResult:
-    """:func:`compress_to` for a packing and phi_c read back from a dataset."""
+    """:func:`compress_to` for a packing and phi_c read back from a dataset.
+
+    Args:
+        packing: the band packing.
+        phi_c: its jamming packing fraction (1).
+        delta_phi: Delta phi = phi - phi_c, in (0, 1) (ValueError otherwise).
+        **minimize_kw: passed to :func:`~jamrepro.solvers.minimize.minimize`.
+    Returns: the minimized state at phi_c + delta_phi.
+    """
     if not (np.isfinite(delta_phi) and 0 < delta_phi < 1.0):
         raise ValueError(f"delta_phi must lie in (0, 1), got {delta_phi!r}")
     return minimize(packing.scaled_to(phi_c + delta_phi), **minimize_kw)
@@ -150,7 +206,16 @@ def at_pressure(jam: JammingResult, pressure: float, rtol: float = 1e-3, max_min
                 **minimize_kw) -> MinimizeResult:
     """Protocol (d): a packing at pressure ``pressure`` (units eps/d_small^d), to relative ``rtol``.
 
-    Iterates Delta phi <- Delta phi (P_target/P)^(1/(alpha-1)) from the band packing (P ~ Delta phi^(alpha-1)).
+    Iterates Delta phi <- Delta phi (P_target/P)^(1/(alpha-1)) from the band packing (P ~ Delta phi^(alpha-1)),
+    with Delta phi capped at 0.3; an unjammed trial doubles Delta phi and restarts from the band packing.
+
+    Args:
+        jam: the result of :func:`find_phi_c`.
+        pressure: the target pressure, eps/d_small^d (> 0).
+        rtol: accepted relative deviation |P / pressure - 1|, in (0, 1).
+        max_minimizations: limit of the iteration (RuntimeError beyond it).
+        **minimize_kw: passed to :func:`~jamrepro.solvers.minimize.minimize`.
+    Returns: the jammed state at the target pressure.
     """
     if not (np.isfinite(pressure) and pressure > 0):
         raise ValueError(f"pressure must be > 0, got {pressure!r}")
