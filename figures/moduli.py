@@ -27,8 +27,8 @@ for system in ds.system.values:
                 a0 = np.exp(np.mean(np.log(y[fit]) - b * np.log(x[fit])))
                 ax[k].plot(x[fit], a0 * x[fit] ** b, "-", color=c, lw=1)
         ax[k].set(xscale="log", yscale="log", xlabel=r"$\Delta\phi$", ylabel="modulus, pressure",
-                  title=fr"{system} N={int(s.N)}, $\alpha$={alpha:g}: published P {alpha - 1:g}, "
-                        fr"K {alpha - 2:g}, G {alpha - 1.5:g}")
+                  title=fr"{system} N={int(s.N)}, $\alpha$={alpha:g}: published "
+                        + ", ".join(f"{q} {float(s[q + '_exponent_published']):g}" for q in ("P", "K", "G")))
         ax[k].legend(fontsize=7)
         dz = s.z.values - 2 * int(s.dimension)
         ok = dz > 0

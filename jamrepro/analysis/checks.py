@@ -8,7 +8,10 @@ status:
 """
 from __future__ import annotations
 
+import html
 import math
+
+from tabulate import tabulate
 
 from .published import published
 
@@ -46,22 +49,36 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
             "status": status, "passed": status == "pass", "regime": regime, "note": note}
 
 
+def _fmt(v) -> str:
+    return "unbounded" if v is None else f"{v:.4g}"
+
+
+def check_rows(checks: list[dict]) -> list[dict]:
+    """One flat row per check for tables: what is checked, where, measured vs published, status.
+
+    Args: checks, records of :func:`make_check`.  Returns: list of {column: text}.  A row of a
+    diagnostic over several checks (``ci_cost_slope``) names the check it belongs to.
+    """
+    rows = []
+    for c in checks:
+        reg = c["regime"]
+        pub = f"{c['published']:.4g}" + (f" ± {c['published_error']:.3g}" if c["published_error"] is not None else "")
+        rows.append({"check": c["key"] + (f" ({reg['check']})" if reg.get("check") else ""),
+                     "system": f"{reg.get('system', '')} alpha={reg.get('alpha', '')}",
+                     "measured [95% CI]": f"{_fmt(c['measured'])} [{_fmt(c['ci95'][0])}, {_fmt(c['ci95'][1])}]",
+                     "published": pub, "tolerance": f"±{c['tolerance']:.3g}", "status": c["status"],
+                     "source": c["citation"], "note": c["note"]})
+    return rows
+
+
 def checks_html(checks: list[dict], figure: str) -> str:
-    """The check table as a small HTML page (for ``snakemake --report``).
+    """The check table as a small HTML page (for ``snakemake --report``); every cell is escaped.
 
     Args:
         checks: records of :func:`make_check`.
         figure: the figure name, for the heading.
     Returns: the HTML text.
     """
-    def f(v):
-        return "unbounded" if v is None else f"{v:.4g}"
-    rows = "".join(
-        f"<tr><td>{c['key']}</td><td>{c['regime'].get('system', '')} alpha={c['regime'].get('alpha', '')}</td>"
-        f"<td>{f(c['measured'])} [{f(c['ci95'][0])}, {f(c['ci95'][1])}]</td><td>{c['published']:.4g}"
-        f"{' &plusmn; ' + format(c['published_error'], '.3g') if c['published_error'] is not None else ''}</td>"
-        f"<td>&plusmn;{c['tolerance']:.3g}</td><td><b>{c['status']}</b></td><td>{c['citation']}</td>"
-        f"<td>{c['note']}</td></tr>" for c in checks)
-    return (f"<html><body><h2>{figure}: checks</h2><table border=1 cellpadding=4>"
-            "<tr><th>check</th><th>system</th><th>measured [95% CI]</th><th>published</th><th>tolerance</th>"
-            f"<th>status</th><th>source</th><th>note</th></tr>{rows}</table></body></html>")
+    rows = check_rows(checks)
+    table = tabulate(rows, headers="keys", tablefmt="html") if rows else "<p>no checks</p>"
+    return f"<html><body><h2>{html.escape(figure)}: checks</h2>{table}</body></html>"

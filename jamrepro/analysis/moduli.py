@@ -126,10 +126,18 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
         vars_.update({f"{q}_sem": (("delta_phi",), sem[:, qi[q]],
                                    {"long_name": f"standard error of {q} over packings", "units": ATTRS[q][1]})
                       for q in QUANTITIES})
-        vars_.update({f"{q}_exponent": ((), est[k], {"long_name": f"fitted exponent of {q}", "units": "1",
-                                                     "published": EXPONENT[q](alpha)})
+        vars_.update({f"{q}_exponent": ((), est[k], {"long_name": f"fitted exponent of {q}", "units": "1"})
                       for k, q in enumerate(EXPONENT)})
+        # published values and intervals as variables along (system, alpha), like the measured ones
+        vars_.update({f"{q}_exponent_published": ((), EXPONENT[q](alpha),
+                                                  {"long_name": f"published exponent of {q} at this alpha",
+                                                   "units": "1"}) for q in EXPONENT})
+        vars_.update({f"{q}_exponent_ci95": (("bound",), [lo[k], hi[k]],
+                                             {"long_name": f"95 % bootstrap interval of the {q} exponent",
+                                              "units": "1"}) for k, q in enumerate(EXPONENT)})
         vars_["GK_dz_slope"] = ((), est[-1], {"long_name": "slope of G/K against Delta z", "units": "1"})
+        vars_["GK_dz_slope_ci95"] = (("bound",), [lo[-1], hi[-1]],
+                                     {"long_name": "95 % bootstrap interval of the G/K slope", "units": "1"})
         with np.errstate(invalid="ignore", divide="ignore"):
             local = np.diff(np.log(mean), axis=0) / np.diff(np.log(targets))[:, None]
         vars_.update({f"{q}_local_slope": (("delta_phi_mid",), local[:, qi[q]],
@@ -141,7 +149,7 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
                                   {"long_name": "point in the fits of P, K, G_affine", "units": "1"})
         vars_["n_packings"] = ((), len(seeds), {"long_name": "packings averaged", "units": "1"})
         vars_["N"] = ((), n, {"long_name": "number of particles", "units": "1"})
-        parts.append(xr.Dataset(vars_, coords={"delta_phi": targets,
+        parts.append(xr.Dataset(vars_, coords={"delta_phi": targets, "bound": ["low", "high"],
                                               "delta_phi_mid": np.sqrt(targets[1:] * targets[:-1])}).expand_dims(system=[system], alpha=[alpha]))
     ds = xr.merge(parts, join="outer", compat="no_conflicts")
     ds["delta_phi"].attrs.update(long_name="excess packing fraction phi - phi_c", units="1")

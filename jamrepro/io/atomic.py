@@ -12,9 +12,25 @@ from contextlib import contextmanager
 from pathlib import Path
 
 
+def process_umask() -> int:
+    """The process umask (read by setting and restoring it)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _temp_prefix(path: Path) -> str:
+    return f".{path.name}."
+
+
 @contextmanager
 def atomic_path(path: str | os.PathLike):
     """Yield a temporary path beside ``path``; on success rename it onto ``path``, else remove it.
+
+    The written file gets the mode an ordinary ``open`` would give (0666 less the process umask,
+    0644 under umask 0022), not mkstemp's private 0600, so results are readable by
+    collaborators.  Temporary files of the same target left by a killed write are removed first
+    (Snakemake never runs two jobs with the same output, so none of them is still being written).
 
     Args:
         path: the target file (its folder is created).
@@ -22,10 +38,13 @@ def atomic_path(path: str | os.PathLike):
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    for stale in path.parent.glob(_temp_prefix(path) + "*.tmp"):
+        stale.unlink(missing_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~process_umask())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

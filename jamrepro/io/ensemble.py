@@ -243,9 +243,8 @@ def merge_chunks(paths, out) -> Path:
     out = Path(out)
     same = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance")
     with atomic_path(out) as tmp:
-        with netCDF4.Dataset(paths[0]) as first, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
-            first.set_auto_mask(False)             # raw values: NaN stays NaN, fill values are not applied
-            dst.set_auto_mask(False)
+        with _open_chunk(paths[0]) as first, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
+            dst.set_auto_mask(False)             # raw values: NaN stays NaN, fill values are not applied
             for name, dim in first.dimensions.items():
                 dst.createDimension(name, None if name == "packing" else len(dim))
             for name, var in first.variables.items():
@@ -262,8 +261,7 @@ def merge_chunks(paths, out) -> Path:
             ref_values = json.loads(first.getncattr("parameters")).get("values")
             offset, seeds, failed = 0, [], []
             for path in paths:
-                with netCDF4.Dataset(path) as src:
-                    src.set_auto_mask(False)
+                with _open_chunk(path) as src:
                     for k, v in ref.items():
                         if not np.array_equal(np.atleast_1d(src.getncattr(k)), np.atleast_1d(v)):
                             raise ValueError(f"chunk {path} differs from {paths[0]} in {k!r}")
@@ -271,11 +269,16 @@ def merge_chunks(paths, out) -> Path:
                         raise ValueError(f"chunk {path} has another Delta phi list than {paths[0]}")
                     if src.dimensions["particle"].size != first.dimensions["particle"].size:
                         raise ValueError(f"chunk {path} has another N than {paths[0]}")
+                    chunk_seeds = np.atleast_1d(src.getncattr("seed"))
+                    seen = np.intersect1d(chunk_seeds, np.concatenate(seeds)) if seeds else []
+                    if len(seen):
+                        raise ValueError(f"chunk {path} repeats seeds {list(seen)[:5]} of an earlier chunk "
+                                         "(the same chunk twice, or overlapping seed ranges)")
                     m = src.dimensions["packing"].size
                     for name, var in src.variables.items():
                         if "packing" in var.dimensions:
                             dst.variables[name][offset:offset + m] = var[:]
-                    seeds.append(np.atleast_1d(src.getncattr("seed")))
+                    seeds.append(chunk_seeds)
                     if "failed_seeds" in src.ncattrs():
                         failed.append(np.atleast_1d(src.getncattr("failed_seeds")))
                     offset += m
@@ -285,6 +288,30 @@ def merge_chunks(paths, out) -> Path:
                 dst.setncattr("failed_seeds", np.concatenate(failed))
             dst.setncattr("merged_from", json.dumps([Path(p).name for p in paths]))
     return out
+
+
+#: global attributes every ensemble chunk carries
+ENSEMBLE_ATTRIBUTES = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance", "parameters",
+                       "seed")
+
+
+def _open_chunk(path: str):
+    """An ensemble chunk opened with netCDF4 (raw values), or a ValueError that says what is wrong:
+    a corrupt or truncated file (and how to rebuild it), or a file that is no ensemble (the
+    missing attribute)."""
+    import netCDF4
+    try:
+        src = netCDF4.Dataset(path)
+    except OSError as err:
+        raise ValueError(f"{path} is corrupt or truncated ({err}); remove it and rebuild it with "
+                         f"`snakemake --cores 2 {path}`") from None
+    missing = [a for a in ENSEMBLE_ATTRIBUTES if a not in src.ncattrs()]
+    if missing or "packing" not in src.dimensions:
+        src.close()
+        what = f"attribute {missing[0]!r}" if missing else "dimension 'packing'"
+        raise ValueError(f"{path} is not a jamrepro ensemble: it has no {what}")
+    src.set_auto_mask(False)
+    return src
 
 
 def open_lazily(path) -> xr.Dataset:

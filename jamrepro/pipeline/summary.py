@@ -5,15 +5,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import xarray as xr
+from tabulate import tabulate
 
+from jamrepro.analysis.checks import check_rows
+from jamrepro.io.atomic import write_text
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
 
 sm = snakemake  # noqa: F821
-
-
-def _f(v):
-    return "unbounded" if v is None else f"{v:.4f}"
 
 rows = []
 for f in sm.input.benchmarks:
@@ -24,7 +23,7 @@ for f in sm.input.benchmarks:
 bench = pd.DataFrame(rows)
 checks = {Path(f).name.removesuffix(".check.json"): json.loads(Path(f).read_text()) for f in sm.input.checks}
 figs = sorted(checks)
-lines = [f"{'figure':14} {'checks passed':>14} {'CPU s':>9} {'wall s':>9} {'peak MB':>8}", "-" * 58]
+fig_rows, check_table = [], []
 fig_cpu, fig_rss, n_pass, n_tot = [], [], [], []
 for fig in figs:
     deps = set(sm.params.deps[fig])
@@ -34,17 +33,16 @@ for fig in figs:
     fig_rss.append(sel.max_rss_mb.max() if len(sel) else np.nan)
     n_pass.append(sum(x["passed"] for x in c))
     n_tot.append(len(c))
-    lines.append(f"{fig:14} {n_pass[-1]:>7d} of {n_tot[-1]:<4d} {fig_cpu[-1]:9.1f} {sel.wall_s.sum():9.1f} "
-                 f"{fig_rss[-1]:8.0f}")
-    for x in c:
-        where = f"{x['regime'].get('system', '')} a={x['regime'].get('alpha', '')}"
-        lines.append(f"    {x['key']:20} {where:16} {x['measured']:9.4f} "
-                     f"[{_f(x['ci95'][0])}, {_f(x['ci95'][1])}] vs {x['published']:.4f} "
-                     f"+- {x['tolerance']:.3f}  {x['status']}")
-lines.append(f"total CPU {bench.cpu_s.sum():.1f} s over {len(bench)} jobs")
+    fig_rows.append([fig, f"{n_pass[-1]} of {n_tot[-1]}", f"{fig_cpu[-1]:.1f}", f"{sel.wall_s.sum():.1f}",
+                     f"{fig_rss[-1]:.0f}"])
+    check_table += [dict(figure=fig, **{k: v for k, v in row.items() if k not in ("source", "note")})
+                    for row in check_rows(c)]
+lines = [tabulate(fig_rows, headers=["figure", "checks passed", "CPU s", "wall s", "peak MB"]), "",
+         tabulate(check_table, headers="keys"), "",
+         f"total CPU {bench.cpu_s.sum():.1f} s over {len(bench)} jobs"]
 text = "\n".join(lines)
 print(text)
-Path(sm.output.txt).write_text(text + "\n")
+write_text(text + "\n", sm.output.txt)
 ds = xr.Dataset(
     {"checks_passed": (("figure",), n_pass, {"long_name": "checks passed", "units": "1"}),
      "checks_total": (("figure",), n_tot, {"long_name": "checks made", "units": "1"}),

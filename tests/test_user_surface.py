@@ -1,0 +1,128 @@
+"""What a new user and a shared cluster run into: file modes, escaped check tables, metadata
+along the measured dimensions, clear errors for coincident particles and bad chunks."""
+import json
+import os
+import stat
+
+import numpy as np
+import pytest
+
+from jamrepro import Box, Packing
+from jamrepro.analysis.checks import checks_html, check_rows, make_check
+from jamrepro.io.atomic import write_checks, write_json
+from jamrepro.io.ensemble import make_ensemble, merge_chunks, write_ensemble
+from jamrepro.io.netcdf import write_atomic
+from jamrepro.observables.contacts import contact_network
+from jamrepro.observables.stress import pressure
+from jamrepro.protocols.jamming import random_packing
+from jamrepro.solvers.minimize import minimize
+
+
+@pytest.fixture
+def umask_022():
+    old = os.umask(0o022)
+    yield
+    os.umask(old)
+
+
+@pytest.fixture(scope="module")
+def chunks(tmp_path_factory):
+    d = tmp_path_factory.mktemp("chunks")
+    paths = []
+    for seeds in ([0, 1], [2]):
+        paths.append(d / f"c{seeds[0]}.nc")
+        write_ensemble(make_ensemble(16, 2, seeds, "delta_phi", [1e-2]), paths[-1])
+    return paths
+
+
+def _mode(path):
+    return stat.S_IMODE(os.stat(path).st_mode)
+
+
+def test_atomic_writes_follow_the_umask(tmp_path, chunks, umask_022):
+    import xarray as xr
+    write_atomic(xr.Dataset({"a": (("x",), [1.0])}), tmp_path / "a.nc")
+    write_json({"a": 1}, tmp_path / "a.json")
+    write_checks([], tmp_path / "c.check.json", "fig")
+    merge_chunks(chunks, tmp_path / "m.nc")
+    for name in ("a.nc", "a.json", "c.check.json", "m.nc"):
+        assert _mode(tmp_path / name) == 0o644, name
+
+
+def test_a_killed_write_leaves_no_temp_file_behind(tmp_path):
+    target = tmp_path / "x.json"
+    stale = tmp_path / ".x.json.abc123.tmp"          # what a killed write of the same target leaves
+    stale.write_text("half")
+    write_json({"a": 1}, target)
+    assert json.loads(target.read_text()) == {"a": 1}
+    assert not stale.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["x.json"]
+
+
+def _check(note, regime=None):
+    return make_check("dz_exponent", 0.55, 0.5, 0.6, regime or {"system": "2d-bi", "alpha": 2.0}, note)
+
+
+def test_check_tables_escape_their_text_and_name_the_owning_check():
+    note = "log-log slope of w = <median |alpha - pi/2|> against <z> - 4 & more"
+    page = checks_html([_check(note)], "p_alpha")
+    assert "&lt;median |alpha - pi/2|&gt; against &lt;z&gt; - 4 &amp; more" in page
+    assert "<z>" not in page and "<median" not in page
+    diag = make_check("ci_cost_slope", -0.46, -0.55, -0.37, {"check": "moduli_G_exponent_a2.5"})
+    assert check_rows([diag])[0]["check"] == "ci_cost_slope (moduli_G_exponent_a2.5)"
+    assert "ci_cost_slope (moduli_G_exponent_a2.5)" in checks_html([diag], "accuracy_cost")
+
+
+def test_moduli_dataset_carries_published_values_along_alpha():
+    """The published exponent of each alpha column is that alpha's value (not the first alpha's)."""
+    from jamrepro.analysis import moduli
+    targets = [1e-3, 1e-2, 3e-2, 1e-1]
+    base = random_packing(16, 2, 0.86, 0)
+    rng = np.random.default_rng(0)
+
+    def rows(alpha):
+        def obs(p):
+            t = p.eps
+            amp = 1 + 0.01 * rng.standard_normal()
+            return {"P": amp * t ** (alpha - 1), "K": amp * t ** (alpha - 2), "G": amp * t ** (alpha - 1.5),
+                    "K_affine": amp * t ** (alpha - 2), "G_affine": amp * t ** (alpha - 2),
+                    "z": 4 + t ** 0.5, "G_negative": 0.0}
+        return obs
+
+    parts = []
+    for alpha in (2.0, 2.5):
+        packs = {t: [(s, Packing(base.positions, base.radii, base.box, alpha, eps=t)) for s in range(6)]
+                 for t in targets}
+        ds, _ = moduli.analyze({("2d-bi", alpha): packs}, 0.0, 0.1, 0.1, n_boot=20, observable=rows(alpha))
+        parts.append(ds)
+    import xarray as xr
+    ds = xr.merge(parts, compat="no_conflicts", join="outer")
+    for alpha in (2.0, 2.5):
+        s = ds.sel(system="2d-bi", alpha=alpha)
+        assert float(s.G_exponent_published) == alpha - 1.5
+        assert float(s.P_exponent_published) == alpha - 1.0
+        lo, hi = s.G_exponent_ci95.values
+        assert lo <= float(s.G_exponent) <= hi
+        assert float(s.G_exponent) == pytest.approx(alpha - 1.5, abs=0.02)
+    assert "published" not in ds.G_exponent.attrs
+
+
+def test_coincident_particles_raise_value_error_everywhere():
+    p = Packing(np.array([[1.0, 1.0], [1.0, 1.0], [3.0, 3.0]]), np.full(3, 0.5), Box.cubic(6.0, 2))
+    for f in (contact_network, pressure, minimize):
+        with pytest.raises(ValueError, match="coincide"):
+            f(p)
+
+
+def test_merge_refuses_repeated_chunks_and_bad_files(tmp_path, chunks):
+    with pytest.raises(ValueError, match="repeats seeds"):
+        merge_chunks([chunks[0], chunks[0]], tmp_path / "twice.nc")
+    import xarray as xr
+    xr.Dataset({"a": (("x",), [1.0])}).to_netcdf(tmp_path / "other.nc")
+    with pytest.raises(ValueError, match=r"other.nc is not a jamrepro ensemble: it has no attribute 'dimension'"):
+        merge_chunks([chunks[0], tmp_path / "other.nc"], tmp_path / "bad.nc")
+    cut = tmp_path / "cut.nc"
+    cut.write_bytes(chunks[1].read_bytes()[:2000])
+    with pytest.raises(ValueError, match=r"cut.nc is corrupt or truncated .*snakemake --cores 2 .*cut.nc"):
+        merge_chunks([chunks[0], cut], tmp_path / "bad.nc")
+    assert not (tmp_path / "bad.nc").exists() and not (tmp_path / "twice.nc").exists()
+    assert not list(tmp_path.glob(".*.tmp"))
