@@ -11,11 +11,13 @@ from snakemake.utils import validate
 
 from jamrepro.pipeline import plan
 
-# config files live beside the Snakefile, so `--directory` elsewhere still finds them
-configfile: f"{workflow.basedir}/config/quick.yaml"
-if config.get("scale") == "paper":
-    configfile: f"{workflow.basedir}/config/paper.yaml"
-validate(config, "config/schema.yaml")
+# config files live beside the Snakefile, so `--directory` elsewhere still finds them.  A user's
+# --configfile replaces the default one whole (it can remove systems and sizes, not only add them);
+# without one, `--config scale=paper` picks config/paper.yaml, also whole.
+if not workflow.overwrite_configfiles:
+    configfile: f"{workflow.basedir}/config/{config.get('scale', 'quick')}.yaml"
+validate(config, f"{workflow.basedir}/config/schema.yaml")
+plan.check_config(config)
 
 with open(f"{workflow.basedir}/config/paper.yaml") as _fh:
     PAPER = yaml.safe_load(_fh)          # accuracy_cost marks the paper configuration on its curves
@@ -23,6 +25,8 @@ with open(f"{workflow.basedir}/config/paper.yaml") as _fh:
 FIGURES = plan.FIGURES
 SYSTEMS = config["systems"]
 GROUPS = plan.groups(config)
+R = plan.root(config)       # results/<scale>: quick and paper results live side by side
+FIG = f"figures/{config['scale']}"
 
 wildcard_constraints:
     system="[a-z0-9]+-[a-z]+",
@@ -48,13 +52,13 @@ localrules: all, phic_width, dz_sqrt, gr_divergence, dos, moduli, p_alpha, accur
 
 rule all:
     input:
-        expand("figures/{fig}.{ext}", fig=FIGURES, ext=["pdf", "png"]),
-        "results/summary.nc",
+        expand(f"{FIG}/{{fig}}.{{ext}}", fig=FIGURES, ext=["pdf", "png"]),
+        f"{R}/summary.nc",
 
 
 rule ensemble_phic:
     """Random (T = infinity) starts minimized and brought to their own phi_c (O'Hern 2003)."""
-    output: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    output: f"{R}/ensembles/phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params:
         n=lambda w: int(w.n), alpha=lambda w: float(w.alpha), seed0=lambda w: int(w.seed0),
         seed1=lambda w: int(w.seed1), dim=lambda w: SYSTEMS[w.system]["dim"],
@@ -64,47 +68,47 @@ rule ensemble_phic:
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
-    log: "results/logs/ensemble_phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.log"
-    benchmark: "results/benchmarks/ensemble_phic/phic_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.tsv"
+    log: f"{R}/logs/ensemble_phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ensemble_phic/phic_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/ensemble_phic.py"
 
 
 rule ensemble_dphi:
     """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
-    input: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
-    output: "results/ensembles/dphi/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    input: f"{R}/ensembles/phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    output: f"{R}/ensembles/dphi/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n)), tol=config["tol"]
     threads: 1
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
-    log: "results/logs/ensemble_dphi/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.log"
-    benchmark: "results/benchmarks/ensemble_dphi/dphi_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.tsv"
+    log: f"{R}/logs/ensemble_dphi/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ensemble_dphi/dphi_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/ensemble_dphi.py"
 
 
 rule ensemble_dphi_tol:
     """The same compressions at a looser force tolerance (the accuracy_cost figure's tolerance knob)."""
-    input: "results/ensembles/phic/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
-    output: "results/ensembles/dphi-tol{tol}/{system}_a{alpha}_N{n}_s{seed0}-{seed1}.nc"
+    input: f"{R}/ensembles/phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    output: f"{R}/ensembles/dphi-tol{{tol}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=lambda w: float(w.tol)
     threads: 1
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
-    log: "results/logs/ensemble_dphi_tol/{tol}_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.log"
-    benchmark: "results/benchmarks/ensemble_dphi_tol/dphi-tol{tol}_{system}_a{alpha}_N{n}_s{seed0}-{seed1}.tsv"
+    log: f"{R}/logs/ensemble_dphi_tol/{{tol}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ensemble_dphi_tol/dphi-tol{{tol}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/ensemble_dphi.py"
 
 
 rule merge_ensemble:
     """Chunks of one ensemble into one file, streamed chunk by chunk (never all in memory)."""
     input: lambda w: plan.chunks(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p))
-    output: "results/ensembles/merged/{kind}/{system}_a{alpha}_N{n}_p{p}.nc"
+    output: f"{R}/ensembles/merged/{{kind}}/{{system}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
     threads: 1
     resources: mem_mb=1000, runtime=30
-    log: "results/logs/merge_ensemble/{kind}_{system}_a{alpha}_N{n}_p{p}.log"
-    benchmark: "results/benchmarks/merge_ensemble/merged-{kind}_{system}_a{alpha}_N{n}_p{p}.tsv"
+    log: f"{R}/logs/merge_ensemble/{{kind}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.log"
+    benchmark: f"{R}/benchmarks/merge_ensemble/merged-{{kind}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
     script: "jamrepro/pipeline/merge.py"
 
 
@@ -123,82 +127,90 @@ for _fig in FIGURES:
         input:
             ensembles=[r.path for r in GROUPS[_fig].values()],
             # accuracy_cost reads the costs of its ensembles from the workflow's benchmark records
-            benchmarks=[plan.benchmark_path(r, j) for r, j in plan.figure_jobs(config, _fig)
+            benchmarks=[plan.benchmark_path(config, r, j) for r, j in plan.figure_jobs(config, _fig)
                         if not r.endswith("_data")] if _fig == "accuracy_cost" else [],
         output:
-            nc=f"results/{_fig}.nc",
-            check=f"results/{_fig}.check.json",
-            html=report(f"results/{_fig}.check.html", category="checks"),
+            nc=f"{R}/{_fig}.nc",
+            check=f"{R}/{_fig}.check.json",
+            html=report(f"{R}/{_fig}.check.html", category="checks"),
         params: **figure_data_params(_fig)
         threads: 1
         resources: mem_mb=2000, runtime=30
-        log: f"results/logs/{_fig}_data.log"
-        benchmark: f"results/benchmarks/{_fig}_data/{_fig}_data.tsv"
+        log: f"{R}/logs/{_fig}_data.log"
+        benchmark: f"{R}/benchmarks/{_fig}_data/{_fig}_data.tsv"
         script: "jamrepro/pipeline/figure_data.py"
 
 
 # plotting rules (one per review figure; `script:` is evaluated at run time, so no loop here)
 rule phic_width:
-    input: nc="results/phic_width.nc"
+    input: nc=f"{R}/phic_width.nc"
     output:
-        pdf="figures/phic_width.pdf",
-        png=report("figures/phic_width.png", category="figures", caption="report/phic_width.rst"),
+        pdf=f"{FIG}/phic_width.pdf",
+        png=report(f"{FIG}/phic_width.png", category="figures", caption="report/phic_width.rst"),
+    log: f"{R}/logs/phic_width.log"
     script: "figures/phic_width.py"
 
 
 rule dz_sqrt:
-    input: nc="results/dz_sqrt.nc"
+    input: nc=f"{R}/dz_sqrt.nc"
     output:
-        pdf="figures/dz_sqrt.pdf",
-        png=report("figures/dz_sqrt.png", category="figures", caption="report/dz_sqrt.rst"),
+        pdf=f"{FIG}/dz_sqrt.pdf",
+        png=report(f"{FIG}/dz_sqrt.png", category="figures", caption="report/dz_sqrt.rst"),
+    log: f"{R}/logs/dz_sqrt.log"
     script: "figures/dz_sqrt.py"
 
 
 rule gr_divergence:
-    input: nc="results/gr_divergence.nc"
+    input: nc=f"{R}/gr_divergence.nc"
     output:
-        pdf="figures/gr_divergence.pdf",
-        png=report("figures/gr_divergence.png", category="figures", caption="report/gr_divergence.rst"),
+        pdf=f"{FIG}/gr_divergence.pdf",
+        png=report(f"{FIG}/gr_divergence.png", category="figures", caption="report/gr_divergence.rst"),
+    log: f"{R}/logs/gr_divergence.log"
     script: "figures/gr_divergence.py"
 
 
 rule dos:
-    input: nc="results/dos.nc"
+    input: nc=f"{R}/dos.nc"
     output:
-        pdf="figures/dos.pdf",
-        png=report("figures/dos.png", category="figures", caption="report/dos.rst"),
+        pdf=f"{FIG}/dos.pdf",
+        png=report(f"{FIG}/dos.png", category="figures", caption="report/dos.rst"),
+    log: f"{R}/logs/dos.log"
     script: "figures/dos.py"
 
 
 rule moduli:
-    input: nc="results/moduli.nc"
+    input: nc=f"{R}/moduli.nc"
     output:
-        pdf="figures/moduli.pdf",
-        png=report("figures/moduli.png", category="figures", caption="report/moduli.rst"),
+        pdf=f"{FIG}/moduli.pdf",
+        png=report(f"{FIG}/moduli.png", category="figures", caption="report/moduli.rst"),
+    log: f"{R}/logs/moduli.log"
     script: "figures/moduli.py"
 
 
 rule p_alpha:
-    input: nc="results/p_alpha.nc"
+    input: nc=f"{R}/p_alpha.nc"
     output:
-        pdf="figures/p_alpha.pdf",
-        png=report("figures/p_alpha.png", category="figures", caption="report/p_alpha.rst"),
+        pdf=f"{FIG}/p_alpha.pdf",
+        png=report(f"{FIG}/p_alpha.png", category="figures", caption="report/p_alpha.rst"),
+    log: f"{R}/logs/p_alpha.log"
     script: "figures/p_alpha.py"
 
 
 rule accuracy_cost:
-    input: nc="results/accuracy_cost.nc"
+    input: nc=f"{R}/accuracy_cost.nc"
     output:
-        pdf="figures/accuracy_cost.pdf",
-        png=report("figures/accuracy_cost.png", category="figures", caption="report/accuracy_cost.rst"),
+        pdf=f"{FIG}/accuracy_cost.pdf",
+        png=report(f"{FIG}/accuracy_cost.png", category="figures", caption="report/accuracy_cost.rst"),
+    log: f"{R}/logs/accuracy_cost.log"
     script: "figures/accuracy_cost.py"
 
 
 rule summary:
     """Cost (CPU s, peak memory from the benchmark records) and checks of every figure."""
     input:
-        benchmarks=[plan.benchmark_path(r, j) for r, j in ALL_JOBS],
-        checks=expand("results/{fig}.check.json", fig=FIGURES),
-    output: nc="results/summary.nc", txt=report("results/summary.txt", category="summary")
+        benchmarks=[plan.benchmark_path(config, r, j) for r, j in ALL_JOBS],
+        checks=expand(f"{R}/{{fig}}.check.json", fig=FIGURES),
+    output: nc=f"{R}/summary.nc", txt=report(f"{R}/summary.txt", category="summary")
     params: deps={f: figure_deps(f) for f in FIGURES}, scale=config["scale"]
+    log: f"{R}/logs/summary.log"
     script: "jamrepro/pipeline/summary.py"

@@ -3,6 +3,7 @@ description: jamrepro workflow configuration (quick or paper scale)
 type: object
 required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt, gr_divergence, dos, moduli,
            p_alpha, accuracy_cost]
+additionalProperties: false     # a misspelt key is an error, not silently ignored
 properties:
   scale: {type: string, enum: [quick, paper]}
   tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
@@ -13,6 +14,7 @@ properties:
     additionalProperties:
       type: object
       required: [dim, size_distribution]
+      additionalProperties: false
       properties:
         dim: {type: integer, enum: [2, 3]}
         size_distribution: {type: string, enum: [bidisperse, monodisperse]}
@@ -21,12 +23,14 @@ properties:
   gr_divergence:
     type: object
     required: [systems, delta_phi]
+    additionalProperties: false
     properties:
       systems:
         type: object
         additionalProperties:
           type: object
           required: [n, packings, h_min, h_max]
+          additionalProperties: false
           properties:
             n: {type: integer, minimum: 64}
             packings: {type: integer, minimum: 4}
@@ -36,6 +40,7 @@ properties:
   phic_width:
     type: object
     required: [alpha, packings]
+    additionalProperties: false
     properties:
       alpha: {type: number, exclusiveMinimum: 1}
       packings:
@@ -43,10 +48,12 @@ properties:
         additionalProperties:
           type: object
           minProperties: 4
+          propertyNames: {pattern: "^[0-9]+$"}
           additionalProperties: {type: integer, minimum: 8}
   dz_sqrt:
     type: object
     required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi]
+    additionalProperties: false
     properties:
       alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
       systems:
@@ -54,6 +61,7 @@ properties:
         additionalProperties:
           type: object
           required: [n, packings]
+          additionalProperties: false
           properties:
             n: {type: integer, minimum: 2}
             packings: {type: integer, minimum: 4}
@@ -63,6 +71,7 @@ properties:
   dos:
     type: object
     required: [systems, delta_phi, omega_range, bins_per_decade, min_dphi_n2, max_dphi]
+    additionalProperties: false
     properties:
       systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
@@ -73,6 +82,7 @@ properties:
   moduli:
     type: object
     required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, affine_max_dphi]
+    additionalProperties: false
     properties:
       alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
       systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
@@ -83,6 +93,7 @@ properties:
   p_alpha:
     type: object
     required: [alpha, systems, delta_phi, z_show, min_dphi_n2, max_dphi]
+    additionalProperties: false
     properties:
       alpha: {type: number, exclusiveMinimum: 1}
       systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
@@ -93,12 +104,19 @@ properties:
   accuracy_cost:
     type: object
     required: [n_boot, dz, phic, moduli]
+    additionalProperties: false
     properties:
       n_boot: {type: integer, minimum: 50}
       dz:
         type: object
         required: [system, alpha, n, packings, sizes, size_packings, min_delta_phi, tols, tol_packings]
+        additionalProperties: false
         properties:
+          system: {type: string}
+          alpha: {type: number, exclusiveMinimum: 1}
+          n: {type: integer, minimum: 16}
+          size_packings: {type: integer, minimum: 4}
+          tol_packings: {type: integer, minimum: 4}
           packings: {type: array, items: {type: integer, minimum: 2}, minItems: 3}
           sizes: {type: array, items: {type: integer, minimum: 16}, minItems: 2}
           min_delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2}
@@ -106,16 +124,24 @@ properties:
       phic:
         type: object
         required: [system, fractions, n_max]
+        additionalProperties: false
         properties:
+          system: {type: string}
           fractions: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2}
-          n_max: {type: array, items: {type: integer}, minItems: 2}
+          n_max: {type: array, items: {type: integer, minimum: 2}, minItems: 2}
       moduli:
         type: object
         required: [system, alpha, packings]
+        additionalProperties: false
+        properties:
+          system: {type: string}
+          alpha: {type: number, exclusiveMinimum: 1}
+          packings: {type: array, items: {type: integer, minimum: 2}, minItems: 2}
 $defs:
   ensemble:
     type: object
     required: [n, packings]
+    additionalProperties: false
     properties:
       n: {type: integer, minimum: 16}
       packings: {type: integer, minimum: 4}

@@ -6,7 +6,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from jamrepro.pipeline.common import setup_logging  # noqa: E402
+
 sm = snakemake  # noqa: F821
+setup_logging(sm)
 ds = xr.open_dataset(sm.input.nc)
 checks = list(dict.fromkeys(ds.check.values))
 fig, ax = plt.subplots(2, len(checks), figsize=(5.2 * len(checks), 8), constrained_layout=True, squeeze=False)

@@ -6,7 +6,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from jamrepro.pipeline.common import setup_logging  # noqa: E402
+
 sm = snakemake  # noqa: F821
+setup_logging(sm)
 ds = xr.open_dataset(sm.input.nc)
 fig, ax = plt.subplots(1, 3, figsize=(15, 4.5), constrained_layout=True)
 for system in ds.system.values:

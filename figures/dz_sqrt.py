@@ -5,7 +5,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from jamrepro.pipeline.common import setup_logging  # noqa: E402
+
 sm = snakemake  # noqa: F821
+setup_logging(sm)
 ds = xr.open_dataset(sm.input.nc)
 fig, ax = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
 x = ds.delta_phi.values

@@ -9,9 +9,9 @@ import numpy as np
 from jamrepro.io.netcdf import open_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGETS = ["results/ensembles/phic/2d-bi_a2_N16_s0-100.nc",        # two independent jobs and a chain
-           "results/ensembles/dphi/2d-bi_a2_N256_s0-16.nc",        # of dependent ones:
-           "results/ensembles/merged/dphi/2d-bi_a2_N256_p16.nc"]   # phic -> dphi -> merge
+TARGETS = ["results/quick/ensembles/phic/2d-bi_a2_N16_s0-100.nc",        # two independent jobs and a chain
+           "results/quick/ensembles/dphi/2d-bi_a2_N256_s0-16.nc",        # of dependent ones:
+           "results/quick/ensembles/merged/dphi/2d-bi_a2_N256_p16.nc"]   # phic -> dphi -> merge
 
 
 def _run(workdir: Path, *executor):
@@ -32,4 +32,4 @@ def test_cluster_generic_matches_local(tmp_path):
         assert np.array_equal(a.position.values, b.position.values)
         assert np.array_equal(a.phi_c.values, b.phi_c.values)
         assert np.array_equal(a.z.values, b.z.values)
-    assert (tmp_path / "cluster" / "results/ensembles/phic/2d-bi_a2_N256_s0-16.nc").exists()
+    assert (tmp_path / "cluster" / "results/quick/ensembles/phic/2d-bi_a2_N256_s0-16.nc").exists()

@@ -126,3 +126,41 @@ def test_merge_refuses_repeated_chunks_and_bad_files(tmp_path, chunks):
         merge_chunks([chunks[0], cut], tmp_path / "bad.nc")
     assert not (tmp_path / "bad.nc").exists() and not (tmp_path / "twice.nc").exists()
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["pack", "--n", "5"], "--n: must be >= 6"),
+    (["pack", "--delta-phi", "1e-3", "1.5"], "--delta-phi: must lie in (0, 1)"),
+    (["pack", "--seed", "-1"], "--seed: must be an integer >= 0"),
+    (["pack", "--alpha", "1.0"], "--alpha: must be > 1"),
+    (["pack", "--tol", "0.1"], "--tol: must lie in (0, 1e-3]"),
+    (["pack", "--format", "netcdf"], "--output: required with --format netcdf"),
+    (["pack", "--output", "/nonexistent/dir/x.json"], "--output: cannot write"),
+    (["ensemble", "--seeds", "3:1", "-o", "x.nc"], "--seeds: must be a:b with 0 <= a < b"),
+    (["pack", "--dim", "4"], "invalid choice"),
+])
+def test_command_line_rejects_bad_arguments_before_computing(argv, match, capsys, monkeypatch):
+    from jamrepro import __main__ as cli
+    monkeypatch.setattr("jamrepro.io.ensemble.make_ensemble", lambda *a, **k: pytest.fail("computed"))
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(argv)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert match in err[-1] and err[-1].startswith("jamrepro")
+
+
+def test_command_line_writes_every_format(tmp_path, capsys):
+    from jamrepro import __main__ as cli
+    from jamrepro.io.netcdf import open_dataset
+    base = ["pack", "--n", "16", "--delta-phi", "1e-2", "--seed", "2", "--no-progress"]
+    assert cli.main(base + ["--format", "json", "--output", str(tmp_path / "p.json")]) == 0
+    doc = json.loads((tmp_path / "p.json").read_text())
+    assert doc["n"] == 16 and doc["packings"][0]["delta_phi_target"] == 1e-2
+    assert cli.main(base + ["--format", "netcdf", "--output", str(tmp_path / "p.nc")]) == 0
+    ds = open_dataset(tmp_path / "p.nc")
+    assert float(ds.pressure[0]) == pytest.approx(doc["packings"][0]["pressure"], rel=0, abs=0)
+    assert cli.main(base) == 0
+    assert "phi_c =" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as v:
+        cli.main(["--version"])
+    assert v.value.code == 0

@@ -52,7 +52,7 @@ def _snakemake(*args):
 def workflow():
     run = _snakemake()
     assert run.returncode == 0, run.stderr[-4000:]
-    return {f: json.loads((ROOT / "results" / f"{f}.check.json").read_text()) for f in FIGURES}
+    return {f: json.loads((ROOT / "results" / "quick" / f"{f}.check.json").read_text()) for f in FIGURES}
 
 
 def test_rerun_does_nothing(workflow):
@@ -64,8 +64,8 @@ def test_rerun_does_nothing(workflow):
 @pytest.mark.parametrize("fig", FIGURES)
 def test_figure_outputs(workflow, fig):
     for ext in ("pdf", "png"):
-        assert (ROOT / "figures" / f"{fig}.{ext}").stat().st_size > 10_000
-    ds = xr.open_dataset(ROOT / "results" / f"{fig}.nc")
+        assert (ROOT / "figures" / "quick" / f"{fig}.{ext}").stat().st_size > 10_000
+    ds = xr.open_dataset(ROOT / "results" / "quick" / f"{fig}.nc")
     assert ds.attrs["git_hash"] and ds.attrs["Conventions"].startswith("CF")
     for v in ds.data_vars:
         if ds[v].dtype.kind == "f":
@@ -96,7 +96,7 @@ def test_checks(workflow, fig):
 
 
 def test_dz_sqrt_dataset_is_browsable(workflow):
-    ds = xr.open_dataset(ROOT / "results" / "dz_sqrt.nc")
+    ds = xr.open_dataset(ROOT / "results" / "quick" / "dz_sqrt.nc")
     assert set(ds.coords) >= {"system", "alpha", "delta_phi"}
     assert ds.delta_phi.attrs["units"] == "1"
     dz = ds.delta_z.sel(system="2d-bi", alpha=2.0).sel(delta_phi=1e-2, method="nearest")
@@ -104,20 +104,20 @@ def test_dz_sqrt_dataset_is_browsable(workflow):
 
 
 def test_linear_response_datasets_are_browsable(workflow):
-    dos = xr.open_dataset(ROOT / "results" / "dos.nc").sel(system="3d-mono")
+    dos = xr.open_dataset(ROOT / "results" / "quick" / "dos.nc").sel(system="3d-mono")
     d = dos.dos.sel(delta_phi=1e-8, method="nearest")
     assert float((d * (dos.omega_edges.diff("omega_edge").values)).sum()) == pytest.approx(1.0, abs=0.02)
     assert float(dos.omega_star.sel(delta_phi=1e-1)) > 10 * float(dos.omega_star.sel(delta_phi=1e-4))
-    mod = xr.open_dataset(ROOT / "results" / "moduli.nc").sel(system="2d-bi")
+    mod = xr.open_dataset(ROOT / "results" / "quick" / "moduli.nc").sel(system="2d-bi")
     g_over_k = (mod.G / mod.K).sel(alpha=2.0)
     assert float(g_over_k.sel(delta_phi=1e-1)) > 3 * float(g_over_k.sel(delta_phi=1e-3))  # G/K -> 0 at J
-    pa = xr.open_dataset(ROOT / "results" / "p_alpha.nc").sel(system="2d-bi")
+    pa = xr.open_dataset(ROOT / "results" / "quick" / "p_alpha.nc").sel(system="2d-bi")
     assert int(pa.shown.sum()) == 3
     assert float(pa.z.where(pa.shown == 1).max()) > 5.8       # the review's z ~ 6.0 panel
 
 
 def test_summary(workflow):
-    s = xr.open_dataset(ROOT / "results" / "summary.nc")
+    s = xr.open_dataset(ROOT / "results" / "quick" / "summary.nc")
     assert set(s.figure.values) == set(FIGURES)
     assert (s.cpu_time > 0).all() and (s.peak_memory > 0).all()
 
@@ -127,7 +127,7 @@ def test_accuracy_cost_uses_benchmark_records(workflow):
     records (the phi_c packings knob at fraction 1 costs exactly the phi_c chunk jobs' CPU), and
     more packings cost proportionally more."""
     import pandas as pd
-    ds = xr.open_dataset(ROOT / "results" / "accuracy_cost.nc")
+    ds = xr.open_dataset(ROOT / "results" / "quick" / "accuracy_cost.nc")
     dz = ds.where(ds.check == "dz_exponent", drop=True)
     assert len(set(dz.knob.values)) >= 3
     pk = dz.where(dz.knob == "packings", drop=True)
@@ -136,6 +136,6 @@ def test_accuracy_cost_uses_benchmark_records(workflow):
     full_at = (ds.check.values == "phic_width_omega") & (ds.knob.values == "packings") & (ds.setting.values == 1.0)
     full_cost = float(ds.cost.values[full_at][0])
     cpu = sum(float(pd.read_csv(f, sep="\t")["cpu_time"].iloc[0])
-              for f in (ROOT / "results" / "benchmarks" / "ensemble_phic").glob("phic_2d-bi_a2_N*_s*.tsv")
+              for f in (ROOT / "results" / "quick" / "benchmarks" / "ensemble_phic").glob("phic_2d-bi_a2_N*_s*.tsv")
               if int(f.stem.split("_N")[1].split("_")[0]) in (16, 32, 64, 128, 256))
     assert full_cost == pytest.approx(cpu, rel=1e-9)

@@ -134,9 +134,9 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
     cfg = dict(context["config"])
     cost, share = {}, {}
     for label, ref in refs.items():
-        files = plan.chunks(cfg, ref.kind, ref.system, ref.alpha, ref.n, ref.packings)
-        own = sum(cpu[plan.chunk_job(f)[1]] for f in files)
-        phic = 0.0 if ref.kind == "phic" else sum(cpu[plan.chunk_job(plan.phic_chunk(f, ref.kind))[1]] for f in files)
+        parts = ref.chunks(cfg)
+        own = sum(cpu[c.job] for c in parts)
+        phic = 0.0 if ref.kind == "phic" else sum(cpu[c.phic().job] for c in parts)
         n_packings = np.unique(ens[label].seed.values).size
         cost[label] = (own + phic) / n_packings
         cost[f"{label}|phic"] = phic / n_packings

@@ -2,22 +2,41 @@
 from __future__ import annotations
 
 import logging
+import sys
 import time
 
 
+def setup_logging(snakemake) -> logging.Logger:
+    """Log to the rule's log file, tracebacks of uncaught exceptions included.
+
+    Args:
+        snakemake: the ``snakemake`` object of a rule's script (its ``log``).
+    Returns: the "jamrepro.pipeline" logger.
+    """
+    log_file = snakemake.log[0] if len(snakemake.log) else None
+    logging.basicConfig(filename=log_file, level=logging.INFO, force=True,
+                        format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    log = logging.getLogger("jamrepro.pipeline")
+    previous = sys.excepthook
+
+    def log_uncaught(kind, value, tb):
+        log.error("rule %s failed", snakemake.rule, exc_info=(kind, value, tb))
+        previous(kind, value, tb)
+
+    sys.excepthook = log_uncaught
+    return log
+
+
 def setup(snakemake) -> logging.Logger:
-    """Log to the rule's log file, set numba's threads from the rule's ``threads``.
+    """:func:`setup_logging`, and numba's threads from the rule's ``threads``.
 
     Args:
         snakemake: the ``snakemake`` object of a rule's script (log, threads, rule, params).
     Returns: the "jamrepro.pipeline" logger.
     """
     import numba
-    log_file = snakemake.log[0] if len(snakemake.log) else None
-    logging.basicConfig(filename=log_file, level=logging.INFO, force=True,
-                        format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    log = setup_logging(snakemake)
     numba.set_num_threads(max(1, min(int(snakemake.threads), numba.config.NUMBA_NUM_THREADS)))
-    log = logging.getLogger("jamrepro.pipeline")
     log.info("rule %s, threads %s, params %s", snakemake.rule, snakemake.threads, dict(snakemake.params))
     return log
 

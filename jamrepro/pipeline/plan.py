@@ -3,17 +3,27 @@ ladder of every shared ensemble, the merged ensemble each figure reads, and the 
 depends on (for the cost table).  The Snakefile and ``benchmarks/cost_table.py`` both use it, so
 the paper-scale job list can be costed without running it.
 
-File names:
-  chunk   results/ensembles/{kind}/{system}_a{alpha:g}_N{n}_s{a}-{b}.nc      (kind: phic, dphi, dphi-tol<t>)
-  merged  results/ensembles/merged/{kind}/{system}_a{alpha:g}_N{n}_p{k}.nc   (the first k seeds)
+Every path lies under ``results/<scale>/`` (:func:`root`), so the quick and paper scales live
+side by side in one directory and never overwrite each other's ensembles, results or records:
+  chunk   results/<scale>/ensembles/{kind}/{system}_a{alpha:g}_N{n}_s{a}-{b}.nc    (kind: phic, dphi, dphi-tol<t>)
+  merged  results/<scale>/ensembles/merged/{kind}/{system}_a{alpha:g}_N{n}_p{k}.nc (the first k seeds)
+  record  results/<scale>/benchmarks/{rule}/{job}.tsv
 """
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
+
+
+def root(config: dict) -> str:
+    """Folder of everything one scale writes.
+
+    Args: config, the workflow config (its "scale").  Returns: "results/<scale>".
+    """
+    return f"results/{config['scale']}"
 
 
 def chunk_size(config: dict, n) -> int:
@@ -40,8 +50,48 @@ def covered(config: dict, n, packings) -> int:
     return c * math.ceil(int(packings) / c)
 
 
-def chunks(config: dict, kind: str, system: str, alpha, n, packings) -> list[str]:
-    """Canonical chunk files covering the first ``packings`` seeds (rounded up to whole chunks).
+@dataclass(frozen=True)
+class ChunkRef:
+    """One ensemble job's file: seeds [seed0, seed1) of one ensemble.
+
+    Args:
+        kind: "phic", "dphi" or "dphi-tol<t>".
+        system: a key of ``config["systems"]``; dim: its dimension.
+        alpha: pair-law exponent; n: number of particles N.
+        seed0, seed1: the seed range.
+        path: the chunk file.
+    """
+
+    kind: str
+    system: str
+    dim: int
+    alpha: float
+    n: int
+    seed0: int
+    seed1: int
+    path: str
+
+    @property
+    def packings(self) -> int:
+        return self.seed1 - self.seed0
+
+    @property
+    def rule(self) -> str:
+        """The rule that writes chunks of this kind."""
+        return producer(self.kind)
+
+    @property
+    def job(self) -> str:
+        """The benchmark job name, "{kind}_{file stem}"."""
+        return self.kind + "_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
+
+    def phic(self) -> "ChunkRef":
+        """The phi_c chunk of the same seeds (what a Delta phi chunk is compressed from)."""
+        return replace(self, kind="phic", path=self.path.replace(f"/{self.kind}/", "/phic/"))
+
+
+def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings) -> list[ChunkRef]:
+    """Canonical chunks covering the first ``packings`` seeds (rounded up to whole chunks).
 
     Args:
         config: the workflow config.
@@ -50,11 +100,18 @@ def chunks(config: dict, kind: str, system: str, alpha, n, packings) -> list[str
         alpha: pair-law exponent.
         n: number of particles N.
         packings: seeds wanted (the first ones).
-    Returns: the chunk paths, seeds [a, a + C) each (file names in the module docstring).
+    Returns: the :class:`ChunkRef` of each chunk, seeds [a, a + C) (file names in the module docstring).
     """
     c = chunk_size(config, n)
-    return [f"results/ensembles/{kind}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc"
+    dim = int(config["systems"][system]["dim"])
+    return [ChunkRef(kind, system, dim, float(alpha), int(n), a, a + c,
+                     f"{root(config)}/ensembles/{kind}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc")
             for a in range(0, int(packings), c)]
+
+
+def chunks(config: dict, kind: str, system: str, alpha, n, packings) -> list[str]:
+    """The paths of :func:`chunk_refs` (Snakemake inputs).  Args as :func:`chunk_refs`."""
+    return [c.path for c in chunk_refs(config, kind, system, alpha, n, packings)]
 
 
 @dataclass(frozen=True)
@@ -93,6 +150,15 @@ class EnsembleRef:
         """
         return cls(**d)
 
+    @property
+    def job(self) -> str:
+        """The benchmark job name of the merge, "merged-{kind}_{file stem}"."""
+        return "merged-" + self.kind + "_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
+
+    def chunks(self, config: dict) -> list[ChunkRef]:
+        """The chunks merged into this ensemble."""
+        return chunk_refs(config, self.kind, self.system, self.alpha, self.n, self.packings)
+
 
 def merged(config: dict, kind: str, system: str, alpha, n, packings) -> EnsembleRef:
     """The :class:`EnsembleRef` of the first ``packings`` seeds of an ensemble (whole chunks).
@@ -104,10 +170,10 @@ def merged(config: dict, kind: str, system: str, alpha, n, packings) -> Ensemble
         alpha: pair-law exponent.
         n: number of particles N.
         packings: seeds wanted (rounded up to whole chunks).
-    Returns: the EnsembleRef (path ``results/ensembles/merged/...``, see the module docstring).
+    Returns: the EnsembleRef (path ``results/<scale>/ensembles/merged/...``, see the module docstring).
     """
     k = covered(config, n, packings)
-    path = f"results/ensembles/merged/{kind}/{system}_a{float(alpha):g}_N{int(n)}_p{k}.nc"
+    path = f"{root(config)}/ensembles/merged/{kind}/{system}_a{float(alpha):g}_N{int(n)}_p{k}.nc"
     return EnsembleRef(kind, system, int(config["systems"][system]["dim"]), float(alpha), int(n), k, path)
 
 
@@ -196,15 +262,36 @@ def producer(kind: str) -> str:
     return "ensemble_phic" if kind == "phic" else ("ensemble_dphi" if kind == "dphi" else "ensemble_dphi_tol")
 
 
-def phic_chunk(path: str, kind: str) -> str:
-    """The phi_c chunk a Delta phi chunk of ``kind`` is compressed from.
+def figure_chunks(config: dict, fig: str) -> list[ChunkRef]:
+    """Every ensemble chunk a figure's data depends on (a Delta phi chunk also needs its phi_c chunk).
 
     Args:
-        path: the Delta phi chunk file.
-        kind: its kind, "dphi" or "dphi-tol<t>".
-    Returns: the path of the phi_c chunk of the same seeds.
+        config: the workflow config.
+        fig: a figure name of :data:`FIGURES`.
+    Returns: the distinct :class:`ChunkRef`, sorted by job name.
     """
-    return path.replace(f"/{kind}/", "/phic/")
+    out = {}
+    for ref in groups(config)[fig].values():
+        for c in ref.chunks(config):
+            out[c.job] = c
+            if c.kind != "phic":
+                out[c.phic().job] = c.phic()
+    return [out[k] for k in sorted(out)]
+
+
+def figure_jobs(config: dict, fig: str) -> list[tuple[str, str]]:
+    """(rule, job) of every job a figure's data depends on: chunks (a Delta phi chunk also needs
+    its phi_c chunk), merges and the figure's own data job.
+
+    Args:
+        config: the workflow config.
+        fig: a figure name of :data:`FIGURES`.
+    Returns: the sorted (rule, job name) pairs.
+    """
+    jobs = {(c.rule, c.job) for c in figure_chunks(config, fig)}
+    jobs |= {("merge_ensemble", ref.job) for ref in groups(config)[fig].values()}
+    jobs.add((f"{fig}_data", f"{fig}_data"))
+    return sorted(jobs)
 
 
 def benchmark_job(record: str) -> str:
@@ -217,54 +304,64 @@ def benchmark_job(record: str) -> str:
     return record.rsplit("/", 1)[-1].removesuffix(".tsv")
 
 
-def chunk_job(path: str) -> tuple[str, str]:
-    """(rule, benchmark job name) of a chunk file.
-
-    Args:
-        path: a chunk file ``results/ensembles/{kind}/{stem}.nc``.
-    Returns: (:func:`producer` of its kind, "{kind}_{stem}").
-    """
-    kind = path.split("/")[-2]
-    return producer(kind), kind + "_" + path.split("/")[-1].removesuffix(".nc")
-
-
-def merge_job(path: str) -> tuple[str, str]:
-    """(rule, benchmark job name) of a merged ensemble file.
-
-    Args:
-        path: a merged file ``results/ensembles/merged/{kind}/{stem}.nc``.
-    Returns: ("merge_ensemble", "merged-{kind}_{stem}").
-    """
-    return "merge_ensemble", "merged-" + path.split("/")[-2] + "_" + path.split("/")[-1].removesuffix(".nc")
-
-
-def figure_jobs(config: dict, fig: str) -> list[tuple[str, str]]:
-    """(rule, job) of every job a figure's data depends on: chunks (a Delta phi chunk also needs
-    its phi_c chunk), merges and the figure's own data job.
-
-    Args:
-        config: the workflow config.
-        fig: a figure name of :data:`FIGURES`.
-    Returns: the sorted (rule, job name) pairs.
-    """
-    jobs = set()
-    for ref in groups(config)[fig].values():
-        jobs.add(merge_job(ref.path))
-        kind = ref.kind
-        for c in chunks(config, kind, ref.system, ref.alpha, ref.n, ref.packings):
-            jobs.add(chunk_job(c))
-            if kind != "phic":
-                jobs.add(chunk_job(phic_chunk(c, kind)))
-    jobs.add((f"{fig}_data", f"{fig}_data"))
-    return sorted(jobs)
-
-
-def benchmark_path(rule: str, job: str) -> str:
+def benchmark_path(config: dict, rule: str, job: str) -> str:
     """Benchmark record file of a job.
 
     Args:
+        config: the workflow config (its scale).
         rule: the rule name.
         job: the job name.
-    Returns: "results/benchmarks/{rule}/{job}.tsv".
+    Returns: "results/<scale>/benchmarks/{rule}/{job}.tsv".
     """
-    return f"results/benchmarks/{rule}/{job}.tsv"
+    return f"{root(config)}/benchmarks/{rule}/{job}.tsv"
+
+
+def check_config(config: dict) -> None:
+    """Rules across fields that the JSON schema cannot state; ValueError naming the key.
+
+    Args:
+        config: a workflow config that already passed ``config/schema.yaml``.
+    Rules: every system a figure names is defined under ``systems``; ranges increase (h_min <
+    h_max, omega_range, accuracy_cost sizes, packings, n_max, fractions); Delta phi lists have no
+    repeats; accuracy_cost's ensembles are ones its figures make (its dz system, alpha and N among
+    dz_sqrt's, its moduli system and alpha among moduli's, its phi_c system among phic_width's).
+    """
+    systems = set(config["systems"])
+
+    def need(key, names):
+        for s in names:
+            if s not in systems:
+                raise ValueError(f"config: {key} names system {s!r}, which is not defined under 'systems' "
+                                 f"(defined: {sorted(systems)})")
+
+    def increasing(key, values):
+        if any(b <= a for a, b in zip(values, values[1:])):
+            raise ValueError(f"config: {key} must increase strictly, got {values}")
+
+    need("phic_width.packings", config["phic_width"]["packings"])
+    for fig in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"):
+        need(f"{fig}.systems", config[fig]["systems"])
+        dphi = config[fig]["delta_phi"]
+        if len(set(dphi)) != len(dphi):
+            raise ValueError(f"config: {fig}.delta_phi repeats a value: {dphi}")
+    for s, v in config["gr_divergence"]["systems"].items():
+        if not v["h_min"] < v["h_max"]:
+            raise ValueError(f"config: gr_divergence.systems.{s}: h_min must be < h_max, got {v['h_min']}, {v['h_max']}")
+    increasing("dos.omega_range", config["dos"]["omega_range"])
+    ac = config["accuracy_cost"]
+    need("accuracy_cost.*.system", [ac["dz"]["system"], ac["phic"]["system"], ac["moduli"]["system"]])
+    for key in ("packings", "sizes"):
+        increasing(f"accuracy_cost.dz.{key}", ac["dz"][key])
+    increasing("accuracy_cost.phic.fractions", ac["phic"]["fractions"])
+    increasing("accuracy_cost.phic.n_max", ac["phic"]["n_max"])
+    increasing("accuracy_cost.moduli.packings", ac["moduli"]["packings"])
+    dz, mod = config["dz_sqrt"], config["moduli"]
+    if ac["dz"]["system"] not in dz["systems"] or ac["dz"]["alpha"] not in dz["alphas"] \
+            or ac["dz"]["n"] not in ac["dz"]["sizes"]:
+        raise ValueError("config: accuracy_cost.dz must name a dz_sqrt system and alpha, and its n must be one of "
+                         f"its sizes, got {ac['dz']['system']!r}, alpha={ac['dz']['alpha']}, n={ac['dz']['n']}")
+    if ac["moduli"]["system"] not in mod["systems"] or ac["moduli"]["alpha"] not in mod["alphas"]:
+        raise ValueError("config: accuracy_cost.moduli must name a moduli system and alpha, got "
+                         f"{ac['moduli']['system']!r}, alpha={ac['moduli']['alpha']}")
+    if ac["phic"]["system"] not in config["phic_width"]["packings"]:
+        raise ValueError(f"config: accuracy_cost.phic.system {ac['phic']['system']!r} has no phic_width.packings")

@@ -11,8 +11,10 @@ from jamrepro.analysis.checks import check_rows
 from jamrepro.io.atomic import write_text
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
+from jamrepro.pipeline.common import setup_logging
 
 sm = snakemake  # noqa: F821
+setup_logging(sm)
 
 rows = []
 for f in sm.input.benchmarks:

@@ -1,0 +1,73 @@
+"""The workflow configuration: strict schema (misspelt keys rejected with a message naming them),
+cross-field rules at parse time, and the quick/paper plans living side by side."""
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from jamrepro.pipeline import plan
+
+ROOT = Path(__file__).resolve().parents[1]
+SCHEMA = str(ROOT / "config" / "schema.yaml")
+
+
+def _load(scale):
+    return yaml.safe_load((ROOT / "config" / f"{scale}.yaml").read_text())
+
+
+@pytest.mark.parametrize("scale", ["quick", "paper"])
+def test_shipped_configs_pass(scale):
+    cfg = _load(scale)
+    validate(copy.deepcopy(cfg), SCHEMA)
+    plan.check_config(cfg)
+
+
+def _renamed(cfg, path, new):
+    """cfg with the key at ``path`` (a tuple) renamed to ``new``."""
+    cfg = copy.deepcopy(cfg)
+    d = cfg
+    for k in path[:-1]:
+        d = d[k]
+    d[new] = d.pop(path[-1])
+    return cfg
+
+
+@pytest.mark.parametrize("path,typo", [(("dz_sqrt",), "dz_sqtr"), (("dz_sqrt", "alphas"), "alpha"),
+                                       (("moduli", "max_dphi"), "max_dphy"), (("tol",), "tolerance"),
+                                       (("systems", "2d-bi", "dim"), "dimension"),
+                                       (("accuracy_cost", "dz", "tols"), "tol")])
+def test_misspelt_keys_are_rejected_by_name(path, typo):
+    with pytest.raises(WorkflowError, match=typo):
+        validate(_renamed(_load("quick"), path, typo), SCHEMA)
+
+
+@pytest.mark.parametrize("edit,match", [
+    (lambda c: c["moduli"]["systems"].update({"3d-bi": {"n": 64, "packings": 4}}), "'3d-bi', which is not defined"),
+    (lambda c: c["gr_divergence"]["systems"]["2d-bi"].update(h_min=0.1), "h_min must be < h_max"),
+    (lambda c: c["dos"].update(omega_range=[10.0, 1.0]), "dos.omega_range must increase"),
+    (lambda c: c["accuracy_cost"]["dz"].update(sizes=[256, 128]), "accuracy_cost.dz.sizes must increase"),
+    (lambda c: c["dz_sqrt"].update(delta_phi=[1e-3, 1e-3, 1e-2, 1e-1]), "dz_sqrt.delta_phi repeats"),
+    (lambda c: c["accuracy_cost"]["moduli"].update(alpha=3.0), "accuracy_cost.moduli must name"),
+])
+def test_cross_field_rules_fail_at_parse_time(edit, match):
+    cfg = _load("quick")
+    edit(cfg)
+    with pytest.raises(ValueError, match=match):
+        plan.check_config(cfg)
+
+
+def test_quick_and_paper_never_share_a_file():
+    """The same (system, alpha, N, seeds) chunk of the two scales has two paths (their ladders
+    differ), and so has every record and merged file."""
+    q, p = _load("quick"), _load("paper")
+    assert plan.chunks(q, "dphi", "2d-bi", 2.0, 256, 16) != plan.chunks(p, "dphi", "2d-bi", 2.0, 256, 16)
+    assert plan.ladder(q, "2d-bi", 2.0, 256) != plan.ladder(p, "2d-bi", 2.0, 256)
+    files = lambda c: {r.path for g in plan.groups(c).values() for r in g.values()} | {  # noqa: E731
+        plan.benchmark_path(c, r, j) for f in plan.FIGURES for r, j in plan.figure_jobs(c, f)} | {
+        ch.path for f in plan.FIGURES for ch in plan.figure_chunks(c, f)}
+    fq, fp = files(q), files(p)
+    assert fq and fp and not fq & fp
+    assert all(f.startswith("results/quick/") for f in fq) and all(f.startswith("results/paper/") for f in fp)
