@@ -16,7 +16,7 @@ def concatenated(paths):
     parts = [open_dataset(p) for p in paths]
     ds = xr.concat(parts, dim="packing", data_vars="minimal", coords="minimal", compat="override",
                    join="override", combine_attrs="override")
-    return ds.assign_coords(packing=np.arange(ds.sizes["packing"]))
+    return ds.assign_coords(packing=("packing", np.arange(ds.sizes["packing"]), ds.packing.attrs))
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +36,14 @@ def test_dataset_layout_and_attributes(ensemble):
         assert name in back and back[name].attrs["units"] == VARIABLES[name][1]
         assert back[name].attrs["long_name"]
     for key in ["dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance", "seed",
-                "jamrepro_version", "git_hash", "creation_time", "Conventions"]:
+                "jamrepro_version", "git_hash", "creation_time", "history", "source", "references",
+                "units_convention"]:
         assert key in back.attrs
+    assert "Conventions" not in back.attrs          # reduced units are no UDUNITS strings
+    for key in ("converged", "jammed", "in_band", "is_rattler"):
+        assert list(back[key].attrs["flag_values"]) == [0, 1] and len(back[key].attrs["flag_meanings"].split()) == 2
+    for key in ("n_rattlers", "n_contacts", "isostatic_excess", "iterations", "newton_steps", "seed"):
+        assert back[key].dtype.kind == "i", key
     assert back.attrs["protocol"] == "delta_phi" and back.attrs["dimension"] == 2
     np.testing.assert_allclose(back.delta_phi, [1e-3, 1e-5, 1e-3, 1e-5], rtol=1e-9)
     assert np.all(back.converged == 1) and np.all(back.jammed == 1)

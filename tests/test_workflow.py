@@ -66,10 +66,21 @@ def test_figure_outputs(workflow, fig):
     for ext in ("pdf", "png"):
         assert (ROOT / "figures" / "quick" / f"{fig}.{ext}").stat().st_size > 10_000
     ds = xr.open_dataset(ROOT / "results" / "quick" / f"{fig}.nc")
-    assert ds.attrs["git_hash"] and ds.attrs["Conventions"].startswith("CF")
+    assert ds.attrs["git_hash"] and ds.attrs["history"] and ds.attrs["source"]
+    assert ds.attrs["references"].startswith("M. van Hecke") and "Conventions" not in ds.attrs
     for v in ds.data_vars:
         if ds[v].dtype.kind == "f":
             assert "units" in ds[v].attrs and "long_name" in ds[v].attrs, v
+    for c in ds.coords:
+        assert "long_name" in ds[c].attrs, c
+        if ds[c].dtype.kind in "fiu":
+            assert "units" in ds[c].attrs, c
+    for v in ("n_packings", "N"):
+        if v in ds.variables:
+            assert ds[v].encoding.get("dtype", ds[v].dtype).kind == "i", v      # counts are stored as integers
+    for v in ds.variables:
+        if "angle" in ds[v].attrs.get("long_name", ""):
+            assert ds[v].attrs["units"] == "rad", v
 
 
 @pytest.mark.parametrize("fig", FIGURES)

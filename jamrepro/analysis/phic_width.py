@@ -96,6 +96,6 @@ def analyze(ensembles: dict, n_boot: int = 1000, bins: int = 40) -> tuple[xr.Dat
              "A": ((), ps[1], {"long_name": "fitted A (nu fixed)", "units": "1"}),
              "nu_free": ((), fr[2], {"long_name": "nu of the free three-parameter fit", "units": "1"})},
             coords={"N": sizes, "bound": ["low", "high"]}).expand_dims(system=[system]))
-    ds = xr.concat(parts, dim="system", join="outer")
+    ds = xr.concat(parts, dim="system", join="outer").set_coords("phi_bin")   # bin centres: a coordinate
     ds["N"].attrs.update(long_name="number of particles", units="1")
     return ds, checks

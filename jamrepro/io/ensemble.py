@@ -28,6 +28,9 @@ log = logging.getLogger(__name__)
 __all__ = ["PROTOCOLS", "EnsembleSpec", "make_ensemble", "compress_ensemble", "write_ensemble",
            "packing_from_dataset", "packings_by_target", "merge_chunks", "open_lazily"]
 
+#: 0/1 flags of every packing and their meanings
+FLAGS = {"converged": "not_converged converged", "jammed": "unjammed jammed", "in_band": "across_a_jump in_band"}
+
 # (long_name, units) of every per-packing variable
 VARIABLES = {
     "position": ("particle centre (cell centred on the origin, as minimized: folding would re-round)", "d_small"),
@@ -166,6 +169,8 @@ def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> 
         if key in ds:
             ds[key].attrs.update(long_name=long_name, units=units)
     ds["is_rattler"].attrs.update(flag_values=np.array([0, 1], np.int8), flag_meanings="backbone rattler")
+    for key, meanings in FLAGS.items():
+        ds[key].attrs.update(flag_values=np.array([0, 1], ds[key].dtype), flag_meanings=meanings)
     ds.attrs.update(
         title=f"jamrepro ensemble: {params['dim']}D {params['size_distribution']} N={params['n']} "
               f"alpha={params['alpha']} protocol={params['protocol']}",

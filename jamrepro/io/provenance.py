@@ -1,4 +1,5 @@
-"""Provenance attributes for every dataset: version, git hash, time, parameters."""
+"""Provenance attributes for every dataset: version, git hash, time, parameters, history, source,
+references and the unit convention."""
 from __future__ import annotations
 
 import datetime as _dt
@@ -32,19 +33,35 @@ def git_hash() -> str:
         return "unknown"
 
 
-def provenance(parameters: dict) -> dict:
-    """Global attributes: CF convention, jamrepro version, git hash, creation time, parameters (JSON).
+REVIEW = ("M. van Hecke, Jamming of soft particles: geometry, mechanics, scaling and isostaticity, "
+          "J. Phys.: Condens. Matter 22, 033101 (2010)")
+UNITS_CONVENTION = ("reduced units: lengths in d_small (the small particle diameter), energies in eps, unit masses; "
+                    "'1' marks a dimensionless quantity and 'rad' an angle. These are not UDUNITS strings, so the "
+                    "files do not claim the CF conventions.")
+
+
+def provenance(parameters: dict, references: list[str] | None = None) -> dict:
+    """Global attributes of every dataset: version, git hash, time, parameters, history, source,
+    references and the unit convention.
 
     Args:
         parameters: what made the dataset (JSON-able; stored with sorted keys, other numbers as
             floats).
-    Returns: {"Conventions", "jamrepro_version", "git_hash", "creation_time" (UTC, ISO 8601),
-        "parameters"}.
+        references: citations of the published values the dataset is compared with (the review
+            is always first).
+    Returns: {"jamrepro_version", "git_hash", "creation_time" (UTC, ISO 8601), "parameters",
+        "history", "source", "references", "units_convention"}.
     """
+    version, commit = package_version(), git_hash()
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    refs = [REVIEW] + [r for r in dict.fromkeys(references or []) if r != REVIEW]
     return {
-        "Conventions": "CF-1.10",
-        "jamrepro_version": package_version(),
-        "git_hash": git_hash(),
-        "creation_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "jamrepro_version": version,
+        "git_hash": commit,
+        "creation_time": now,
         "parameters": json.dumps(parameters, sort_keys=True, default=float),
+        "history": f"{now}: written by jamrepro {version} (git {commit})",
+        "source": f"jamrepro {version}: numerical simulation of soft frictionless particles (git {commit})",
+        "references": "; ".join(refs),
+        "units_convention": UNITS_CONVENTION,
     }

@@ -23,7 +23,8 @@ data, checks = ANALYSES[p.figure](refs, ens, settings, int(p.n_boot), context)
 annotate(data, p.figure, refs)
 data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale,
                   **provenance({"figure": p.figure, "groups": json.loads(p.groups), "settings": settings,
-                                "n_boot": p.n_boot, "scale": p.scale}))
+                                "n_boot": p.n_boot, "scale": p.scale},
+                               references=[c["citation"] for c in checks]))
 ensemble_wall = sum(float(ds.wall_time.sum()) + float(ds.wall_time_phi_c.groupby(ds.seed).first().sum())
                     for ds in ens.values() if "wall_time_phi_c" in ds)
 write_atomic(data, sm.output.nc)
