@@ -16,6 +16,8 @@ from jamrepro.pipeline import plan
 # without one, `--config scale=paper` picks config/paper.yaml, also whole.
 if not workflow.overwrite_configfiles:
     configfile: f"{workflow.basedir}/config/{config.get('scale', 'quick')}.yaml"
+with open(f"{workflow.basedir}/config/schema.yaml") as _fh:
+    plan.unknown_keys(config, yaml.safe_load(_fh))       # a misspelt key: one line naming it
 validate(config, f"{workflow.basedir}/config/schema.yaml")
 plan.check_config(config)
 

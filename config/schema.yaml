@@ -5,12 +5,14 @@ required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt, gr_dive
            p_alpha, accuracy_cost]
 additionalProperties: false     # a misspelt key is an error, not silently ignored
 properties:
-  scale: {type: string, enum: [quick, paper]}
+  scale: {type: string, pattern: "^[a-z0-9][a-z0-9_-]*$",
+          description: "names the folders results/<scale>/ and figures/<scale>/ (quick, paper, or your own)"}
   tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
   n_boot: {type: integer, minimum: 100}
   chunk_work: {type: integer, minimum: 16}
   systems:
     type: object
+    propertyNames: {pattern: "^[a-z0-9]+-[a-z]+$"}      # the Snakefile's system wildcard
     additionalProperties:
       type: object
       required: [dim, size_distribution]

@@ -1,4 +1,6 @@
 """Figure dz_sqrt: Delta z = z - 2d against Delta phi (review Fig. 7a), with the finite-size excess."""
+import itertools
+
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -28,7 +30,7 @@ for system in ds.system.values:
         ax[1].axhline(2 / int(s.N), color="gray", lw=0.5)
 xx = np.array([x.min(), x.max()])
 beta = float(ds.published_beta)
-for system, style in zip(ds.system.values, ("k--", "k:")):
+for system, style in zip(ds.system.values, itertools.cycle(("k--", "k:", "k-."))):
     z0, d = float(ds.published_z0.sel(system=system)), int(ds.dimension.sel(system=system))
     ax[0].plot(xx, z0 * xx ** beta, style, lw=1, label=fr"${z0:g}\,\Delta\phi^{{{beta:g}}}$ ({d}D, O'Hern)")
 ax[0].set(xscale="log", yscale="log", xlabel=r"$\Delta\phi$", ylabel=r"$\Delta z = z - 2d$",

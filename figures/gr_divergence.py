@@ -26,7 +26,8 @@ for row, system in enumerate(ds.system.values):
     low = s.sel(delta_phi=s.delta_phi.min())
     ref = float(low.z_excess_cumulative.interp(h=np.sqrt(lo * hi)))
     ax[row, 0].plot(hh, ref * (hh / np.sqrt(lo * hi)) ** (1 - g), "k-", lw=2,
-                    label=fr"fit: $\gamma$ = {g:.3f} (review {float(ds.published_gamma):g}, mean field 0.413)")
+                    label=fr"fit: $\gamma$ = {g:.3f} (review {float(ds.published_gamma):g}, "
+                          fr"mean field {float(ds.mean_field_gamma):.3f})")
     ax[row, 0].axvspan(lo, hi, color="0.9")
     ax[row, 0].set(xscale="log", yscale="log", xlabel=r"$h = \xi - 1$", ylabel=r"$Z(h) - Z(0)$",
                    title=f"{system}: cumulative near-contact count")

@@ -37,7 +37,7 @@ for row, system in enumerate(ds.system.values):
     xx = np.linspace(0, x.max() * 1.05, 50)
     ax[row, 2].plot(xx, float(s.phi_star) - float(s.A) * xx, "-",
                     label=fr"$\phi^*$ = {float(s.phi_star):.4f}, A = {float(s.A):.3f}")
-    ax[row, 2].set(xlabel=r"$N^{-1/(\nu d)}$, $\nu$ = 0.71", ylabel=r"$\phi_0$ (median)", title="peak")
+    ax[row, 2].set(xlabel=fr"$N^{{-1/(\nu d)}}$, $\nu$ = {float(ds.published_nu):g}", ylabel=r"$\phi_0$ (median)", title="peak")
     ax[row, 2].legend(fontsize=8)
 fig.suptitle(f"phi_c finite-size width (O'Hern et al. 2003; review Sec. 3.2), {ds.attrs.get('scale')} scale")
 for out in (sm.output.pdf, sm.output.png):

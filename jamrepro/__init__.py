@@ -9,9 +9,9 @@ M. van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010).  Public API:
     contact_network, stress_tensor, pressure   observables
     make_ensemble, write_ensemble, open_dataset, packing_from_dataset   datasets
 """
-from importlib.metadata import version as _version
+from .io.provenance import package_version as _package_version
 
-__version__ = _version("jamrepro")
+__version__ = _package_version()      # from the installed package's metadata ("unknown" from a bare tree)
 
 from .model.box import Box  # noqa: E402
 from .model.packing import Packing  # noqa: E402

@@ -18,12 +18,9 @@ import sys
 from pathlib import Path
 
 FORMATS = ("table", "json", "netcdf")
-#: the jamming densities the box-size check assumes (review Sec. 3.2; the packings' own phi_c
-#: lies within a few 1e-3 of these)
-PHI_J = {2: 0.842, 3: 0.639}
 
 
-def _positive_int(text: str) -> int:
+def _nonnegative_int(text: str) -> int:
     v = int(text)
     if v < 0:
         raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
@@ -85,7 +82,7 @@ def parser() -> argparse.ArgumentParser:
         s.add_argument("--progress", action=argparse.BooleanOptionalAction, default=sys.stderr.isatty(),
                        help="progress bar on stderr (default: when stderr is a terminal)")
     pack, ens = sub.choices["pack"], sub.choices["ensemble"]
-    pack.add_argument("--seed", type=_positive_int, default=0, help="random seed, >= 0")
+    pack.add_argument("--seed", type=_nonnegative_int, default=0, help="random seed, >= 0")
     pack.add_argument("--format", choices=FORMATS, default="table", help="output format")
     pack.add_argument("--output", default=None, help="output file (default: stdout; netcdf needs a file)")
     ens.add_argument("--seeds", type=_seeds, default=range(0, 4), help="seed range a:b (0 <= a < b) or one seed")
@@ -95,12 +92,16 @@ def parser() -> argparse.ArgumentParser:
 
 def _check(ap: argparse.ArgumentParser, a) -> None:
     """Cross-argument checks, before any computation (ap.error: one line, exit status 2)."""
+    from .analysis.published import published
     from .model.particles import default_phi_start
+    from .protocols.jamming import PHI_CEILING
     if not (math.isfinite(a.alpha) and a.alpha > 1.0):
         ap.error(f"argument --alpha: must be > 1, got {a.alpha}")
     if not (math.isfinite(a.tol) and 0.0 < a.tol <= 1e-3):
         ap.error(f"argument --tol: must lie in (0, 1e-3], got {a.tol}")
-    phi_max = max(default_phi_start(a.dim, a.size_distribution), PHI_J[a.dim] + max(a.delta_phi))
+    # the densest state a run can make: the phi_c search's ceiling, or phi* + the largest Delta phi
+    phi_star = published(f"phi_star_{a.dim}d").value
+    phi_max = max(default_phi_start(a.dim, a.size_distribution), PHI_CEILING, phi_star + max(a.delta_phi))
     n_min = minimum_n(a.dim, a.size_distribution, phi_max)
     if a.n < n_min:
         ap.error(f"argument --n: must be >= {n_min} for dim={a.dim} up to phi = {phi_max:.3g} "

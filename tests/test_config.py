@@ -1,6 +1,7 @@
 """The workflow configuration: strict schema (misspelt keys rejected with a message naming them),
 cross-field rules at parse time, and the quick/paper plans living side by side."""
 import copy
+import re
 from pathlib import Path
 
 import pytest
@@ -40,8 +41,12 @@ def _renamed(cfg, path, new):
                                        (("systems", "2d-bi", "dim"), "dimension"),
                                        (("accuracy_cost", "dz", "tols"), "tol")])
 def test_misspelt_keys_are_rejected_by_name(path, typo):
-    with pytest.raises(WorkflowError, match=typo):
-        validate(_renamed(_load("quick"), path, typo), SCHEMA)
+    cfg = _renamed(_load("quick"), path, typo)
+    where = ".".join(path[:-1] + (typo,))
+    with pytest.raises(ValueError, match=rf"^config: unknown key {re.escape(where)}; did you mean '{path[-1]}'\?$"):
+        plan.unknown_keys(cfg, yaml.safe_load(Path(SCHEMA).read_text()))
+    with pytest.raises(WorkflowError):            # and the schema itself refuses it too
+        validate(cfg, SCHEMA)
 
 
 @pytest.mark.parametrize("edit,match", [

@@ -27,7 +27,7 @@ def test_near_contacts_are_consistent(alpha):
         e, f = energy_and_forces(p)
         pi, pj = pair_list(p.positions, p.box.lengths, 0.0, 1.5)
         ci, cj, delta, r, n = contacts(p.positions, sphere_params(p), pi, pj)
-        H = sphere_hessian(2, 2, ci, cj, hessian_blocks(ci, cj, p.radii, delta, r, n, alpha, 1.0))
+        H = sphere_hessian(2, 2, ci, cj, hessian_blocks(ci, cj, delta, r, n, sphere_params(p)))
         assert (len(net.i) == 1) == is_contact
         assert (e > 0) == is_contact and (np.abs(f).max() > 0) == is_contact
         assert (H.nnz > 0) == is_contact

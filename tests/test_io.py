@@ -158,15 +158,19 @@ def test_figures_select_only_jammed_converged_packings(monkeypatch):
 
     def capture(name):
         def analyze(packs, *args, **kw):
-            seen[name] = packs["2d-bi"][1e-2]
+            seen[name] = packs.get("2d-bi", packs.get(("2d-bi", 2.0)))[1e-2]
             return xr.Dataset(), []
         return analyze
 
-    for name in ("gr", "dos", "p_alpha"):
+    for name in ("gr", "dos", "p_alpha", "moduli"):
         monkeypatch.setattr(getattr(analyses, name), "analyze", capture(name))
-    settings = {"systems": {"2d-bi": {"h_min": 1e-3, "h_max": 1e-1}}, "delta_phi": [1e-2]}
-    analyses.gr_divergence_data(refs, {"2d-bi": ds}, settings, 10)
-    analyses.dos_data(refs, {"2d-bi": ds}, settings, 10)
-    analyses.p_alpha_data(refs, {"2d-bi": ds}, settings, 10)
+    settings = {"systems": {"2d-bi": {"h_min": 1e-3, "h_max": 1e-1}}, "delta_phi": [1e-2], "min_dphi_n2": 0.0,
+                "max_dphi": 0.1, "affine_max_dphi": 0.1}
+    for entry in (analyses.gr_divergence_data, analyses.dos_data, analyses.p_alpha_data, analyses.moduli_data):
+        entry(refs, {"2d-bi": ds}, settings, 10)
     assert len(seen["gr"]) == 1 and np.array_equal(seen["gr"][0].positions, packing_from_dataset(ds, 2).positions)
-    assert [s for s, _ in seen["dos"]] == [s for s, _ in seen["p_alpha"]] == [2]
+    assert [s for s, _ in seen["dos"]] == [s for s, _ in seen["p_alpha"]] == [s for s, _ in seen["moduli"]] == [2]
+    # dz_sqrt reads the dataset itself: its seed table keeps the one seed whose packing counts
+    from jamrepro.analysis.dz_sqrt import _table
+    targets, z, dropped = _table(ds, "z")
+    assert z.shape == (1, 1) and dropped == 2 and z[0, 0] == float(ds.z[2])

@@ -10,7 +10,6 @@ from jamrepro.model.spheres import SphereParams, contacts, energy_forces, hessia
 from jamrepro.observables.contacts import contact_network
 from jamrepro.observables.stress import pressure
 from jamrepro.protocols.jamming import random_packing
-from jamrepro.solvers.minimize import minimize
 from jamrepro.geometry.neighbors import pair_list
 
 from conftest import energy_and_forces, numerical_forces, sphere_hessian
@@ -75,7 +74,7 @@ def test_hessian_matches_finite_differences(dim, alpha):
     p = random_packing(24, dim, 0.9 if dim == 2 else 0.7, seed=6, alpha=alpha)
     R, L, s, pi, pj = _kernel_inputs(p)
     ci, cj, delta, r, n = contacts(p.positions, SphereParams(R, L, s, alpha, 1.0), pi, pj)
-    H = sphere_hessian(p.n, p.dim, ci, cj, hessian_blocks(ci, cj, R, delta, r, n, alpha, 1.0)).toarray()
+    H = sphere_hessian(p.n, p.dim, ci, cj, hessian_blocks(ci, cj, delta, r, n, SphereParams(R, L, s, alpha, 1.0))).toarray()
     h = min(1e-6, 1e-3 * delta.min())   # stay inside the smallest overlap (no contact switches)
     Hn = np.zeros_like(H)
     f = np.empty_like(p.positions)
@@ -128,7 +127,7 @@ def test_compressed_triangular_lattice():
     assert e / p.n == pytest.approx(3 * 0.5 * (1 - a) ** 2, rel=1e-12)
     assert np.max(np.abs(f)) < 1e-13
     # stress is isotropic for the triangular lattice
-    s = stress_sum(net.i, net.j, p.radii, net.delta, net.r, net.normal, 2.0, 1.0) / box.volume
+    s = stress_sum(net.i, net.j, net.delta, net.r, net.normal, SphereParams(p.radii, box.lengths, 0.0, 2.0, 1.0)) / box.volume
     assert s[0, 0] == pytest.approx(s[1, 1], rel=1e-12) and abs(s[0, 1]) < 1e-14
 
 

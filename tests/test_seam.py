@@ -9,7 +9,9 @@ import pytest
 import scipy.sparse as sp
 
 from jamrepro.geometry.neighbors import NeighborList, carry, pair_keys, pair_list
+from jamrepro.model.packing import Packing
 from jamrepro.model.particle_model import ContactBlocks, DofLayout
+from jamrepro.model.box import minimum_image
 from jamrepro.model.spheres import SPHERES, contacts, energy_forces, hessian_blocks, sphere_params
 from jamrepro.observables.contacts import contact_network
 from jamrepro.observables.hessian import backbone_layout, dynamical_matrix, translation_free_solver
@@ -60,7 +62,7 @@ def rolling_forces(q, args, g):
 
 
 def _rolling_blocks(st, c):
-    K = hessian_blocks(c.i, c.j, st.radii, c.delta, c.r, c.normal, st.alpha, st.eps)
+    K = hessian_blocks(c.i, c.j, c.delta, c.r, c.normal, sphere_params(st))
     m, d = K.shape[0], K.shape[1]
     Ri, Rj = st.radii[c.i], st.radii[c.j]
     blocks = [np.zeros((m, d + 1, d + 1)) for _ in range(3)]
@@ -81,6 +83,66 @@ ROLLING = replace(
     contact_kernel=lambda st, q, pi, pj: contacts(q[:st.n * st.dim].reshape(st.n, st.dim), sphere_params(st), pi, pj),
     contact_blocks=_rolling_blocks,
 )
+
+
+# --- a coupled toy: the rolling spring also feels the change of the contact's y-extent,
+#     E_c += (K_ROLL/2) s^2,  s = R_i theta_i + R_j theta_j - KAPPA (b_y - b_y^0)
+#     (translation invariant; b^0 the branch vector in a reference state, so s = 0 there)
+KAPPA = 0.2
+
+
+@nb.njit(cache=False)
+def coupled_forces(q, args, g):
+    prm, pi, pj, k_roll, kappa, by0 = args
+    n, d = prm.R.shape[0], prm.L.shape[0]
+    x = q[:n * d].reshape((n, d))
+    gx = g[:n * d].reshape((n, d))
+    e = energy_forces(x, prm, pi, pj, gx)
+    th, gt = q[n * d:], g[n * d:]
+    gt[:] = 0.0
+    dr = np.empty(d)
+    for k in range(pi.shape[0]):
+        i, j = pi[k], pj[k]
+        for a in range(d):
+            dr[a] = x[j, a] - x[i, a]
+        minimum_image(dr, prm.L, prm.shear)
+        if dr[0] * dr[0] + dr[1] * dr[1] >= (prm.R[i] + prm.R[j]) ** 2:
+            continue
+        s = prm.R[i] * th[i] + prm.R[j] * th[j] - kappa * (dr[1] - by0[k])
+        e += 0.5 * k_roll * s * s
+        gt[i] -= k_roll * s * prm.R[i]
+        gt[j] -= k_roll * s * prm.R[j]
+        gx[i, 1] -= k_roll * s * kappa
+        gx[j, 1] += k_roll * s * kappa
+    return e
+
+
+def _coupled_blocks(st, c):
+    K = hessian_blocks(c.i, c.j, c.delta, c.r, c.normal, sphere_params(st))
+    m, d = K.shape[0], K.shape[1]
+    g_i = np.zeros((m, d + 1))
+    g_j = np.zeros((m, d + 1))
+    g_i[:, 1], g_i[:, d] = KAPPA, st.radii[c.i]              # ds/d(y_i, theta_i)
+    g_j[:, 1], g_j[:, d] = -KAPPA, st.radii[c.j]
+    blocks = []
+    for k_tt, a, b in ((K, g_i, g_i), (-K, g_i, g_j), (K, g_j, g_j)):
+        blk = K_ROLL * np.einsum("ma,mb->mab", a, b)
+        blk[:, :d, :d] += k_tt
+        blocks.append(blk)
+    return ContactBlocks(*blocks)
+
+
+def coupled_model(ref):
+    """The coupled toy with its reference branch vectors taken from the packing ``ref``."""
+    pi, pj = pair_list(ref.positions, ref.box.lengths, ref.box.shear, 2.0 * ref.radii.max() + 0.3)
+    by = ref.box.displacement(ref.positions[pi], ref.positions[pj])[:, 1]
+    keys = pair_keys(pi, pj, ref.n)
+
+    def args(st, pi, pj):
+        return (sphere_params(st), pi, pj, K_ROLL, KAPPA, carry(by, keys, pair_keys(pi, pj, st.n), fill=0.0))
+
+    return replace(ROLLING, name="coupled_toy", force_kernel=coupled_forces, contact_blocks=_coupled_blocks,
+                   kernel_args=args)
 
 
 @pytest.fixture(scope="module")
@@ -168,6 +230,47 @@ def test_toy_dynamical_matrix_and_moduli(jammed):
     assert np.nanmax(np.abs(resp.u_orientation)) < 1e-12
 
 
+def test_coupled_toy_response_matches_finite_strain(jammed):
+    """Orientations coupled to translations: the linear response to simple shear (translations
+    and rotations, in radians) equals the change of re-minimized states under a small box
+    shear, and the blocks are the derivatives of the forces."""
+    COUPLED = coupled_model(jammed)
+    st0 = minimize(_rolling(jammed, amplitude=0.0), tol=1e-13, model=COUPLED).packing
+    q0 = COUPLED.coordinates(st0)
+    pi, pj = pair_list(st0.positions, st0.box.lengths, 0.0, 1.5)
+    args = COUPLED.kernel_args(st0, pi, pj)
+    layout = COUPLED.layout(st0)
+    H = dynamical_matrix(st0, contact_network(st0, COUPLED), remove_rattlers=False, model=COUPLED,
+                         mass_weighted=False).toarray()
+    h = 1e-7
+    for k in (1, 7, layout.n_translation + 2):
+        qp, qm, fp, fm = q0.copy(), q0.copy(), np.empty_like(q0), np.empty_like(q0)
+        qp[k] += h
+        qm[k] -= h
+        coupled_forces(qp, args, fp)
+        coupled_forces(qm, args, fm)
+        assert np.allclose(H[:, k], -(fp - fm) / (2 * h), rtol=1e-5, atol=1e-7)
+    net = contact_network(st0, COUPLED)
+    resp = strain_responses(st0, net=net, model=COUPLED)["shear_xy"]
+    gamma = 1e-6
+    states = []
+    for g in (gamma, -gamma):
+        box = st0.box.with_shear(g)
+        x = st0.positions.copy()
+        x[:, 0] += g * x[:, 1]                                   # the affine map of the shear
+        states.append(minimize(Rolling(Packing(x, st0.radii, box), st0.theta.copy()), tol=1e-14,
+                               model=COUPLED).packing)
+    (xp, tp), (xm, tm) = [(s.positions, s.theta) for s in states]
+    keep = ~net.is_rattler
+    du = (xp - xm) / (2 * gamma)
+    du[:, 0] -= st0.positions[:, 1]                              # non-affine part
+    du -= du[keep].mean(axis=0)
+    dtheta = (tp - tm) / (2 * gamma)
+    assert np.abs(resp.u_orientation[keep, 0]).max() > 0.01     # the shear does turn the particles
+    assert np.allclose(resp.u_orientation[keep, 0], dtheta[keep], rtol=1e-3, atol=1e-4)
+    assert np.allclose(resp.u[keep], du[keep], rtol=1e-3, atol=1e-4)
+
+
 # --- pair identity ---
 
 def test_carry_moves_state_across_rebuilds():
@@ -216,11 +319,58 @@ def test_per_pair_state_stays_in_step_through_half_steps_back():
                                          np.ones(q.size), q.size, 2, q_start.copy(), 1e9, 0.0, -1.0, 3000,
                                          prm.array())
     assert steps == 3000 and calls[0] == steps + 1
+    assert st[5] > 10                                           # half steps back happened
     want = (q[pj * 2] - q[pi * 2]) - (q_start[pj * 2] - q_start[pi * 2])
     g = np.empty_like(q)
     anchored_forces(q, (sphere_params(p), pi, pj, acc, anchor, calls), g)   # the next evaluation catches up
     assert np.allclose(acc, want, rtol=0, atol=1e-11)
     assert np.max(np.abs(want)) > 0.01
+
+
+class PairHistory:
+    """Dummy per-pair state of a history model: the x-separation each listed pair had when it
+    entered the list, and its change since then, advanced by the anchored force kernel."""
+
+    def __init__(self, q):
+        self.keys = np.zeros(0, np.int64)
+        self.entry = np.zeros(0)
+        self.acc = np.zeros(0)
+        self.anchor = q.copy()
+        self.pi = self.pj = np.zeros(0, np.int64)
+
+    def on_rebuild(self, state, q, old_keys, new_keys):
+        assert np.array_equal(old_keys, self.keys)
+        n = state.n
+        pi, pj = new_keys // n, new_keys % n
+        sep = q[pj * 2] - q[pi * 2]
+        self.acc = carry(self.acc, old_keys, new_keys, fill=0.0)
+        self.entry = carry(self.entry, old_keys, new_keys, fill=np.nan)
+        new = np.isnan(self.entry)
+        self.entry[new] = sep[new]
+        self.anchor[:] = q
+        self.keys, self.pi, self.pj = new_keys, pi, pj
+        self.new_pairs = getattr(self, "new_pairs", 0) + int(new.sum())
+
+
+def test_history_model_carries_per_pair_state_through_minimize():
+    """A model with per-pair history through ``minimize``: Newton is skipped, the state is carried
+    across every rebuild, and stays exact: entry separation + accumulated change = separation now."""
+    p = random_packing(64, 2, 0.9, 6)
+    hist = PairHistory(p.positions.ravel())
+    calls = np.zeros(1, np.int64)
+
+    def args(st, pi, pj):
+        assert np.array_equal(pi, hist.pi) and np.array_equal(pj, hist.pj)
+        return (sphere_params(st), pi, pj, hist.acc, hist.anchor, calls)
+
+    model = replace(SPHERES, name="history_toy", force_kernel=anchored_forces, kernel_args=args, history=True,
+                    on_rebuild=hist.on_rebuild)
+    res = minimize(p, tol=1e-9, model=model)
+    assert res.converged and res.newton_steps == 0 and res.list_builds >= 3
+    assert hist.new_pairs > hist.keys.size                     # pairs came and went across the rebuilds
+    q = res.packing.positions.ravel()
+    sep = q[hist.pj * 2] - q[hist.pi * 2]
+    assert np.allclose(hist.entry + hist.acc, sep, rtol=0, atol=1e-10)
 
 
 # --- the factorization paths ---

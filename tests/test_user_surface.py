@@ -51,11 +51,14 @@ def test_atomic_writes_follow_the_umask(tmp_path, chunks, umask_022):
 
 def test_a_killed_write_leaves_no_temp_file_behind(tmp_path):
     target = tmp_path / "x.json"
-    stale = tmp_path / ".x.json.abc123.tmp"          # what a killed write of the same target leaves
+    stale = tmp_path / ".x.json.abc12_yz.tmp"        # what a killed write of the same target leaves
+    other = tmp_path / ".x.json.bak.abc12_yz.tmp"    # a killed write of another target, x.json.bak
     stale.write_text("half")
+    other.write_text("half")
     write_json({"a": 1}, target)
     assert json.loads(target.read_text()) == {"a": 1}
-    assert not stale.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["x.json"]
+    assert not stale.exists() and other.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [other.name, "x.json"]
 
 
 def _check(note, regime=None):
@@ -129,7 +132,7 @@ def test_merge_refuses_repeated_chunks_and_bad_files(tmp_path, chunks):
 
 
 @pytest.mark.parametrize("argv,match", [
-    (["pack", "--n", "5"], "--n: must be >= 6"),
+    (["pack", "--n", "5"], "--n: must be >= 7"),
     (["pack", "--delta-phi", "1e-3", "1.5"], "--delta-phi: must lie in (0, 1)"),
     (["pack", "--seed", "-1"], "--seed: must be an integer >= 0"),
     (["pack", "--alpha", "1.0"], "--alpha: must be > 1"),

@@ -16,6 +16,7 @@ import xarray as xr
 
 from . import dz_sqrt, moduli, phic_width
 from .checks import make_check
+from .tables import at_targets
 
 
 SUBSETS = 6       # random subsets averaged per point when fewer packings than the pool are used
@@ -131,7 +132,7 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
     dz_set = quick["dz_settings"]
 
     def dz_check(ds, min_dphi_n2=dz_set["min_dphi_n2"]):
-        ds = ds.where(ds.delta_phi_target.isin(dz_set["delta_phi"]), drop=True)
+        ds = ds.isel(packing=np.flatnonzero(at_targets(ds, dz_set["delta_phi"])))
         _, cs = dz_sqrt.analyze({(system, alpha): ds}, float(min_dphi_n2), float(dz_set["max_dphi"]), n_boot)
         return _pick(cs, "dz_exponent")
 

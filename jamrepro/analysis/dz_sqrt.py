@@ -15,12 +15,12 @@ import xarray as xr
 
 from .checks import make_check
 from .fits import bootstrap_joint, power_law
-from .tables import seed_table
+from .tables import seed_table, usable
 
 
 def _table(ds: xr.Dataset, var: str):
     """Rows = seeds, columns = Delta phi targets (only seeds with every packing jammed and converged)."""
-    ok = (ds.jammed.values == 1) & (ds.converged.values == 1)
+    ok = usable(ds)
     seed, target, value = ds.seed.values, ds.delta_phi_target.values, ds[var].values
     per_target = {t: [(int(seed[k]), {var: value[k]}) for k in np.flatnonzero(ok & (target == t))]
                   for t in np.unique(target)}

@@ -16,7 +16,7 @@ import xarray as xr
 from ..observables.pairs import pair_distances
 from .checks import make_check
 from .fits import bootstrap, power_law
-from .published import CHARBONNEAU_2014, published
+from .published import CHARBONNEAU_2014, GAMMA_MEAN_FIELD
 
 H_BINS = np.logspace(-10, 0, 41)
 
@@ -79,7 +79,6 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
             shell = 2 * np.pi if d == 2 else 4 * np.pi
             gh.append(counts / np.diff(H_BINS) / (rho * shell * sig ** d))
             hist = np.mean([np.histogram(pk["xi"], edges)[0] * 2.0 / pk["n"] for pk in packs], axis=0)
-            mid = 0.5 * (edges[1:] + edges[:-1])
             shell_v = (np.pi * ((edges[1:] * sig) ** 2 - (edges[:-1] * sig) ** 2) if d == 2 else
                        4 / 3 * np.pi * ((edges[1:] * sig) ** 3 - (edges[:-1] * sig) ** 3))
             gxi.append(hist / (rho * shell_v))
@@ -104,8 +103,8 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                     # for 2D bidisperse discs the review only states "a similar divergence" in xi
                 checks.append(make_check(
                     "gr_exponent", float(g_est), float(g_lo), float(g_hi), regime,
-                    f"fit of Z(h) - Z(0) ~ h^(1-gamma); distance to the mean-field value 0.41269 "
-                    f"({CHARBONNEAU_2014}): {g_est - 0.41269:+.3f}"))
+                    f"fit of Z(h) - Z(0) ~ h^(1-gamma); distance to the mean-field value {GAMMA_MEAN_FIELD} "
+                    f"({CHARBONNEAU_2014}): {g_est - GAMMA_MEAN_FIELD:+.3f}"))
         parts.append(xr.Dataset(
             {"z_excess_cumulative": (("delta_phi", "h"), np.array(cum),
                                      {"long_name": "Z(h) - Z(0): pairs per particle with 0 <= xi-1 < h, times 2",

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 OHERN_2003 = "C. S. O'Hern, L. E. Silbert, A. J. Liu, S. R. Nagel, PRE 68, 011306 (2003)"
 GOODRICH_2012 = "C. P. Goodrich, A. J. Liu, S. R. Nagel, PRL 109, 095704 (2012)"
-REVIEW = "M. van Hecke, J. Phys.: Condens. Matter 22, 033101 (2010)"
+REVIEW = ("M. van Hecke, Jamming of soft particles: geometry, mechanics, scaling and isostaticity, "
+          "J. Phys.: Condens. Matter 22, 033101 (2010)")
 
 
 @dataclass(frozen=True)
@@ -94,6 +95,8 @@ def published(key: str) -> Published:
         raise ValueError(f"no published value {key!r}; known: {sorted(TABLE)}") from None
 
 SILBERT_2006 = "L. E. Silbert, A. J. Liu, S. R. Nagel, PRE 73, 041304 (2006)"
+#: the exact mean-field (infinite-dimensional) exponent of g(h) near contact
+GAMMA_MEAN_FIELD = 0.41269
 CHARBONNEAU_2014 = ("P. Charbonneau, J. Kurchan, G. Parisi, P. Urbani, F. Zamponi, Nat. Commun. 5, 3725 (2014): "
                     "gamma = 0.41269")
 TABLE["gr_exponent"] = Published(

@@ -8,6 +8,20 @@ from __future__ import annotations
 import numpy as np
 
 
+def at_targets(ds, targets) -> np.ndarray:
+    """Mask (packing,) of the entries of an ensemble dataset whose requested Delta phi is one of
+    ``targets`` (relative tolerance 1e-9, no absolute tolerance: 1e-8 and 3e-9 stay apart)."""
+    t = np.asarray(ds.delta_phi_target.values, dtype=float)
+    return np.any([np.isclose(t, v, rtol=1e-9, atol=0.0) for v in targets], axis=0)
+
+
+def usable(ds, targets=None) -> np.ndarray:
+    """The one packing selector of every figure: mask (packing,) of the jammed, converged entries of
+    an ensemble dataset, at the requested Delta phi ``targets`` (all when None)."""
+    ok = (ds.jammed.values == 1) & (ds.converged.values == 1)
+    return ok if targets is None else ok & at_targets(ds, targets)
+
+
 def seed_table(per_target: dict, keys, seeds=None) -> tuple[np.ndarray, np.ndarray, dict, int]:
     """Per-packing values arranged as rows = seeds, columns = Delta phi targets.
 

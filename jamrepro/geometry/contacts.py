@@ -43,16 +43,36 @@ class Contacts:
                         self.branch[mask])
 
 
+def check_no_coincident(box, x: np.ndarray, pi: np.ndarray, pj: np.ndarray, scale: float) -> None:
+    """Two particles at the same point have no force direction: refuse them (ValueError).
+
+    Args: box, positions x (N, d), candidate pairs (pi, pj), and the contact scale (d_small):
+    centres closer than 1e-12 of it count as coincident.
+    """
+    if not pi.size:
+        return
+    d = box.displacement(x[pi], x[pj])
+    r = np.sqrt(np.sum(d * d, axis=1))
+    bad = np.flatnonzero(r < 1e-12 * scale)
+    if bad.size:
+        k = bad[0]
+        raise ValueError(f"positions: particles {pi[k]} and {pj[k]} coincide (distance {r[k]:.3g}); "
+                         f"centre distances must be > 1e-12 contact diameters ({1e-12 * scale:.3g})")
+
+
 def find_contacts(model, state, q: np.ndarray, pi: np.ndarray, pj: np.ndarray) -> Contacts:
     """The :class:`Contacts` among candidate pairs, from ``model``'s contact kernel.
 
     Args: model, a ``ParticleModel``; state, its state; q (n_dof,) coordinates; pi, pj (m,)
     candidate pairs.
     """
-    ci, cj, delta, r, normal = model.contact_kernel(state, q, pi, pj)
+    out = model.contact_kernel(state, q, pi, pj)
+    ci, cj, delta, r, normal = out[:5]
     d = model.layout(state).dim
     normal = normal if normal.size else np.zeros((0, d))
-    return Contacts(ci, cj, delta, r, normal, normal * r[:, None])
+    # central-force models: the branch vector is r n; others return it (the normal is not along it)
+    branch = out[5] if len(out) > 5 else normal * r[:, None]
+    return Contacts(ci, cj, delta, r, normal, branch)
 
 
 @nb.njit(cache=True)

@@ -5,6 +5,7 @@ resumes cleanly.  Every writer of the suite goes through :func:`atomic_path`.
 """
 from __future__ import annotations
 
+import glob
 import json
 import os
 import tempfile
@@ -13,7 +14,14 @@ from pathlib import Path
 
 
 def process_umask() -> int:
-    """The process umask (read by setting and restoring it)."""
+    """The process umask: read from /proc where it is shown (Linux), else by setting and
+    restoring it (not thread-safe, but nothing here writes from threads)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except OSError:
+        pass
     mask = os.umask(0)
     os.umask(mask)
     return mask
@@ -21,6 +29,10 @@ def process_umask() -> int:
 
 def _temp_prefix(path: Path) -> str:
     return f".{path.name}."
+
+
+#: what mkstemp adds between prefix and suffix: 8 characters of [a-z0-9_]
+_RANDOM = "[a-z0-9_]" * 8
 
 
 @contextmanager
@@ -38,7 +50,7 @@ def atomic_path(path: str | os.PathLike):
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    for stale in path.parent.glob(_temp_prefix(path) + "*.tmp"):
+    for stale in path.parent.glob(glob.escape(_temp_prefix(path)) + _RANDOM + ".tmp"):
         stale.unlink(missing_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), suffix=".tmp", dir=path.parent)
     os.close(fd)

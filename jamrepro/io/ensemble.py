@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..analysis.tables import usable
 from ..model import particles
 from ..model.box import Box
 from ..model.packing import Packing
@@ -219,8 +220,7 @@ def packings_by_target(ds: xr.Dataset, targets) -> dict:
     """
     out = {}
     for t in targets:
-        sel = np.flatnonzero(np.isclose(ds.delta_phi_target.values, t, rtol=1e-9) & (ds.jammed.values == 1)
-                             & (ds.converged.values == 1))
+        sel = np.flatnonzero(usable(ds, [t]))
         out[float(t)] = [(int(ds.seed.values[k]), packing_from_dataset(ds, int(k))) for k in sel]
     return out
 
@@ -305,11 +305,14 @@ def _open_chunk(path: str):
     a corrupt or truncated file (and how to rebuild it), or a file that is no ensemble (the
     missing attribute)."""
     import netCDF4
+    if not Path(path).exists():
+        raise ValueError(f"{path} does not exist")
     try:
         src = netCDF4.Dataset(path)
     except OSError as err:
         raise ValueError(f"{path} is corrupt or truncated ({err}); remove it and rebuild it with "
-                         f"`snakemake --cores 2 {path}`") from None
+                         f"`snakemake --cores 2 {path}` (with the --configfile or --config scale=... of "
+                         "the run that made it)") from None
     missing = [a for a in ENSEMBLE_ATTRIBUTES if a not in src.ncattrs()]
     if missing or "packing" not in src.dimensions:
         src.close()

@@ -8,6 +8,8 @@ import subprocess
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from ..analysis.published import REVIEW
+
 
 def package_version() -> str:
     """jamrepro's version from the installed package metadata ("unknown" if not installed)."""
@@ -33,8 +35,6 @@ def git_hash() -> str:
         return "unknown"
 
 
-REVIEW = ("M. van Hecke, Jamming of soft particles: geometry, mechanics, scaling and isostaticity, "
-          "J. Phys.: Condens. Matter 22, 033101 (2010)")
 UNITS_CONVENTION = ("reduced units: lengths in d_small (the small particle diameter), energies in eps, unit masses; "
                     "'1' marks a dimensionless quantity and 'rad' an angle. These are not UDUNITS strings, so the "
                     "files do not claim the CF conventions.")

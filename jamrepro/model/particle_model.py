@@ -128,6 +128,36 @@ class ContactBlocks(NamedTuple):
     ji: np.ndarray | None = None
 
 
+class AffineField(NamedTuple):
+    """What a homogeneous strain direction e does to each contact, to first order in the strain s.
+
+    Args:
+        on_i, on_j: (m, b) generalized forces on the contact's two particles per unit s
+            (eps/d_small for translations, eps for orientations).
+        energy: d^2 E / ds^2 of the contacts' energy under the affine map alone, summed (eps).
+    """
+
+    on_i: np.ndarray
+    on_j: np.ndarray
+    energy: float
+
+
+def central_affine_field(state, contacts, blocks: ContactBlocks, e: np.ndarray) -> AffineField:
+    """Affine field of a contact law that depends on the relative translation only (orientations
+    do not move in the affine map): the branch vector changes by a = e r_ij, so
+
+        on_i = -H_ij[:, t] a,   on_j = -H_jj[:, t] a,   d^2E_c/ds^2 = a . H_jj[t, t] a
+
+    (t: the d translational columns).  Args: state; contacts (its branch vectors); blocks, the
+    contacts' :class:`ContactBlocks`; e (d, d) the strain direction.
+    """
+    d = e.shape[0]
+    a = contacts.branch @ e.T                         # affine change of every branch vector, (m, d)
+    on_j = -np.einsum("mab,mb->ma", blocks.jj[:, :, :d], a)
+    on_i = -np.einsum("mab,mb->ma", blocks.ij[:, :, :d], a)
+    return AffineField(on_i, on_j, float(np.einsum("ma,ma->", a, -on_j[:, :d])))
+
+
 @dataclass(frozen=True)
 class ParticleModel:
     """A particle type, as the solvers and observables see it.
@@ -144,7 +174,9 @@ class ParticleModel:
         coordinates: ``state -> q``, a fresh flat float64 vector (translations as stored).
         with_coordinates: ``(state, q) -> state``.
         cutoff: ``state -> r_c``, the largest centre distance at which two particles interact.
-        contact_kernel: ``(state, q, pi, pj) -> (i, j, delta, r, normal)`` of touching pairs.
+        contact_kernel: ``(state, q, pi, pj) -> (i, j, delta, r, normal[, branch])`` of touching
+            pairs; a model whose contact normal is not along the centre line returns the branch
+            vectors r_ij (m, d) too (default: branch = r normal).
         contact_force: ``(state, contacts) -> |f|`` (m,), contact force magnitudes (eps/d_small).
         contact_stiffness: ``(state, contacts) -> k`` (m,), normal stiffnesses (eps/d_small^2).
         overlap_length: ``(state, contacts) -> sigma delta`` (m,), overlaps in d_small (they set
@@ -160,7 +192,16 @@ class ParticleModel:
             retries damped steps.
         typical_stiffness: ``(state, contacts) -> k sigma^2`` (eps), the stiffness that scales
             FIRE's step for nonlinear contacts, dt = dt_0 / sqrt(k sigma^2).
+        affine_field: ``(state, contacts, blocks, e) -> AffineField`` of a homogeneous strain
+            direction e (d, d): the forces it exerts on the two particles of every contact and
+            its second-order energy (default :func:`central_affine_field`).
         symmetric: True when every contact stiffness is symmetric (H_ji = H_ij^T).
+        history: True when forces depend on per-pair history (tangential springs): the Newton
+            polish is skipped (its trial points would advance the history) and ``on_rebuild``
+            carries the per-pair state across neighbor-list rebuilds.
+        on_rebuild: ``(state, q, old_keys, new_keys) -> None``, called after every rebuild with
+            the current coordinates and the :func:`~jamrepro.geometry.neighbors.pair_keys` of the
+            old and new lists (None: no per-pair state).
     """
 
     name: str
@@ -181,7 +222,10 @@ class ParticleModel:
     energy_zero: Callable[[Any], float]
     nonlinear: Callable[[Any], bool]
     typical_stiffness: Callable
+    affine_field: Callable | None = None
     symmetric: bool = True
+    history: bool = False
+    on_rebuild: Callable | None = None
 
 
 def assemble_hessian(layout: DofLayout, ci: np.ndarray, cj: np.ndarray, blocks: ContactBlocks):

@@ -172,12 +172,13 @@ def contacts(x, prm, pi, pj):
 
 
 @nb.njit(cache=True)
-def stress_sum(ci, cj, R, delta, r, nvec, alpha, eps):
+def stress_sum(ci, cj, delta, r, nvec, prm):
     """Virial sum  S_ab = sum_contacts f_ij r_ij n_a n_b  (stress tensor = S / V, review Sec. 3).
 
-    Args: contact indices ci, cj (m,), radii R (N,), overlaps delta, distances r (m,), normals
-    nvec (m, d), the pair law (alpha, eps).  Returns S (d, d) in eps.
+    Args: contact indices ci, cj (m,), overlaps delta, distances r (m,), normals nvec (m, d),
+    prm the :class:`SphereParams` (radii and pair law).  Returns S (d, d) in eps.
     """
+    R, alpha, eps = prm.R, prm.alpha, prm.eps
     d = nvec.shape[1]
     s = np.zeros((d, d))
     for k in range(ci.shape[0]):
@@ -190,13 +191,14 @@ def stress_sum(ci, cj, R, delta, r, nvec, alpha, eps):
 
 
 @nb.njit(cache=True)
-def hessian_blocks(ci, cj, R, delta, r, nvec, alpha, eps):
+def hessian_blocks(ci, cj, delta, r, nvec, prm):
     """d x d stiffness block K of every contact,  K = V'' n n^T + (V'/r)(I - n n^T)  (m, d, d).
 
     The Hessian has +K on the (i,i) and (j,j) blocks and -K on (i,j), (j,i);
     the second term is the stress (tension) term of the dynamical matrix.
     Args as :func:`stress_sum`; units eps/d_small^2.
     """
+    R, alpha, eps = prm.R, prm.alpha, prm.eps
     m = ci.shape[0]
     d = nvec.shape[1]
     K = np.empty((m, d, d))
@@ -228,7 +230,7 @@ def _contact_sigma(p, c) -> np.ndarray:
 
 
 def _contact_blocks(p, c) -> ContactBlocks:
-    K = hessian_blocks(c.i, c.j, p.radii, c.delta, c.r, c.normal, p.alpha, p.eps)
+    K = hessian_blocks(c.i, c.j, c.delta, c.r, c.normal, sphere_params(p))
     return ContactBlocks(K, -K, K)
 
 
@@ -266,7 +268,7 @@ SPHERES = ParticleModel(
     contact_stiffness=lambda p, c: contact_stiffness_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps),
     overlap_length=lambda p, c: _contact_sigma(p, c) * c.delta,
     contact_blocks=_contact_blocks,
-    stress_sum=lambda p, c: stress_sum(c.i, c.j, p.radii, c.delta, c.r, c.normal, p.alpha, p.eps),
+    stress_sum=lambda p, c: stress_sum(c.i, c.j, c.delta, c.r, c.normal, sphere_params(p)),
     min_contacts=lambda dim: dim + 1,
     isostatic_count=lambda n_prime, dim: dim * (n_prime - 1) + 1,
     energy_zero=energy_zero,

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.contacts import Contacts, backbone_contacts, find_contacts, rattler_mask
+from ..geometry.contacts import Contacts, backbone_contacts, check_no_coincident, find_contacts, rattler_mask
 from ..geometry.neighbors import pair_list
-from ..solvers.minimize import check_no_coincident
 
 
 @dataclass(frozen=True)

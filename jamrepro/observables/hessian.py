@@ -19,11 +19,14 @@ from ..solvers.linear import SingularMatrixError, factorize
 from .contacts import ContactNetwork, contact_network
 
 
-def dynamical_matrix(p, net: ContactNetwork | None = None, remove_rattlers: bool = True, model=None):
+def dynamical_matrix(p, net: ContactNetwork | None = None, remove_rattlers: bool = True, model=None,
+                     mass_weighted: bool = True):
     """Sparse dynamical matrix of all contacts, or, with ``remove_rattlers``, of the backbone:
     rows and columns of non-rattlers and only contacts between two of them.
 
-    Args: p, a model state; net, its contact network (computed if None); model, default p.model.
+    Args: p, a model state; net, its contact network (computed if None); model, default p.model;
+    mass_weighted: divide orientational rows and columns by the orientation length (the
+    dynamical matrix, for modes); False gives the plain Hessian d^2E/dq dq (for linear response).
     Returns CSR (n_dof, n_dof) in the DOF order of the (backbone) layout, eps/d_small^2.
 
     A rattler's residual contact must go with it: a Hertzian stiffness ~ delta^(1/2) stays
@@ -35,7 +38,7 @@ def dynamical_matrix(p, net: ContactNetwork | None = None, remove_rattlers: bool
     layout = model.layout(p)
     c = net.contacts.select(net.backbone if remove_rattlers else np.ones(net.i.size, dtype=bool))
     H = assemble_hessian(layout, c.i, c.j, model.contact_blocks(p, c))
-    if layout.n_orientation:
+    if layout.n_orientation and mass_weighted:
         scale = np.where(layout.is_translation(), 1.0, 1.0 / layout.orientation_length)
         H = (sp.diags(scale) @ H @ sp.diags(scale)).tocsr()
     if not remove_rattlers:
@@ -106,7 +109,10 @@ def translation_free_solver(H, layout: DofLayout, symmetric: bool = True):
         Ft = layout.translations(F)
         Ft -= Ft.mean(axis=0)                         # drop the round-off net force (translations)
         u = np.zeros(n_dof)
-        u[free] = lu.solve(F[free])
+        try:
+            u[free] = lu.solve(F[free])
+        except RuntimeError as err:
+            raise SingularResponseError(f"backbone response solve failed: {err}") from None
         if not np.all(np.isfinite(u)):
             raise SingularResponseError("non-finite response: extra zero modes in the backbone")
         # normwise backward error of the full (unpinned) system

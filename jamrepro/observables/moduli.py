@@ -24,6 +24,7 @@ from itertools import permutations
 
 import numpy as np
 
+from ..model.particle_model import central_affine_field
 from .contacts import ContactNetwork, contact_network
 from .hessian import backbone_layout, dynamical_matrix, translation_free_solver
 from .stress import pressure
@@ -83,8 +84,11 @@ def strain_responses(p, strains: dict[str, np.ndarray] | None = None,
     if layout.n_particles < 2 or c.size == 0:
         raise ValueError("packing has no rigid backbone (all particles are rattlers); it is not jammed")
     blocks = model.contact_blocks(p, c)
+    affine_field = model.affine_field or central_affine_field
     gi, gj = layout.dof_index(index[c.i]), layout.dof_index(index[c.j])
-    solve = translation_free_solver(dynamical_matrix(p, net, model=model), layout, model.symmetric)
+    # the plain Hessian (not mass-weighted): u is in the coordinates' own units (radians for orientations)
+    solve = translation_free_solver(dynamical_matrix(p, net, model=model, mass_weighted=False), layout,
+                                    model.symmetric)
     n_all = keep.size
     V = p.box.volume
     out = {}
@@ -92,14 +96,12 @@ def strain_responses(p, strains: dict[str, np.ndarray] | None = None,
         e = np.asarray(e, float)
         if e.shape != (d, d):
             raise ValueError(f"strain {name!r} must be a ({d}, {d}) matrix, got {e.shape}")
-        a = c.branch @ e.T                                # affine change of every contact vector
-        Ka = np.einsum("mab,mb->ma", blocks.jj[:, :, :d], a)
-        Kia = -np.einsum("mab,mb->ma", blocks.ij[:, :, :d], a)
+        field = affine_field(p, c, blocks, e)
         xi = np.zeros(layout.n_dof)
-        np.add.at(xi, gi, Kia)
-        np.add.at(xi, gj, -Ka)
+        np.add.at(xi, gi, field.on_i)
+        np.add.at(xi, gj, field.on_j)
         u = solve(xi)
-        affine = float(np.einsum("ma,ma->", a, Ka[:, :d])) / V
+        affine = field.energy / V
         relaxed = affine - float(np.einsum("i,i->", xi, u)) / V
         u_all = np.full((n_all, d), np.nan)
         u_all[keep] = layout.translations(u)

@@ -11,7 +11,8 @@ import numpy as np
 import pandas as pd
 
 from ..analysis import accuracy_cost, dos, dz_sqrt, gr, moduli, p_alpha, phic_width
-from ..analysis.published import published
+from ..analysis.published import CHARBONNEAU_2014, GAMMA_MEAN_FIELD, published
+from ..analysis.tables import at_targets
 from ..io.ensemble import packings_by_target
 from . import plan
 
@@ -62,7 +63,7 @@ def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.dz_sqrt.analyze`.
     """
-    keyed = {(ref.system, ref.alpha): ens[label].where(ens[label].delta_phi_target.isin(settings["delta_phi"]), drop=True)
+    keyed = {(ref.system, ref.alpha): ens[label].isel(packing=np.flatnonzero(at_targets(ens[label], settings["delta_phi"])))
              for label, ref in refs.items()}
     return dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]), n_boot)
 
@@ -160,11 +161,12 @@ ANALYSES = {"phic_width": phic_width_data, "dz_sqrt": dz_sqrt_data, "gr_divergen
             "dos": dos_data, "moduli": moduli_data, "p_alpha": p_alpha_data, "accuracy_cost": accuracy_cost_data}
 
 #: published reference lines each figure draws: variable name -> published-table key (scalar),
-#: or {dimension: key} for a line per system
+#: {dimension: key} for a line per system, or (value, long name, citation) for a value outside the table
 REFERENCE_LINES = {
     "phic_width": {"published_omega": "phic_width_omega", "published_nu": "finite_size_nu"},
     "dz_sqrt": {"published_beta": "dz_exponent", "published_z0": {2: "dz_prefactor_2d", 3: "dz_prefactor_3d"}},
-    "gr_divergence": {"published_gamma": "gr_exponent"},
+    "gr_divergence": {"published_gamma": "gr_exponent",
+                      "mean_field_gamma": (GAMMA_MEAN_FIELD, "exact mean-field gamma", CHARBONNEAU_2014)},
 }
 
 
@@ -181,7 +183,10 @@ def annotate(data, fig: str, refs) -> None:
         data["dimension"] = (("system",), [dims[str(s)] for s in data.system.values],
                              {"long_name": "spatial dimension d", "units": "1"})
     for name, key in REFERENCE_LINES.get(fig, {}).items():
-        if isinstance(key, dict):
+        if isinstance(key, tuple):
+            value, quantity, citation = key
+            data[name] = ((), value, {"long_name": quantity, "citation": citation, "units": "1"})
+        elif isinstance(key, dict):
             pubs = [published(key[dims[str(s)]]) for s in data.system.values]
             data[name] = (("system",), [p.value for p in pubs],
                           {"long_name": pubs[0].quantity, "citation": pubs[0].citation, "units": "1"})

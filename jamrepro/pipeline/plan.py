@@ -11,9 +11,8 @@ side by side in one directory and never overwrite each other's ensembles, result
 """
 from __future__ import annotations
 
-import json
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 
 FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
 
@@ -135,10 +134,6 @@ class EnsembleRef:
     n: int
     packings: int
     path: str
-
-    def to_json(self) -> str:
-        """The fields as JSON (sorted keys)."""
-        return json.dumps(asdict(self), sort_keys=True)
 
     @classmethod
     def from_dict(cls, d: dict) -> "EnsembleRef":
@@ -365,3 +360,37 @@ def check_config(config: dict) -> None:
                          f"{ac['moduli']['system']!r}, alpha={ac['moduli']['alpha']}")
     if ac["phic"]["system"] not in config["phic_width"]["packings"]:
         raise ValueError(f"config: accuracy_cost.phic.system {ac['phic']['system']!r} has no phic_width.packings")
+
+
+def unknown_keys(config: dict, schema: dict) -> None:
+    """Refuse a key the schema does not know, naming it (and the nearest known key) in one line.
+
+    Checked before the JSON-schema validation, whose message for a misspelt required key names
+    the key it misses rather than the one that was typed.  Args: config; schema, the parsed
+    ``config/schema.yaml``.  Raises ValueError.
+    """
+    import difflib
+
+    def resolve(s):
+        while isinstance(s, dict) and "$ref" in s:
+            s = schema["$defs"][s["$ref"].rsplit("/", 1)[-1]]
+        return s
+
+    def walk(value, s, where):
+        s = resolve(s)
+        if not isinstance(value, dict) or not isinstance(s, dict):
+            return
+        props = s.get("properties", {})
+        extra = s.get("additionalProperties", True)
+        for key, v in value.items():
+            if key in props:
+                walk(v, props[key], f"{where}{key}.")
+            elif extra is False:
+                prefix = [k for k in props if str(key).startswith(k) or k.startswith(str(key))]
+                near = difflib.get_close_matches(str(key), prefix or list(props), n=1, cutoff=0.0 if prefix else 0.5)
+                hint = f"; did you mean {near[0]!r}?" if near else f"; known keys: {sorted(props)}"
+                raise ValueError(f"config: unknown key {where}{key}{hint}")
+            elif isinstance(extra, dict):
+                walk(v, extra, f"{where}{key}.")
+
+    walk(config, schema, "")

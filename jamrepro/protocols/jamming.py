@@ -29,6 +29,8 @@ from ..model.packing import Packing
 from ..model.potentials import check_alpha
 from ..solvers.minimize import MinimizeResult, minimize
 
+#: the densest state the phi_c search compresses an unjammed start to before it gives up
+PHI_CEILING = 0.95
 #: O'Hern et al. (2003): 1e-16 < E/N < 2e-16 (units of eps)
 ENERGY_BAND = (1e-16, 2e-16)
 
@@ -140,8 +142,8 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
         if res.energy / n > 0 and res.jammed:
             break
         phi_new = res.packing.phi + phi_step
-        if phi_new >= 0.95:
-            raise RuntimeError("find_phi_c: no jammed state below phi = 0.95")
+        if phi_new >= PHI_CEILING:
+            raise RuntimeError(f"find_phi_c: no jammed state below phi = {PHI_CEILING}")
         res = minimize(res.packing.scaled_to(phi_new), **mk)
         count += 1
         steps, newton, wall = steps + res.fire_steps, newton + res.newton_steps, wall + res.wall_time

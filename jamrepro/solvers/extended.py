@@ -20,6 +20,7 @@ import numpy as np
 
 from ..geometry.neighbors import pair_list
 from ..model.packing import Packing
+from ..model.spheres import sphere_params
 from .newton import force_state, newton_step
 
 SPLIT = 134217729.0  # 2^27 + 1, Dekker's splitter
@@ -105,12 +106,13 @@ def _dd_fold(uh, ul, length, n):
 
 
 @nb.njit(cache=True)
-def dd_forces(xh, xl, R, L, pi, pj, alpha, eps, fh, fl):
+def dd_forces(xh, xl, prm, pi, pj, fh, fl):
     """Net forces F_i (eps/d_small) in double-double, written into fh + fl (N, d).
 
-    Args: xh, xl (N, d) positions as double-double pairs, d_small; R (N,) radii; L (d,) box
-    edges (unsheared); pi, pj (m,) candidate pairs; alpha in {3/2, 2, 5/2}; eps.
+    Args: xh, xl (N, d) positions as double-double pairs, d_small; prm the SphereParams (radii,
+    unsheared box, alpha in {3/2, 2, 5/2}, eps); pi, pj (m,) candidate pairs; fh, fl (N, d) output.
     """
+    R, L, alpha, eps = prm.R, prm.L, prm.alpha, prm.eps
     n, d = xh.shape
     fh[:] = 0.0
     fl[:] = 0.0
@@ -177,7 +179,7 @@ def residual_dd(p: Packing, xh, xl, pi, pj, ratt, fbar):
     """
     fh = np.empty_like(xh)
     fl = np.empty_like(xh)
-    dd_forces(xh, xl, p.radii, p.box.lengths, pi, pj, p.alpha, p.eps, fh, fl)
+    dd_forces(xh, xl, sphere_params(p), pi, pj, fh, fl)
     f = fh + fl
     return (float(np.sqrt(np.max(np.sum(f[~ratt] ** 2, axis=1)))) / fbar, float(np.linalg.norm(f)), fh, fl)
 

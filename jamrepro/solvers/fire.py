@@ -7,7 +7,7 @@ vector ``q``, per-coordinate inverse masses, and a force callback
 decide convergence (largest per-particle force norm) and when the neighbor
 list is stale; a run also stops once the energy falls below ``e_stop``
 (an unjammed state).  Any further entries (orientations, spins) use their own
-absolute value.  A run returns when it converges, when the neighbor list must
+absolute value (times a weight, 1/l for torques).  A run returns when it converges, when the neighbor list must
 be rebuilt, when it hits ``max_steps``, or when the power stays negative for
 ``n_neg_max`` steps; the FIRE state (``v`` and ``state``) carries over calls.
 
@@ -61,13 +61,13 @@ def new_state(params: FireParameters, n_dof: int):
     """Zero velocities and the FIRE state vector.
 
     Args: params, :class:`FireParameters`; n_dof, the length of q.
-    Returns: (v (n_dof,) zeros, state [dt, alpha, n_pos, n_neg, steps]).
+    Returns: (v (n_dof,) zeros, state [dt, alpha, n_pos, n_neg, steps, uphill restarts]).
     """
-    return np.zeros(n_dof), np.array([params.dt, params.alpha_start, 0.0, 0.0, 0.0])
+    return np.zeros(n_dof), np.array([params.dt, params.alpha_start, 0.0, 0.0, 0.0, 0.0])
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _power_and_fmax(f, v, n_pos, d):
+def _power_and_fmax(f, v, n_pos, d, w):
     """P = F.v and the convergence measure in one pass: the largest per-particle force norm over
     positions, and the largest |f| over any other coordinates."""
     P = 0.0
@@ -83,8 +83,8 @@ def _power_and_fmax(f, v, n_pos, d):
     m = math.sqrt(m)
     for k in range(n_pos, f.shape[0]):
         P += f[k] * v[k]
-        if abs(f[k]) > m:
-            m = abs(f[k])
+        if abs(f[k]) * w > m:
+            m = abs(f[k]) * w
     return P, m
 
 
@@ -104,17 +104,20 @@ def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, f
             (d_small) that makes the list stale.
         fmax_tol: convergence threshold on the largest per-particle force norm (eps/d_small).
         e_stop: energy (eps) below which the run stops (unjammed).
-        max_steps: iteration limit of this call; p: ``FireParameters.array()``.
+        max_steps: iteration limit of this call; p: ``FireParameters.array()``, optionally with a
+            ninth entry w: orientation entries count as |f| w in the convergence measure
+            (w = 1/l for torques and an orientation length l).
     Returns: (status, energy, fmax, steps taken); status one of CONVERGED, REBUILD, MAX_STEPS,
     STALLED, ZERO_ENERGY.
     """
     dt_max, dt_min, n_delay, f_inc, f_dec, a_start, f_a, n_neg_max = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
-    dt, a, n_p, n_n, total = state[0], state[1], state[2], state[3], state[4]
+    w = p[8] if p.shape[0] > 8 else 1.0      # torques count as forces divided by the orientation length
+    dt, a, n_p, n_n, total, restarts = state[0], state[1], state[2], state[3], state[4], state[5]
     n_dof = q.shape[0]
     f = np.empty_like(q)
     e = force_fn(q, args, f)
-    P, fm = _power_and_fmax(f, v, n_pos, d)
+    P, fm = _power_and_fmax(f, v, n_pos, d, w)
     disp2 = max_disp * max_disp
     status = MAX_STEPS
     steps = 0
@@ -144,6 +147,7 @@ def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, f
             for k in range(n_dof):  # half step back, then stop
                 q[k] -= 0.5 * dt * v[k]
                 v[k] = 0.0
+            restarts += 1
         # semi-implicit Euler with FIRE mixing of v toward F
         vn = 0.0
         fn = 0.0
@@ -166,11 +170,11 @@ def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, f
             v[k] = (1.0 - a) * v[k] + mix * f[k]
             q[k] += dt * v[k]
         e = force_fn(q, args, f)
-        P, fm = _power_and_fmax(f, v, n_pos, d)
+        P, fm = _power_and_fmax(f, v, n_pos, d, w)
         steps += 1
         total += 1
         if far:  # neighbor list must be rebuilt before the next step
             status = REBUILD
             break
-    state[0], state[1], state[2], state[3], state[4] = dt, a, n_p, n_n, total
+    state[0], state[1], state[2], state[3], state[4], state[5] = dt, a, n_p, n_n, total, restarts
     return status, e, fm, steps

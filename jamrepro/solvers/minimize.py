@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..geometry.contacts import Contacts
+from ..geometry.contacts import Contacts, check_no_coincident
 from ..geometry.neighbors import NeighborList
 from ..model.particle_model import OVERLAP_ZERO, DofLayout, ParticleModel
 from . import fire
@@ -187,7 +187,17 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     x = layout.translations(q)          # a view: FIRE and Newton move q, the list sees x
     x[:] = p.box.wrap_centered(x)       # half the rounding error of coordinates in [0, L)
     nl = NeighborList(model.cutoff(p), skin)
-    pi, pj = nl.build(x, L, shear)
+    newton = newton and not model.history   # Newton's trial points would advance per-pair history
+
+    def rebuild():
+        """A fresh pair list; per-pair state is carried to it by the model's hook."""
+        old = nl.keys if nl.builds else np.zeros(0, dtype=np.int64)
+        lists = nl.build(x, L, shear)
+        if model.on_rebuild is not None:
+            model.on_rebuild(p, q, old, nl.keys)
+        return lists
+
+    pi, pj = rebuild()
     check_no_coincident(p.box, x, pi, pj, model.cutoff(p))
     m = measures(model, p, q, pi, pj)
     v, state = fire.new_state(_scaled_dt(params, model, p, m), q.size)
@@ -208,6 +218,8 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
             fire_tol = max(tol, switch * m.fbar) if newton else tol
         fire_tol = max(fire_tol, 1e-300)
         pv = _scaled_dt(params, model, p, m).array()
+        if layout.n_orientation:
+            pv = np.append(pv, 1.0 / layout.orientation_length)
         if precondition and status_prev != fire.REBUILD:
             # masses follow the contact stiffnesses; FIRE restarts from rest in the new metric
             inv_mass = _inverse_masses(model, p, layout, m)
@@ -224,7 +236,7 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
         log.debug("FIRE status %d after %d steps: fmax %.3e (tol %.3e), E/N %.3e", status, fire_steps,
                   fm, fire_tol, e / n)
         if status == fire.REBUILD:
-            pi, pj = nl.build(x, L, shear)
+            pi, pj = rebuild()
             continue
         m = measures(model, p, q, pi, pj)
         if status == fire.ZERO_ENERGY or m.energy < e_stop or m.floor > UNJAMMED_FLOOR or \
@@ -244,7 +256,7 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
             if k:
                 q[:] = q_new
                 if nl.stale(x, L, shear):
-                    pi, pj = nl.build(x, L, shear)
+                    pi, pj = rebuild()
                 m = measures(model, p, q, pi, pj)
                 v[:] = 0.0  # FIRE restarts from the polished state
         if _done(m, criterion, tol, floor_factor):
@@ -268,23 +280,6 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     return out
 
 
-def check_no_coincident(box, x: np.ndarray, pi: np.ndarray, pj: np.ndarray, scale: float) -> None:
-    """Two particles at the same point have no force direction: refuse them (ValueError).
-
-    Args: box, positions x (N, d), candidate pairs (pi, pj), and the contact scale (d_small):
-    centres closer than 1e-12 of it count as coincident.
-    """
-    if not pi.size:
-        return
-    d = box.displacement(x[pi], x[pj])
-    r = np.sqrt(np.sum(d * d, axis=1))
-    bad = np.flatnonzero(r < 1e-12 * scale)
-    if bad.size:
-        k = bad[0]
-        raise ValueError(f"positions: particles {pi[k]} and {pj[k]} coincide (distance {r[k]:.3g}); "
-                         f"centre distances must be > 1e-12 contact diameters ({1e-12 * scale:.3g})")
-
-
 def _inverse_masses(model: ParticleModel, p, layout: DofLayout, m: Measures) -> np.ndarray:
     """Jacobi preconditioner for FIRE: masses proportional to each particle's summed contact stiffness.
 
@@ -296,9 +291,10 @@ def _inverse_masses(model: ParticleModel, p, layout: DofLayout, m: Measures) -> 
     if not c.size:
         return layout.inverse_masses()
     k = model.contact_stiffness(p, c)
-    dsum = np.bincount(c.i, k, p.n) + np.bincount(c.j, k, p.n)
+    n = layout.n_particles
+    dsum = np.bincount(c.i, k, n) + np.bincount(c.j, k, n)
     has = dsum > 0
-    mass = np.ones(p.n)
+    mass = np.ones(n)
     mass[has] = np.clip(dsum[has] / np.mean(dsum[has]), 1e-2, 1e2)
     return layout.inverse_masses(mass)
 

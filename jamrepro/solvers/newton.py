@@ -83,7 +83,10 @@ def newton_step(model: ParticleModel, state, layout: DofLayout, fs: ForceState, 
         lu = factorize(H[free][:, free], model.symmetric)
     except SingularMatrixError:
         return None
-    sol = lu.solve(fs.f[free])
+    try:
+        sol = lu.solve(fs.f[free])
+    except RuntimeError:
+        return None
     if not np.all(np.isfinite(sol)):
         return None
     dq = np.zeros(layout.n_dof)
