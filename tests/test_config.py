@@ -76,3 +76,46 @@ def test_quick_and_paper_never_share_a_file():
     fq, fp = files(q), files(p)
     assert fq and fp and not fq & fp
     assert all(f.startswith("results/quick/") for f in fq) and all(f.startswith("results/paper/") for f in fp)
+
+
+def test_a_users_configfile_replaces_the_default_whole(tmp_path):
+    """--configfile with the 3D system removed: no 3D job is planned (a merge over quick.yaml would
+    keep them), and everything lands under the config's own scale folder."""
+    import subprocess
+    import sys
+    cfg = _load("quick")
+    cfg["scale"] = "mine"
+    del cfg["systems"]["3d-mono"]
+    del cfg["phic_width"]["packings"]["3d-mono"]
+    for fig in ("dz_sqrt", "gr_divergence"):
+        del cfg[fig]["systems"]["3d-mono"]
+    cfg["dos"]["systems"] = {"2d-bi": {"n": 64, "packings": 4}}
+    path = tmp_path / "mine.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    run = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--cores", "1", "--configfile", str(path)],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    out = run.stdout + run.stderr
+    assert "results/mine/ensembles/phic/2d-bi" in out and "3d-mono" not in out and "results/quick" not in out
+
+
+def test_rule_logs_carry_the_traceback(tmp_path):
+    import logging
+    import sys
+    from types import SimpleNamespace
+
+    from jamrepro.pipeline.common import setup_logging
+    log = tmp_path / "rule.log"
+    hook = sys.excepthook
+    try:
+        setup_logging(SimpleNamespace(log=[str(log)], rule="dz_sqrt_data"))
+        try:
+            raise KeyError("delta_phi")
+        except KeyError:
+            kind, value, tb = sys.exc_info()
+        sys.excepthook(kind, value, tb)          # what Python calls for an uncaught exception
+    finally:
+        sys.excepthook = hook
+        logging.shutdown()
+    text = log.read_text()
+    assert "rule dz_sqrt_data failed" in text and "Traceback" in text and "KeyError: 'delta_phi'" in text

@@ -38,7 +38,7 @@ class Contacts:
         return int(self.i.size)
 
     def select(self, mask: np.ndarray) -> "Contacts":
-        """The contacts where ``mask`` (m,) is True."""
+        """The contacts where ``mask`` is True.  Args: mask (m,) boolean."""
         return Contacts(self.i[mask], self.j[mask], self.delta[mask], self.r[mask], self.normal[mask],
                         self.branch[mask])
 

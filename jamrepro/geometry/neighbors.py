@@ -220,7 +220,9 @@ class NeighborList:
         self.box_key = None
 
     def build(self, x: np.ndarray, lengths: np.ndarray, shear: float):
-        """Rebuild from positions x (N, d) in the box (lengths, shear); returns (pi, pj)."""
+        """Rebuild the list.  Args: x (N, d) positions, d_small; lengths (d,); shear.
+        Returns: (pi, pj) pairs i < j in cell order (``keys`` name them; the list is not sorted by
+        key, since sorting would change the order in which forces are summed)."""
         self.pi, self.pj = pair_list(x, lengths, shear, self.r_cut + self.skin)
         self.keys = pair_keys(self.pi, self.pj, x.shape[0])
         self.x_ref = x.copy()
@@ -229,7 +231,10 @@ class NeighborList:
         return self.pi, self.pj
 
     def stale(self, x: np.ndarray, lengths: np.ndarray, shear: float) -> bool:
-        """True when the box changed or a particle moved more than half the skin since the build."""
+        """True when the box changed or a particle moved more than half the skin since the build.
+
+        Args: x (N, d) positions, d_small; lengths (d,); shear.
+        """
         if self.x_ref is None or self.box_key != (tuple(lengths), shear):
             return True
         return max_displacement2(x, self.x_ref) > (0.5 * self.skin) ** 2

@@ -44,7 +44,7 @@ class Box:
 
     @classmethod
     def cubic(cls, length: float, dim: int, shear: float = 0.0) -> "Box":
-        """A square (2D) or cubic (3D) box of edge ``length``."""
+        """A square (2D) or cubic (3D) box.  Args: length, the edge (d_small); dim; shear, xy strain."""
         if dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim}")
         return cls(np.full(dim, float(length)), shear)
@@ -59,14 +59,15 @@ class Box:
         return float(np.prod(self.lengths))
 
     def scaled(self, factor: float) -> "Box":
-        """The box with every length multiplied by ``factor`` (affine compression < 1)."""
+        """The box with every length multiplied by ``factor`` (affine compression < 1).  Args: factor > 0."""
         return Box(self.lengths * factor, self.shear)
 
     def with_shear(self, shear: float) -> "Box":
+        """The same lengths under xy shear strain ``shear`` (in [-0.5, 0.5])."""
         return Box(self.lengths, shear)
 
     def wrap(self, x: np.ndarray) -> np.ndarray:
-        """Positions folded into the primary cell."""
+        """Positions folded into the primary cell.  Args: x (..., d), d_small.  Returns: (..., d)."""
         s = fractional(x, self.lengths, self.shear)
         s -= np.floor(s)
         return cartesian(s, self.lengths, self.shear)
@@ -76,6 +77,8 @@ class Box:
 
         Coordinates of magnitude <= L/2 carry half the rounding error of those in [0, L):
         the minimizer works in this cell.  Folding an already folded position is exact.
+
+        Args: x (..., d) positions, d_small.  Returns: a new (..., d) array.
         """
         s = fractional(x, self.lengths, self.shear)
         s -= np.floor(s + 0.5)
@@ -84,7 +87,10 @@ class Box:
         return cartesian(s, self.lengths, self.shear)
 
     def displacement(self, xi: np.ndarray, xj: np.ndarray) -> np.ndarray:
-        """Minimum-image separation x_j - x_i (vectorized over leading axes)."""
+        """Minimum-image separation x_j - x_i (vectorized over leading axes).
+
+        Args: xi, xj (..., d) positions, d_small.  Returns: (..., d).
+        """
         d = np.asarray(xj, float) - np.asarray(xi, float)
         L = self.lengths
         ny = np.round(d[..., 1] / L[1])

@@ -69,6 +69,7 @@ class Packing:
         return packing_fraction(self.radii, self.box.volume, self.dim)
 
     def with_positions(self, x: np.ndarray) -> "Packing":
+        """The same particles, box and pair law at positions ``x`` (N, d), d_small."""
         return replace(self, positions=x)
 
     def scaled_to(self, phi: float) -> "Packing":
@@ -76,6 +77,8 @@ class Packing:
 
         phi counts undeformed particle volumes, so soft packings compressed far above jamming
         exceed 1; values up to 2 are accepted.
+
+        Args: phi in (0, 2).  Returns: the rescaled Packing.
         """
         if not (np.isfinite(phi) and 0.0 < phi < 2.0):
             raise ValueError(f"phi (packing fraction) must lie in (0, 2), got {phi!r}")

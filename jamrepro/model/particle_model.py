@@ -57,7 +57,10 @@ class DofLayout(NamedTuple):
         return self.n_particles * self.dim
 
     def dof_index(self, particles: np.ndarray) -> np.ndarray:
-        """Global indices (m, d + k) of every local degree of freedom of ``particles`` (m,)."""
+        """Global indices of every local degree of freedom.
+
+        Args: particles (m,) indices.  Returns: (m, d + k) int64, translations first.
+        """
         p = np.asarray(particles, dtype=np.int64)[:, None]
         t = p * self.dim + np.arange(self.dim)
         if not self.n_orientation:
@@ -77,11 +80,11 @@ class DofLayout(NamedTuple):
         return mask
 
     def translations(self, q: np.ndarray) -> np.ndarray:
-        """The (N, d) translational view of a flat vector q."""
+        """The (N, d) translational view of a flat vector.  Args: q (n_dof,)."""
         return q[:self.n_translation].reshape(self.n_particles, self.dim)
 
     def orientations(self, q: np.ndarray) -> np.ndarray:
-        """The (N, k) orientational view of a flat vector q (k = 0: an empty (N, 0) array)."""
+        """The (N, k) orientational view of a flat vector (k = 0: an empty (N, 0) array).  Args: q (n_dof,)."""
         return q[self.n_translation:].reshape(self.n_particles, self.n_orientation)
 
     def inverse_masses(self, mass: np.ndarray | None = None) -> np.ndarray:
@@ -95,7 +98,10 @@ class DofLayout(NamedTuple):
         return out
 
     def particle_force_norms(self, f: np.ndarray) -> np.ndarray:
-        """|F_i| per particle, (N,): translations, plus torques divided by the orientation length."""
+        """|F_i| per particle, (N,): translations, plus torques divided by the orientation length.
+
+        Args: f (n_dof,) generalized forces (eps/d_small, torques in eps).
+        """
         ft = self.translations(f)
         s = np.sum(ft * ft, axis=1)
         if self.n_orientation:
@@ -104,7 +110,11 @@ class DofLayout(NamedTuple):
         return np.sqrt(s)
 
     def subset(self, keep: np.ndarray) -> tuple["DofLayout", np.ndarray]:
-        """Layout of the particles ``keep`` (boolean, (N,)) and their global indices in q, in order."""
+        """Layout of a subset of the particles and where their entries sit in q.
+
+        Args: keep (N,) boolean.  Returns: (the subset's DofLayout, indices (n_dof_sub,) into q in
+        the subset's own order).
+        """
         idx = np.flatnonzero(keep)
         sub = self._replace(n_particles=idx.size)
         cols = self.dof_index(idx)

@@ -1,4 +1,4 @@
-"""Rules <figure>_data: analysis of shared ensembles into results/<figure>.nc and .check.json."""
+"""Rules <figure>_data: analysis of shared ensembles into results/<scale>/<figure>.nc and .check.json."""
 import json
 import time
 

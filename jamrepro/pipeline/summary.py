@@ -1,4 +1,4 @@
-"""Rule summary: every benchmark record and check into results/summary.nc and a printed table."""
+"""Rule summary: every benchmark record and check into results/<scale>/summary.nc and summary.txt."""
 import json
 from pathlib import Path
 
