@@ -23,3 +23,13 @@ def test_bit_identical_to_reference(case):
         a, b = np.asarray(now[key]), ref[key]
         assert a.shape == b.shape, key
         assert np.array_equal(a, b, equal_nan=True), f"{key} differs: max |diff| {np.nanmax(np.abs(a - b)):.3g}"
+
+
+def test_bit_identical_extra_paths():
+    """The pressure protocol, a sheared box, the Hernian law and the io ensemble pipeline."""
+    ref = np.load(DATA / "reference_extra.npz")
+    now = make_reference.extra_arrays()
+    assert sorted(now) == sorted(ref.files)
+    for key in ref.files:
+        a, b = np.asarray(now[key]), ref[key]
+        assert a.shape == b.shape and np.array_equal(a, b, equal_nan=True), key

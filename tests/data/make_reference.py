@@ -41,6 +41,38 @@ def case_arrays(dim, alpha, n, seed, phi0):
     return out
 
 
+def extra_arrays():
+    """Paths the cases above do not take: the pressure protocol, a sheared box, the Hernian law,
+    and ensembles made, compressed and merged through io (only API that existed at fc54a13)."""
+    import tempfile
+
+    from jamrepro import Box, Packing, minimize
+    from jamrepro.io.ensemble import compress_ensemble, make_ensemble, merge_chunks, write_ensemble
+    from jamrepro.io.netcdf import open_dataset
+    from jamrepro.protocols.jamming import at_pressure
+    out = {}
+    jam = find_phi_c(random_packing(64, 2, 0.86, 0))
+    res = at_pressure(jam, 1e-3)
+    out["pressure_position"], out["pressure_value"] = res.packing.positions, res.pressure
+    p = random_packing(64, 2, 0.9, 7)
+    res = minimize(Packing(p.positions, p.radii, Box(p.box.lengths, 0.2)))
+    out["sheared_position"], out["sheared_stress"] = res.packing.positions, res.stress
+    h = compress_to(jam, 1e-2).packing
+    res = minimize(Packing(h.positions, h.radii, h.box, alpha=1.5), raise_on_fail=False)
+    out["hernian_position"], out["hernian_residual"] = res.packing.positions, res.residual
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = []
+        for seeds in ([0, 1], [2]):
+            paths.append(f"{tmp}/c{seeds[0]}.nc")
+            write_ensemble(compress_ensemble(make_ensemble(16, 2, seeds, "phi_c"), [1e-3, 1e-1]), paths[-1])
+        merged = open_dataset(merge_chunks(paths, f"{tmp}/m.nc"))
+        for key in ("position", "pressure", "z", "phi_c", "energy"):
+            out[f"ensemble_{key}"] = merged[key].values
+    fixed = make_ensemble(16, 3, [3], "fixed_phi")
+    out["fixed_phi_position"] = fixed.position.values
+    return out
+
+
 if __name__ == "__main__":
     here = Path(__file__).parent
     for case in CASES:
@@ -48,3 +80,4 @@ if __name__ == "__main__":
         arrays = case_arrays(*case)
         np.savez_compressed(here / f"reference_{dim}d_a{alpha:g}_N{n}_s{seed}.npz", **arrays)
         print(case, {k: np.asarray(v).shape for k, v in arrays.items()})
+    np.savez_compressed(here / "reference_extra.npz", **extra_arrays())
