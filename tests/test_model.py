@@ -143,12 +143,15 @@ def test_minimum_image_under_shear():
 
 @pytest.mark.parametrize("dim,shear", [(2, 0.0), (2, 0.3), (3, 0.0), (3, -0.2)])
 def test_cell_list_matches_brute_force(dim, shear):
-    from jamrepro.geometry.neighbors import _pairs_brute, _pairs_cells, cell_counts
+    from jamrepro.geometry.neighbors import _pairs_brute, cell_counts, pair_list
     p = random_packing(400, dim, 0.85 if dim == 2 else 0.64, seed=7)
     L = p.box.lengths
     rc = 1.7
     nc = cell_counts(L, shear, rc)
     assert np.all(nc >= 3)
-    a = set(zip(*_pairs_cells(p.positions, L, shear, rc, nc)))
     b = set(zip(*_pairs_brute(p.positions, L, shear, rc)))
-    assert a == b and len(a) > 0
+    full = pair_list(p.positions, L, shear, rc)
+    assert set(zip(*full)) == b and len(b) > 0 and len(full[0]) == len(b)
+    for capacity in (1, len(b), 10 * len(b)):     # too small (a second sweep), exact, generous
+        again = pair_list(p.positions, L, shear, rc, capacity)
+        assert all(np.array_equal(u, v) for u, v in zip(again, full))   # same pairs, same order

@@ -62,7 +62,9 @@ def _pairs_brute(x, L, shear, rc):
 
 
 @nb.njit(cache=True)
-def _pairs_cells(x, L, shear, rc, nc):
+def _pairs_cells(x, L, shear, rc, nc, capacity):
+    """One sweep over the cells; returns (pi, pj, count) with the first min(count, capacity) pairs
+    filled (count > capacity: the caller retries with capacity = count; same pair order)."""
     n, d = x.shape
     s = _wrapped_fractional(x, L, shear)
     ncell = 1
@@ -90,43 +92,38 @@ def _pairs_cells(x, L, shear, rc, nc):
     cn = np.empty(d, dtype=np.int64)
     dr = np.empty(d)
     cnt = 0
-    pi = np.empty(0, dtype=np.int64)
-    pj = np.empty(0, dtype=np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            pi = np.empty(cnt, dtype=np.int64)
-            pj = np.empty(cnt, dtype=np.int64)
-            cnt = 0
-        for i in range(n):
-            c = cell[i]
+    pi = np.empty(capacity, dtype=np.int64)
+    pj = np.empty(capacity, dtype=np.int64)
+    for i in range(n):
+        c = cell[i]
+        for a in range(d):
+            ci[a] = c % nc[a]
+            c //= nc[a]
+        for o in range(noff):
+            oo = o
+            cc = 0
             for a in range(d):
-                ci[a] = c % nc[a]
-                c //= nc[a]
-            for o in range(noff):
-                oo = o
-                cc = 0
+                cn[a] = (ci[a] + (oo % 3) - 1) % nc[a]
+                oo //= 3
+            for a in range(d - 1, -1, -1):
+                cc = cc * nc[a] + cn[a]
+            for t in range(start[cc], start[cc + 1]):
+                j = order[t]
+                if j <= i:
+                    continue
+                # spelled out, not box.separation2: the inlined helper costs ~25 % here
                 for a in range(d):
-                    cn[a] = (ci[a] + (oo % 3) - 1) % nc[a]
-                    oo //= 3
-                for a in range(d - 1, -1, -1):
-                    cc = cc * nc[a] + cn[a]
-                for t in range(start[cc], start[cc + 1]):
-                    j = order[t]
-                    if j <= i:
-                        continue
-                    # spelled out, not box.separation2: the inlined helper costs ~25 % here
-                    for a in range(d):
-                        dr[a] = x[j, a] - x[i, a]
-                    minimum_image(dr, L, shear)
-                    r2 = 0.0
-                    for a in range(d):
-                        r2 += dr[a] * dr[a]
-                    if r2 < rc * rc:
-                        if sweep == 1:
-                            pi[cnt] = i
-                            pj[cnt] = j
-                        cnt += 1
-    return pi, pj
+                    dr[a] = x[j, a] - x[i, a]
+                minimum_image(dr, L, shear)
+                r2 = 0.0
+                for a in range(d):
+                    r2 += dr[a] * dr[a]
+                if r2 < rc * rc:
+                    if cnt < capacity:
+                        pi[cnt] = i
+                        pj[cnt] = j
+                    cnt += 1
+    return pi, pj, cnt
 
 
 def cell_counts(lengths: np.ndarray, shear: float, rc: float) -> np.ndarray:
@@ -140,18 +137,27 @@ def cell_counts(lengths: np.ndarray, shear: float, rc: float) -> np.ndarray:
     return np.floor(width / rc).astype(np.int64)
 
 
-def pair_list(x: np.ndarray, lengths: np.ndarray, shear: float, rc: float):
+def pair_list(x: np.ndarray, lengths: np.ndarray, shear: float, rc: float, capacity: int | None = None):
     """All pairs i < j closer than ``rc`` (minimum image), as index arrays ``(pi, pj)``.
 
     Args:
         x: positions (N, d), d_small.
         lengths: box edge lengths (d,); shear: xy simple-shear strain.
         rc: cutoff distance, d_small.
+        capacity: expected number of pairs (default: 1.5 times the ideal-gas count); a cell-list
+            build that finds more sweeps once more with the exact size.
     """
     nc = cell_counts(lengths, shear, rc)
     if np.any(nc < 3):
         return _pairs_brute(x, lengths, shear, rc)
-    return _pairs_cells(x, lengths, shear, rc, nc)
+    if capacity is None:
+        n, d = x.shape
+        ball = np.pi * rc * rc if d == 2 else 4.0 / 3.0 * np.pi * rc ** 3
+        capacity = int(1.5 * 0.5 * n * n * ball / float(np.prod(lengths))) + 16
+    pi, pj, count = _pairs_cells(x, lengths, shear, rc, nc, capacity)
+    if count > capacity:
+        pi, pj, count = _pairs_cells(x, lengths, shear, rc, nc, count)
+    return pi[:count], pj[:count]
 
 
 def pair_keys(pi: np.ndarray, pj: np.ndarray, n: int) -> np.ndarray:
@@ -223,7 +229,8 @@ class NeighborList:
         """Rebuild the list.  Args: x (N, d) positions, d_small; lengths (d,); shear.
         Returns: (pi, pj) pairs i < j in cell order (``keys`` name them; the list is not sorted by
         key, since sorting would change the order in which forces are summed)."""
-        self.pi, self.pj = pair_list(x, lengths, shear, self.r_cut + self.skin)
+        hint = int(1.1 * self.pi.size) + 16 if self.x_ref is not None else None
+        self.pi, self.pj = pair_list(x, lengths, shear, self.r_cut + self.skin, hint)
         self.keys = pair_keys(self.pi, self.pj, x.shape[0])
         self.x_ref = x.copy()
         self.box_key = (tuple(lengths), shear)
