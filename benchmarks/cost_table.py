@@ -41,6 +41,16 @@ def record(cfg, rule, job):
     return float(t["cpu_time"].iloc[0]), float(t["max_rss"].iloc[0])
 
 
+_CHUNKS = {}
+
+
+def chunks_by_job(cfg):
+    """job name -> ChunkRef of every chunk some figure of ``cfg`` needs (computed once per config)."""
+    if id(cfg) not in _CHUNKS:
+        _CHUNKS[id(cfg)] = {c.job: c for f in plan.FIGURES for c in plan.figure_chunks(cfg, f)}
+    return _CHUNKS[id(cfg)]
+
+
 def all_chunks(cfgs):
     """Every ensemble chunk of every figure at every scale: (config, ChunkRef)."""
     return [(cfg, c) for cfg in cfgs.values() for f in plan.FIGURES for c in plan.figure_chunks(cfg, f)]
@@ -94,7 +104,7 @@ def estimate(cfg, model, rule, job, quick_rec, rss_max):
     if rec is not None:
         return rec[0], rec[1], True
     if rule.startswith("ensemble"):
-        c = next(c for f in plan.FIGURES for c in plan.figure_chunks(cfg, f) if c.job == job)
+        c = chunks_by_job(cfg)[job]
         base = "dphi" if c.kind.startswith("dphi") else c.kind
         key = (base, c.dim, c.alpha)
         if key not in model:

@@ -26,7 +26,7 @@ from .netcdf import write_atomic
 from .provenance import provenance
 
 log = logging.getLogger(__name__)
-__all__ = ["PROTOCOLS", "EnsembleSpec", "make_ensemble", "compress_ensemble", "write_ensemble",
+__all__ = ["PROTOCOLS", "EnsembleSpec", "make_ensemble", "jammed_seeds", "compress_ensemble", "write_ensemble",
            "packing_from_dataset", "packings_by_target", "merge_chunks", "open_lazily"]
 
 #: 0/1 flags of every packing and their meanings

@@ -20,13 +20,15 @@ from .contacts import ContactNetwork, contact_network
 
 
 def dynamical_matrix(p, net: ContactNetwork | None = None, remove_rattlers: bool = True, model=None,
-                     mass_weighted: bool = True):
+                     mass_weighted: bool = True, blocks=None):
     """Sparse dynamical matrix of all contacts, or, with ``remove_rattlers``, of the backbone:
     rows and columns of non-rattlers and only contacts between two of them.
 
     Args: p, a model state; net, its contact network (computed if None); model, default p.model;
     mass_weighted: divide orientational rows and columns by the orientation length (the
-    dynamical matrix, for modes); False gives the plain Hessian d^2E/dq dq (for linear response).
+    dynamical matrix, for modes); False gives the plain Hessian d^2E/dq dq (for linear response);
+    blocks: the model's ContactBlocks of exactly these contacts (the backbone's with
+    ``remove_rattlers``), when the caller has them already.
     Returns CSR (n_dof, n_dof) in the DOF order of the (backbone) layout, eps/d_small^2.
 
     A rattler's residual contact must go with it: a Hertzian stiffness ~ delta^(1/2) stays
@@ -37,7 +39,7 @@ def dynamical_matrix(p, net: ContactNetwork | None = None, remove_rattlers: bool
     net = net or contact_network(p, model)
     layout = model.layout(p)
     c = net.contacts.select(net.backbone if remove_rattlers else np.ones(net.i.size, dtype=bool))
-    H = assemble_hessian(layout, c.i, c.j, model.contact_blocks(p, c))
+    H = assemble_hessian(layout, c.i, c.j, blocks if blocks is not None else model.contact_blocks(p, c))
     if layout.n_orientation and mass_weighted:
         scale = np.where(layout.is_translation(), 1.0, 1.0 / layout.orientation_length)
         H = (sp.diags(scale) @ H @ sp.diags(scale)).tocsr()

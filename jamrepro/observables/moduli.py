@@ -5,7 +5,8 @@ the energy of the affinely deformed packing changes by (1/2) s^2 sum_c a_c . K_c
 a_c = e r_ij (the branch vector strained) and K_c the translational part of the contact's
 H_jj block (for spheres V'' n n^T + (V'/r)(I - n n^T)); the affine strain also unbalances the
 generalized forces, Xi_i = -H_ij[:, t] a_c and Xi_j = -H_jj[:, t] a_c (t: translations;
-orientations stay put in the affine map), and the particles relax by u = H^+ Xi (per unit s).  The relaxed second derivative is (O'Hern et al. PRE 68, 011306
+orientations stay put in the affine map), and the particles relax by u = H^+ Xi (per unit s).
+The relaxed second derivative is (O'Hern et al. PRE 68, 011306
 (2003); Lemaitre & Maloney, J. Stat. Phys. 123, 415 (2006))
 
     d^2E/ds^2 = sum_c a_c . K_c a_c  -  Xi^T H^+ Xi .
@@ -87,8 +88,8 @@ def strain_responses(p, strains: dict[str, np.ndarray] | None = None,
     affine_field = model.affine_field or central_affine_field
     gi, gj = layout.dof_index(index[c.i]), layout.dof_index(index[c.j])
     # the plain Hessian (not mass-weighted): u is in the coordinates' own units (radians for orientations)
-    solve = translation_free_solver(dynamical_matrix(p, net, model=model, mass_weighted=False), layout,
-                                    model.symmetric)
+    solve = translation_free_solver(dynamical_matrix(p, net, model=model, mass_weighted=False, blocks=blocks),
+                                    layout, model.symmetric)
     n_all = keep.size
     V = p.box.volume
     out = {}
