@@ -37,7 +37,7 @@ def fire_ns_per_particle_step(p, steps=2000):
     from jamrepro.model.spheres import flat_energy_forces, sphere_params
     from jamrepro.solvers import fire
     x = p.positions.copy()
-    nl = NeighborList(2 * p.radii.max(), 0.3)
+    nl = NeighborList(2 * p.radii.max(), 0.3, p.radii)
     pi, pj = nl.build(x, p.box.lengths, 0.0)
     prm = fire.FireParameters()
     q = x.ravel()

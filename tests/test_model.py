@@ -149,9 +149,33 @@ def test_cell_list_matches_brute_force(dim, shear):
     rc = 1.7
     nc = cell_counts(L, shear, rc)
     assert np.all(nc >= 3)
-    b = set(zip(*_pairs_brute(p.positions, L, shear, rc)))
+    b = set(zip(*_pairs_brute(p.positions, L, shear, np.full(p.n, 0.5 * rc), 0.0)))
     full = pair_list(p.positions, L, shear, rc)
     assert set(zip(*full)) == b and len(b) > 0 and len(full[0]) == len(b)
     for capacity in (1, len(b), 10 * len(b)):     # too small (a second sweep), exact, generous
         again = pair_list(p.positions, L, shear, rc, capacity)
         assert all(np.array_equal(u, v) for u, v in zip(again, full))   # same pairs, same order
+
+
+@pytest.mark.parametrize("dim,shear", [(2, 0.0), (2, 0.3), (3, -0.2)])
+def test_per_pair_reach_lists_exactly_the_pairs_within_their_own_cutoff(dim, shear):
+    """With reaches (the radii) a pair is listed iff r_ij < R_i + R_j + skin, by direct distance
+    computation; the list is the full list's subsequence in the same order."""
+    from jamrepro.geometry.neighbors import pair_list
+    from jamrepro.model.box import Box
+    p = random_packing(400, dim, 0.85 if dim == 2 else 0.64, seed=3,
+                       size_distribution="bidisperse")
+    box = Box(p.box.lengths, shear=shear)
+    skin = 0.3
+    rc = 2 * p.radii.max() + skin
+    pi, pj = pair_list(p.positions, box.lengths, shear, rc, reach=p.radii, skin=skin)
+    i, j = np.triu_indices(p.n, 1)
+    r = np.linalg.norm(box.displacement(p.positions[i], p.positions[j]), axis=1)
+    within = r < p.radii[i] + p.radii[j] + skin
+    assert set(zip(pi, pj)) == set(zip(i[within], j[within]))
+    assert np.sum(within) < 0.9 * np.sum(r < rc)          # bidisperse: fewer pairs than one cutoff
+    fi, fj = pair_list(p.positions, box.lengths, shear, rc)
+    keep = np.isin(fi * p.n + fj, pi * p.n + pj)
+    assert np.array_equal(fi[keep], pi) and np.array_equal(fj[keep], pj)
+    with pytest.raises(ValueError, match="reach"):
+        pair_list(p.positions, box.lengths, shear, 2 * p.radii.max(), reach=p.radii, skin=skin)

@@ -184,6 +184,9 @@ class ParticleModel:
         coordinates: ``state -> q``, a fresh flat float64 vector (translations as stored).
         with_coordinates: ``(state, q) -> state``.
         cutoff: ``state -> r_c``, the largest centre distance at which two particles interact.
+        reach: ``state -> (N,)`` per-particle reaches, d_small (2 max(reach) <= r_c): particles i
+            and j interact only closer than reach_i + reach_j (spheres: the radii), so the
+            neighbor list can leave out the pairs that cannot touch (None: r_c for every pair).
         contact_kernel: ``(state, q, pi, pj) -> (i, j, delta, r, normal[, branch])`` of touching
             pairs; a model whose contact normal is not along the centre line returns the branch
             vectors r_ij (m, d) too (default: branch = r normal).
@@ -233,6 +236,7 @@ class ParticleModel:
     nonlinear: Callable[[Any], bool]
     typical_stiffness: Callable
     affine_field: Callable | None = None
+    reach: Callable | None = None
     symmetric: bool = True
     history: bool = False
     on_rebuild: Callable | None = None

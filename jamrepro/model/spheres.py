@@ -263,6 +263,7 @@ SPHERES = ParticleModel(
     coordinates=_coordinates,
     with_coordinates=_with_coordinates,
     cutoff=lambda p: 2.0 * float(p.radii.max()),
+    reach=lambda p: p.radii,
     contact_kernel=_contact_kernel,
     contact_force=lambda p, c: contact_force_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps),
     contact_stiffness=lambda p, c: contact_stiffness_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps),

@@ -186,7 +186,7 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     q = model.coordinates(p)
     x = layout.translations(q)          # a view: FIRE and Newton move q, the list sees x
     x[:] = p.box.wrap_centered(x)       # half the rounding error of coordinates in [0, L)
-    nl = NeighborList(model.cutoff(p), skin)
+    nl = NeighborList(model.cutoff(p), skin, None if model.reach is None else model.reach(p))
     newton = newton and not model.history   # Newton's trial points would advance per-pair history
 
     def rebuild():
