@@ -68,24 +68,28 @@ def new_state(params: FireParameters, n_dof: int):
 
 @nb.njit(cache=True, error_model="numpy")
 def _power_and_fmax(f, v, n_pos, d, w):
-    """P = F.v and the convergence measure in one pass: the largest per-particle force norm over
-    positions, and the largest |f| over any other coordinates."""
+    """P = F.v, the convergence measure and |F|^2 in one pass: the largest per-particle force norm
+    over positions, the largest |f| w over any other coordinates, and sum_k f_k^2 (summed in
+    the order k = 0, 1, ..., as the velocity update used to)."""
     P = 0.0
     m = 0.0
+    fn = 0.0
     for i in range(n_pos // d):
         s = 0.0
         for a in range(d):
             k = i * d + a
             s += f[k] * f[k]
+            fn += f[k] * f[k]
             P += f[k] * v[k]
         if s > m:
             m = s
     m = math.sqrt(m)
     for k in range(n_pos, f.shape[0]):
         P += f[k] * v[k]
+        fn += f[k] * f[k]
         if abs(f[k]) * w > m:
             m = abs(f[k]) * w
-    return P, m
+    return P, m, fn
 
 
 # not cached: numba cannot reliably cache functions that take a jitted function as an
@@ -117,7 +121,7 @@ def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, f
     n_dof = q.shape[0]
     f = np.empty_like(q)
     e = force_fn(q, args, f)
-    P, fm = _power_and_fmax(f, v, n_pos, d, w)
+    P, fm, fn = _power_and_fmax(f, v, n_pos, d, w)
     disp2 = max_disp * max_disp
     status = MAX_STEPS
     steps = 0
@@ -150,11 +154,9 @@ def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, f
             restarts += 1
         # semi-implicit Euler with FIRE mixing of v toward F
         vn = 0.0
-        fn = 0.0
         for k in range(n_dof):
             v[k] += dt * f[k] * inv_mass[k]
             vn += v[k] * v[k]
-            fn += f[k] * f[k]
         mix = a * math.sqrt(vn / fn) if fn > 0.0 else 0.0
         far = False
         for i in range(n_pos // d):
@@ -170,7 +172,7 @@ def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, f
             v[k] = (1.0 - a) * v[k] + mix * f[k]
             q[k] += dt * v[k]
         e = force_fn(q, args, f)
-        P, fm = _power_and_fmax(f, v, n_pos, d, w)
+        P, fm, fn = _power_and_fmax(f, v, n_pos, d, w)
         steps += 1
         total += 1
         if far:  # neighbor list must be rebuilt before the next step
