@@ -1,6 +1,10 @@
 """Bit identity across the model-seam refactor: phi_c packings, Delta phi ladders, the
 double-double polish, moduli and modes equal, to the last bit, the reference files that
-tests/data/make_reference.py wrote at commit fc54a13 (before the refactor)."""
+tests/data/make_reference.py wrote at commit fc54a13 (before the refactor).
+
+One count may differ, and only downward: the FIRE steps of the phi_c search, whose bracketing
+trials stop as soon as their energy is below the band (issue 12) instead of creeping on to two
+decades below it; every trial ends on the same side of the band, so the packings are the same."""
 import importlib.util
 from pathlib import Path
 
@@ -22,6 +26,9 @@ def test_bit_identical_to_reference(case):
     for key in ref.files:
         a, b = np.asarray(now[key]), ref[key]
         assert a.shape == b.shape, key
+        if key == "phic_fire_steps":
+            assert 0 < a <= b, (key, a, b)
+            continue
         assert np.array_equal(a, b, equal_nan=True), f"{key} differs: max |diff| {np.nanmax(np.abs(a - b)):.3g}"
 
 

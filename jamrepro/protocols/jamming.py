@@ -131,6 +131,7 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
     # a trial whose energy falls two decades below the band is unjammed as far as the search is
     # concerned: stopping there spares FIRE the slow relaxation of nearly floppy states
     mk = dict(tol=tol, energy_zero=lo_e * 1e-2, **minimize_kw)
+    mk_trial = dict(mk, energy_zero=lo_e)
     res = start if isinstance(start, MinimizeResult) else minimize(start, **mk)
     count = 0 if isinstance(start, MinimizeResult) else 1
     steps, newton, wall = res.fire_steps, res.newton_steps, res.wall_time
@@ -160,7 +161,11 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
             guess = 0.5 * (phi_lo + phi_hi) if phi_lo > 0 else phi_hi - phi_step
         if phi_hi - phi_lo < 1e-13 * phi_hi:
             break   # bracket closed across a jump in E(phi): keep the jammed side, flagged
-        trial = minimize(hi.packing.scaled_to(guess), **mk)
+        # a trial only needs to tell "above lo_e" from "at or below": it may stop as soon as its
+        # energy falls under lo_e (FIRE's energy does not climb back above its value at a
+        # lower point of the same descent), which spares the slow creep of unjamming states
+        # toward zero; jammed trials end exactly where they did with the lower stop
+        trial = minimize(hi.packing.scaled_to(guess), **mk_trial)
         count += 1
         steps, newton, wall = steps + trial.fire_steps, newton + trial.newton_steps, wall + trial.wall_time
         e = trial.energy / n
