@@ -12,7 +12,7 @@ phic_width:
   alpha: 2.0
   packings:               # N -> packings per size
     2d-bi:   {16: 400, 32: 300, 64: 200, 128: 160, 256: 96}
-    3d-mono: {64: 128, 128: 64, 256: 32, 512: 16, 1024: 8}   # N < 64 crystallizes often (monodisperse)
+    3d-mono: {64: 128, 128: 64, 256: 32, 512: 16}   # N < 64 crystallizes often (monodisperse)
 dz_sqrt:
   alphas: [2.0, 2.5]
   systems:
