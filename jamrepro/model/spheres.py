@@ -9,6 +9,7 @@ centre coordinates (no orientations).
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import numba as nb
@@ -135,6 +136,51 @@ def flat_energy_forces(q, args, g):
     d = prm.L.shape[0]
     n = q.shape[0] // d
     return energy_forces(q.reshape((n, d)), prm, pi, pj, g.reshape((n, d)))
+
+
+@nb.njit(cache=True, parallel=True, error_model="numpy")
+def energy_forces_blocked(x, prm, pi, pj, f, work):
+    """:func:`energy_forces` over B fixed blocks of the pair list, the blocks on parallel threads.
+
+    Pair block b = [m b / B, m (b+1) / B) accumulates into its own slab ``work[b]``; the slabs
+    are then summed per coordinate in the order b = 0, 1, ..., B - 1, and the block energies
+    likewise.  The blocks are fixed by B, not by the thread count, so the result is the same to
+    the last bit on any number of threads (one included); B = 1 is :func:`energy_forces` exactly.
+
+    Args: x (N, d) positions, d_small; prm, :class:`SphereParams`; pi, pj (m,) pairs; f (N, d)
+    output forces (eps/d_small); work (B, N, d) scratch.  Returns: E (eps).
+    """
+    nblock = work.shape[0]
+    m = pi.shape[0]
+    n, d = x.shape
+    eb = np.zeros(nblock)
+    for b in nb.prange(nblock):
+        lo = m * b // nblock
+        hi = m * (b + 1) // nblock
+        eb[b] = energy_forces(x, prm, pi[lo:hi], pj[lo:hi], work[b])
+    for i in nb.prange(n):
+        for a in range(d):
+            s = work[0, i, a]
+            for b in range(1, nblock):
+                s += work[b, i, a]
+            f[i, a] = s
+    e = eb[0]
+    for b in range(1, nblock):
+        e += eb[b]
+    return e
+
+
+@nb.njit(cache=True)
+def flat_energy_forces_blocked(q, args, g):
+    """:func:`energy_forces_blocked` on flat vectors (the FIRE interface of :func:`blocked_spheres`).
+
+    Args: q (N d,) coordinates; args = (prm, pi, pj, work (B, N, d)); g (N d,) output.
+    Returns: E (eps).
+    """
+    prm, pi, pj, work = args
+    d = prm.L.shape[0]
+    n = q.shape[0] // d
+    return energy_forces_blocked(q.reshape((n, d)), prm, pi, pj, g.reshape((n, d)), work)
 
 
 @nb.njit(cache=True)
@@ -276,3 +322,27 @@ SPHERES = ParticleModel(
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,
 )
+
+
+#: particles from which two force threads pay, by dimension, on the 2-core machine CI runs on
+#: (benchmarks/threads.py: 3D 1.3-1.5x from N = 4096; in 2D no size up to 65536 gained reliably)
+THREADED_MIN_N = {3: 4096}
+
+
+def blocked_spheres(blocks: int = 2) -> ParticleModel:
+    """:data:`SPHERES` with forces summed over ``blocks`` fixed pair blocks on parallel threads.
+
+    Deterministic to the last bit for any thread count (numba's, ``NUMBA_NUM_THREADS`` or
+    ``numba.set_num_threads``), but not bit-equal to the serial :data:`SPHERES`: the force on
+    a particle is summed in a different grouping.  Pays from :data:`THREADED_MIN_N` particles
+    (3D); a workflow job that runs on one core (every job at quick and paper scale, N <= 1024)
+    keeps SPHERES.
+
+    Args: blocks, the number of pair blocks B >= 1 (B = 1 gives SPHERES's bits, serially).
+    Returns: the ParticleModel.
+    """
+    blocks = int(blocks)
+    if blocks < 1:
+        raise ValueError(f"blocks must be >= 1, got {blocks}")
+    return replace(SPHERES, name=f"soft_spheres_blocked{blocks}", force_kernel=flat_energy_forces_blocked,
+                   kernel_args=lambda p, pi, pj: (sphere_params(p), pi, pj, np.empty((blocks, p.n, p.dim))))
