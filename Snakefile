@@ -75,12 +75,19 @@ rule ensemble_phic:
     script: "jamrepro/pipeline/ensemble_phic.py"
 
 
+# Priorities make the run depth first: once a phi_c chunk is done, its Delta phi ladders, the
+# merges and the figure data that wait on them start before further phi_c chunks, so the long
+# chains (Hertzian ladders -> moduli and accuracy_cost) do not end the run alone on one core.
+PRIORITY = dict(dphi=10, merge=20, data=30)
+
+
 rule ensemble_dphi:
     """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
     input: f"{R}/ensembles/phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     output: f"{R}/ensembles/dphi/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n)), tol=config["tol"]
     threads: 1
+    priority: PRIORITY["dphi"]
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
@@ -95,6 +102,7 @@ rule ensemble_dphi_tol:
     output: f"{R}/ensembles/dphi-tol{{tol}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=lambda w: float(w.tol)
     threads: 1
+    priority: PRIORITY["dphi"]
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
@@ -108,6 +116,7 @@ rule merge_ensemble:
     input: lambda w: plan.chunks(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p))
     output: f"{R}/ensembles/merged/{{kind}}/{{system}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
     threads: 1
+    priority: PRIORITY["merge"]
     resources: mem_mb=1000, runtime=30
     log: f"{R}/logs/merge_ensemble/{{kind}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.log"
     benchmark: f"{R}/benchmarks/merge_ensemble/merged-{{kind}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
@@ -137,6 +146,7 @@ for _fig in FIGURES:
             html=report(f"{R}/{_fig}.check.html", category="checks"),
         params: **figure_data_params(_fig)
         threads: 1
+        priority: PRIORITY["data"]
         resources: mem_mb=2000, runtime=30
         log: f"{R}/logs/{_fig}_data.log"
         benchmark: f"{R}/benchmarks/{_fig}_data/{_fig}_data.tsv"
