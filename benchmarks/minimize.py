@@ -9,6 +9,12 @@ compile/cache-load time.  When the ``bench`` extra is installed (``pip install -
 LAMMPS ``min_style fire`` (``benchmarks/lammps_fire.py``: harmonic/cut, the same initial step
 dt = 0.05, ``norm max``) runs right after jamrepro on each start, best of the same number of runs,
 and the measured ratio is printed; without it the ratio is reported as unavailable.
+
+One start is one basin: from the same positions the two codes may fall into different minima
+(different energies, iteration counts differing by 2x either way), so with ``--random-starts K``
+each anchor's kind (same N, diameters and box, uniformly random positions from seeds 0..K-1)
+is also minimized K times by both, once each, and the medians and the median of the per-start
+ratios are printed.
 """
 from __future__ import annotations
 
@@ -55,9 +61,41 @@ def fire_ns_per_particle_step(p, steps=2000):
     return t / done / p.n * 1e9
 
 
+def random_starts(k, lammps_fire):
+    """Both codes on k random starts of each anchor's kind: medians of time, iterations, E/N."""
+    from jamrepro import Box, Packing, minimize
+    print(f"\nRandom starts of each anchor's kind, {k} per kind, to max|F| < 1e-12 (medians; ratio = "
+          "median over starts of LAMMPS time / jamrepro time):")
+    print(f"{'kind':24} {'jamrepro s':>10} {'it':>7} {'E/N':>9} {'LAMMPS s':>9} {'it':>7} {'E/N':>9} {'ratio':>6} "
+          f"{'range':>12}")
+    for name in STARTS[1:]:
+        x0, diam, length = lammps_fire.anchor(name)
+        d = x0.shape[1]
+        ours, theirs = [], []
+        for seed in range(k):
+            x = np.random.default_rng(seed).random(x0.shape) * length
+            r = minimize(Packing(x, diam / 2, Box.cubic(length, d)), tol=1e-12, criterion="absolute")
+            ours.append((r.wall_time, r.fire_steps, r.energy / len(x)))
+            lm = lammps_fire.minimize_fire(x, diam, length)
+            theirs.append((lm["wall_s"], lm["iterations"], lm["energy"] / len(x)))
+        o, t = np.array(ours), np.array(theirs)
+        # a start that unjams (E/N -> 0 in either code) is a different task: jamrepro stops at its
+        # energy floor, LAMMPS runs on to max|F| < 1e-12; only starts jammed in both are compared
+        both = (o[:, 2] > 1e-20) & (t[:, 2] > 1e-20)
+        if not both.any():
+            print(f"{name:24} every start unjammed in one of the codes")
+            continue
+        o, t = o[both], t[both]
+        ratio = t[:, 0] / o[:, 0]
+        print(f"{name:24} {np.median(o[:, 0]):10.3f} {np.median(o[:, 1]):7.0f} {np.median(o[:, 2]):9.2e} "
+              f"{np.median(t[:, 0]):9.3f} {np.median(t[:, 1]):7.0f} {np.median(t[:, 2]):9.2e} "
+              f"{np.median(ratio):5.2f}x {ratio.min():5.2f}-{ratio.max():.2f}  ({both.sum()} of {k} jammed in both)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3, help="best of this many runs")
+    ap.add_argument("--random-starts", type=int, default=0, help="also compare on this many random starts per anchor")
     a = ap.parse_args()
     t0 = time.perf_counter()
     from jamrepro import minimize
@@ -92,6 +130,8 @@ def main():
                    if lmp and crit == "absolute" else f"{'-':>8} {'-':>9} {'n/a':>6}")
             print(f"{name:24} {label:>16} {best.wall_time:7.3f} {best.fire_steps:8d} {best.newton_steps:6d} "
                   f"{best.fmax:9.2e} {best.residual:9.2e} {best.floor:9.2e} {ref}")
+    if a.random_starts and not why_not:
+        random_starts(a.random_starts, lammps_fire)
     print("\nFIRE iteration cost (force + FIRE update, 2000 steps from the anchor start):")
     for name in ("ic_2d_N1024_phi0.8600", "ic_3d_N1000_phi0.6500"):
         ns = min(fire_ns_per_particle_step(load(name)) for _ in range(a.repeat))

@@ -38,3 +38,28 @@ def test_quench_below_jamming_is_unjammed():
     res = quench(128, 3, 0.55, seed=0)
     # "zero" is the documented energy_zero: (1/alpha) (1e-11)^alpha per particle
     assert not res.jammed and res.energy / 128 < 0.5 * 1e-22
+
+
+def test_harmonic_search_is_fire_only_and_lands_in_the_band():
+    """Issue 12: harmonic phi_c searches run no Newton step; the band packing is still converged
+    to the search's tolerance (relative residual <= max(tol, 10 floor))."""
+    jam = find_phi_c(random_packing(128, 2, 0.86, 3))
+    assert jam.newton_steps == 0 and jam.in_band
+    r = jam.result
+    assert r.converged and r.jammed and r.residual <= r.target
+    hertz = find_phi_c(random_packing(64, 2, 0.86, 3, alpha=2.5))
+    assert hertz.newton_steps > 0 and hertz.in_band         # nonlinear contacts keep the polish
+
+
+def test_fire_only_search_finds_the_same_phi_c_distribution(monkeypatch):
+    """FIRE-only and Newton-polished searches from the same 24 starts (2D N = 64): most seeds
+    end in the same basin (phi_c equal to 1e-9), and the means agree within their standard error
+    (the two ensembles are the same distribution, not the same bits)."""
+    import jamrepro.protocols.jamming as jamming
+    starts = [random_packing(64, 2, 0.86, seed) for seed in range(24)]
+    fire_only = np.array([find_phi_c(s).phi_c for s in starts])
+    monkeypatch.setattr(jamming, "SEARCH_NEWTON", True)
+    polished = np.array([find_phi_c(s).phi_c for s in starts])
+    assert np.mean(np.abs(fire_only - polished) < 1e-9) >= 0.75
+    sem = np.std(polished, ddof=1) / np.sqrt(len(starts))
+    assert abs(fire_only.mean() - polished.mean()) < 2 * sem

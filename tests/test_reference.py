@@ -4,7 +4,10 @@ tests/data/make_reference.py wrote at commit fc54a13 (before the refactor).
 
 One count may differ, and only downward: the FIRE steps of the phi_c search, whose bracketing
 trials stop as soon as their energy is below the band (issue 12) instead of creeping on to two
-decades below it; every trial ends on the same side of the band, so the packings are the same."""
+decades below it; every trial ends on the same side of the band, so the packings are the same.
+The phi_c search's minimizations are Newton-polished here as they were then
+(``jamming.SEARCH_NEWTON = True``); the default since issue 12 (FIRE only for harmonic contacts)
+lands some seeds in other basins and is checked statistically in tests/test_protocols.py."""
 import importlib.util
 from pathlib import Path
 
@@ -15,6 +18,12 @@ DATA = Path(__file__).parent / "data"
 spec = importlib.util.spec_from_file_location("make_reference", DATA / "make_reference.py")
 make_reference = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(make_reference)
+
+
+@pytest.fixture(autouse=True)
+def newton_in_the_search(monkeypatch):
+    import jamrepro.protocols.jamming as jamming
+    monkeypatch.setattr(jamming, "SEARCH_NEWTON", True)
 
 
 @pytest.mark.parametrize("case", make_reference.CASES, ids=lambda c: f"{c[0]}d-a{c[1]:g}-N{c[2]}-s{c[3]}")

@@ -33,6 +33,14 @@ from ..solvers.minimize import MinimizeResult, minimize
 PHI_CEILING = 0.95
 #: O'Hern et al. (2003): 1e-16 < E/N < 2e-16 (units of eps)
 ENERGY_BAND = (1e-16, 2e-16)
+#: Newton polish in the phi_c search's minimizations: None = only for nonlinear contacts (the
+#: default), True = always (the search before issue 12; tests/test_reference.py pins it).  For
+#: harmonic contacts the FIRE-only search is 24-35 % faster in 2D (N = 64, 256) and 11-27 % in
+#: 3D (N = 256, 512) (benchmarks/phic_search.py): the near-band trials sit on nearly floppy
+#: networks where a Newton step that fails to be accepted still costs a sparse factorization
+#: (3D N = 1000: 90 ms, ~1400 FIRE iterations).  Hertzian searches keep Newton: in 3D they were
+#: 50 % slower without it (FIRE's step shrinks with the stiffness k ~ delta^(1/2) near J).
+SEARCH_NEWTON = None
 
 
 def random_packing(n: int, dim: int, phi: float, seed: int, alpha: float = 2.0,
@@ -121,7 +129,8 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
         phi_step: phi increment while compressing an unjammed start, and the fallback step down
             from a jammed state while no unjammed phi is known (1).
         **minimize_kw: further arguments of :func:`~jamrepro.solvers.minimize.minimize`
-            (``energy_zero`` is set here, to low / 100).
+            (``energy_zero`` is set here, to low / 100; ``newton`` defaults to
+            :data:`SEARCH_NEWTON`'s rule: FIRE only for linear contacts).
     Returns: the :class:`JammingResult` (band packing, phi_c, phi_band, cost of the search);
         RuntimeError when no jammed state exists below phi = 0.95.
     """
@@ -130,6 +139,10 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
         raise ValueError(f"band must satisfy 0 < low < high, got {band}")
     # a trial whose energy falls two decades below the band is unjammed as far as the search is
     # concerned: stopping there spares FIRE the slow relaxation of nearly floppy states
+    first = start.packing if isinstance(start, MinimizeResult) else start
+    if "newton" not in minimize_kw:
+        minimize_kw = dict(minimize_kw, newton=SEARCH_NEWTON if SEARCH_NEWTON is not None
+                           else first.model.nonlinear(first))
     mk = dict(tol=tol, energy_zero=lo_e * 1e-2, **minimize_kw)
     mk_trial = dict(mk, energy_zero=lo_e)
     res = start if isinstance(start, MinimizeResult) else minimize(start, **mk)
