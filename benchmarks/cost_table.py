@@ -38,7 +38,7 @@ def record(cfg, rule, job):
     if not f.exists():
         return None
     t = pd.read_csv(f, sep="\t")
-    return float(t["cpu_time"].iloc[0]), float(t["max_rss"].iloc[0])
+    return plan.record_cpu_seconds(t), float(t["max_rss"].iloc[0])
 
 
 _CHUNKS = {}

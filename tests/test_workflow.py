@@ -137,7 +137,7 @@ def test_accuracy_cost_uses_benchmark_records(workflow):
     """The accuracy_cost figure turns at least three knobs, its costs come from the benchmark
     records (the phi_c packings knob at fraction 1 costs exactly the phi_c chunk jobs' CPU), and
     more packings cost proportionally more."""
-    import pandas as pd
+    from jamrepro.pipeline import plan
     ds = xr.open_dataset(ROOT / "results" / "quick" / "accuracy_cost.nc")
     dz = ds.where(ds.check == "dz_exponent", drop=True)
     assert len(set(dz.knob.values)) >= 3
@@ -146,7 +146,7 @@ def test_accuracy_cost_uses_benchmark_records(workflow):
     assert np.allclose(per, per[0], rtol=1e-12)
     full_at = (ds.check.values == "phic_width_omega") & (ds.knob.values == "packings") & (ds.setting.values == 1.0)
     full_cost = float(ds.cost.values[full_at][0])
-    cpu = sum(float(pd.read_csv(f, sep="\t")["cpu_time"].iloc[0])
+    cpu = sum(plan.record_cpu_seconds(f)
               for f in (ROOT / "results" / "quick" / "benchmarks" / "ensemble_phic").glob("phic_2d-bi_a2_N*_s*.tsv")
               if int(f.stem.split("_N")[1].split("_")[0]) in (16, 32, 64, 128, 256))
     assert full_cost == pytest.approx(cpu, rel=1e-9)

@@ -8,7 +8,6 @@ converged only) and calls the figure's analysis.  :data:`ANALYSES` maps figure -
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 from ..analysis import accuracy_cost, dos, dz_sqrt, gr, moduli, p_alpha, phic_width
 from ..analysis.published import CHARBONNEAU_2014, GAMMA_MEAN_FIELD, published
@@ -131,7 +130,7 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
     Returns: (dataset of :func:`jamrepro.analysis.accuracy_cost.analyze` with cost_per_packing (s)
         along ``ensemble``, checks).
     """
-    cpu = {plan.benchmark_job(f): float(pd.read_csv(f, sep="\t")["cpu_time"].iloc[0]) for f in context["benchmarks"]}
+    cpu = {plan.benchmark_job(f): plan.record_cpu_seconds(f) for f in context["benchmarks"]}
     cfg = dict(context["config"])
     cost, share = {}, {}
     for label, ref in refs.items():

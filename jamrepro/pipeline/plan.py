@@ -299,6 +299,25 @@ def benchmark_job(record: str) -> str:
     return record.rsplit("/", 1)[-1].removesuffix(".tsv")
 
 
+def record_cpu_seconds(record) -> float:
+    """CPU seconds of one job from its Snakemake benchmark record.
+
+    Snakemake samples a job's CPU time every 0.5 s for its first 15 s and then every 30 s, so
+    ``cpu_time`` misses whatever ran after the last sample (a 34 s phi_c chunk read 15 s where
+    /usr/bin/time measured 37 s of user time).  Every job here is single-threaded and has a
+    core of its own (``--cores 2`` runs two), so its wall time ``s`` is its CPU time; the larger
+    of the two is returned.
+
+    Args: record, path of a ``.tsv`` benchmark record or its table (pandas DataFrame).
+    Returns: seconds.
+    """
+    import pandas as pd
+    t = record if isinstance(record, pd.DataFrame) else pd.read_csv(record, sep="\t")
+    cpu = pd.to_numeric(t["cpu_time"], errors="coerce").iloc[0] if "cpu_time" in t else float("nan")
+    wall = float(t["s"].iloc[0])
+    return float(max(wall, cpu)) if cpu == cpu else wall
+
+
 def benchmark_path(config: dict, rule: str, job: str) -> str:
     """Benchmark record file of a job.
 
