@@ -179,3 +179,29 @@ def test_per_pair_reach_lists_exactly_the_pairs_within_their_own_cutoff(dim, she
     assert np.array_equal(fi[keep], pi) and np.array_equal(fj[keep], pj)
     with pytest.raises(ValueError, match="reach"):
         pair_list(p.positions, box.lengths, shear, 2 * p.radii.max(), reach=p.radii, skin=skin)
+
+
+def test_per_pair_reach_in_a_small_box_takes_the_brute_force_path():
+    """Fewer than 3 cells per dimension (N = 16): the brute-force list honours the reaches too."""
+    from jamrepro.geometry.neighbors import cell_counts, pair_list
+    p = random_packing(16, 2, 0.86, seed=4)
+    skin = 0.3
+    rc = 2 * p.radii.max() + skin
+    assert np.any(cell_counts(p.box.lengths, 0.0, rc) < 3)
+    pi, pj = pair_list(p.positions, p.box.lengths, 0.0, rc, reach=p.radii, skin=skin)
+    i, j = np.triu_indices(p.n, 1)
+    r = np.linalg.norm(p.box.displacement(p.positions[i], p.positions[j]), axis=1)
+    within = r < p.radii[i] + p.radii[j] + skin
+    assert set(zip(pi, pj)) == set(zip(i[within], j[within])) and np.sum(within) < np.sum(r < rc)
+
+
+def test_a_model_whose_reach_disagrees_with_its_cutoff_is_refused():
+    """A model derived from SPHERES with a longer range but the spheres' reaches would lose pairs."""
+    from dataclasses import replace
+
+    from jamrepro import minimize
+    from jamrepro.model.spheres import SPHERES
+    longer = replace(SPHERES, name="longer", cutoff=lambda p: 3.0 * float(p.radii.max()))
+    with pytest.raises(ValueError, match="reach"):
+        minimize(random_packing(32, 2, 0.86, seed=1), model=longer)
+    assert minimize(random_packing(32, 2, 0.86, seed=1), model=replace(longer, reach=None)).converged

@@ -4,9 +4,9 @@ Cells are built in fractional coordinates s = h^-1 x, with at least ``r_list``
 of perpendicular width each, so every pair closer than ``r_list`` lies in
 adjacent cells also under shear.  A pair is listed when it is closer than its own reach,
 reach_i + reach_j + skin (per-particle reaches: the radii of spheres), so a bidisperse or
-polydisperse list holds no pair that cannot touch before the next rebuild (in 3D about 40 %
-fewer than with the largest cutoff for all; the dropped pairs never interact, so forces are
-summed over the same contacts in the same order).  The half list (i < j) is rebuilt only when
+polydisperse list holds no pair that cannot touch before the next rebuild (the 2D bidisperse
+system: 22 % fewer pairs than with the largest cutoff for all; a monodisperse one: none fewer;
+the dropped pairs never interact, so forces are summed over the same contacts in the same order).  The half list (i < j) is rebuilt only when
 some particle has moved more than half the skin since the last build
 (:meth:`NeighborList.stale`).
 

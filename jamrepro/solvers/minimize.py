@@ -186,7 +186,13 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     q = model.coordinates(p)
     x = layout.translations(q)          # a view: FIRE and Newton move q, the list sees x
     x[:] = p.box.wrap_centered(x)       # half the rounding error of coordinates in [0, L)
-    nl = NeighborList(model.cutoff(p), skin, None if model.reach is None else model.reach(p))
+    reach = None if model.reach is None else model.reach(p)
+    if reach is not None and not np.isclose(2.0 * float(np.max(reach)), model.cutoff(p), rtol=1e-12, atol=0.0):
+        # a model derived with dataclasses.replace that changed the range but kept the reaches
+        # would silently lose pairs: the two must describe the same interaction range
+        raise ValueError(f"model {model.name!r}: 2 max(reach) = {2 * np.max(reach):.6g} must equal the "
+                         f"cutoff {model.cutoff(p):.6g} (set reach=None or both)")
+    nl = NeighborList(model.cutoff(p), skin, reach)
     newton = newton and not model.history   # Newton's trial points would advance per-pair history
 
     def rebuild():
