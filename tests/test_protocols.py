@@ -61,5 +61,22 @@ def test_fire_only_search_finds_the_same_phi_c_distribution(monkeypatch):
     monkeypatch.setattr(jamming, "SEARCH_NEWTON", True)
     polished = np.array([find_phi_c(s).phi_c for s in starts])
     assert np.mean(np.abs(fire_only - polished) < 1e-9) >= 0.75
-    sem = np.std(polished, ddof=1) / np.sqrt(len(starts))
-    assert abs(fire_only.mean() - polished.mean()) < 2 * sem
+    diff = fire_only - polished                                  # paired: same starts
+    assert abs(diff.mean()) <= 2 * diff.std(ddof=1) / np.sqrt(len(starts)) + 1e-12
+    assert 0.8 < np.std(fire_only) / np.std(polished) < 1.25    # the same spread of phi_c
+
+
+@pytest.mark.parametrize("dim,n", [(2, 32), (3, 64)])
+def test_trials_stopping_at_the_band_edge_change_no_search(monkeypatch, dim, n):
+    """Bracketing trials stop at E/N < low (issue 12) instead of low / 100: over 20 seeds each the
+    searches run the same trials and end on the same packing, to the last bit."""
+    import jamrepro.protocols.jamming as jamming
+    starts = [random_packing(n, dim, 0.86 if dim == 2 else 0.66, seed) for seed in range(20)]
+    early = [find_phi_c(s) for s in starts]
+    monkeypatch.setattr(jamming, "TRIAL_STOP", 1e-2)
+    late = [find_phi_c(s) for s in starts]
+    for a, b in zip(early, late):
+        assert a.minimizations == b.minimizations and a.phi_c == b.phi_c and a.in_band == b.in_band
+        assert np.array_equal(a.result.packing.positions, b.result.packing.positions)
+        assert a.fire_steps <= b.fire_steps
+    assert sum(a.fire_steps for a in early) < sum(b.fire_steps for b in late)   # the stop does save work

@@ -2,9 +2,9 @@
 double-double polish, moduli and modes equal, to the last bit, the reference files that
 tests/data/make_reference.py wrote at commit fc54a13 (before the refactor).
 
-One count may differ, and only downward: the FIRE steps of the phi_c search, whose bracketing
-trials stop as soon as their energy is below the band (issue 12) instead of creeping on to two
-decades below it; every trial ends on the same side of the band, so the packings are the same.
+One count differs, pinned exactly: the FIRE steps of the phi_c search, whose bracketing trials
+stop as soon as their energy is below the band (issue 12) instead of creeping on to two decades
+below it; every trial ends on the same side of the band, so the packings are the same.
 The phi_c search's minimizations are Newton-polished here as they were then
 (``jamming.SEARCH_NEWTON = True``); the default since issue 12 (FIRE only for harmonic contacts)
 lands some seeds in other basins and is checked statistically in tests/test_protocols.py."""
@@ -18,6 +18,10 @@ DATA = Path(__file__).parent / "data"
 spec = importlib.util.spec_from_file_location("make_reference", DATA / "make_reference.py")
 make_reference = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(make_reference)
+
+
+#: the one case whose phi_c search now takes fewer FIRE steps (31980 at fc54a13)
+PHIC_FIRE_STEPS_NOW = {(2, 2.5, 64, 0): 29818}
 
 
 @pytest.fixture(autouse=True)
@@ -35,8 +39,8 @@ def test_bit_identical_to_reference(case):
     for key in ref.files:
         a, b = np.asarray(now[key]), ref[key]
         assert a.shape == b.shape, key
-        if key == "phic_fire_steps":
-            assert 0 < a <= b, (key, a, b)
+        if key == "phic_fire_steps":     # the trials' earlier stop (issue 12), pinned exactly
+            assert a == PHIC_FIRE_STEPS_NOW.get(case[:4], b), (key, a, b)
             continue
         assert np.array_equal(a, b, equal_nan=True), f"{key} differs: max |diff| {np.nanmax(np.abs(a - b)):.3g}"
 

@@ -34,13 +34,17 @@ PHI_CEILING = 0.95
 #: O'Hern et al. (2003): 1e-16 < E/N < 2e-16 (units of eps)
 ENERGY_BAND = (1e-16, 2e-16)
 #: Newton polish in the phi_c search's minimizations: None = only for nonlinear contacts (the
-#: default), True = always (the search before issue 12; tests/test_reference.py pins it).  For
+#: default), True = always (the search before issue 12; tests/test_reference.py pins it),
+#: False = never.  For
 #: harmonic contacts the FIRE-only search is 24-35 % faster in 2D (N = 64, 256) and 11-27 % in
 #: 3D (N = 256, 512) (benchmarks/phic_search.py): the near-band trials sit on nearly floppy
 #: networks where a Newton step that fails to be accepted still costs a sparse factorization
 #: (3D N = 1000: 90 ms, ~1400 FIRE iterations).  Hertzian searches keep Newton: in 3D they were
 #: 50 % slower without it (FIRE's step shrinks with the stiffness k ~ delta^(1/2) near J).
 SEARCH_NEWTON = None
+#: a bracketing trial of the phi_c search stops once E/N < TRIAL_STOP * (the band's lower edge);
+#: 1e-2 was the stop before issue 12 (the same packings, more FIRE steps)
+TRIAL_STOP = 1.0
 
 
 def random_packing(n: int, dim: int, phi: float, seed: int, alpha: float = 2.0,
@@ -129,22 +133,24 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
         phi_step: phi increment while compressing an unjammed start, and the fallback step down
             from a jammed state while no unjammed phi is known (1).
         **minimize_kw: further arguments of :func:`~jamrepro.solvers.minimize.minimize`
-            (``energy_zero`` is set here, to low / 100; ``newton`` defaults to
-            :data:`SEARCH_NEWTON`'s rule: FIRE only for linear contacts).
+            (``energy_zero`` is set here: low / 100 for the start and its compressions, low for
+            the bracketing trials; ``newton`` defaults to :data:`SEARCH_NEWTON`'s rule: FIRE
+            only for linear contacts).
     Returns: the :class:`JammingResult` (band packing, phi_c, phi_band, cost of the search);
         RuntimeError when no jammed state exists below phi = 0.95.
     """
     lo_e, hi_e = band
     if not (0 < lo_e < hi_e):
         raise ValueError(f"band must satisfy 0 < low < high, got {band}")
-    # a trial whose energy falls two decades below the band is unjammed as far as the search is
-    # concerned: stopping there spares FIRE the slow relaxation of nearly floppy states
+    # the start and its compressions count as unjammed two decades below the band: stopping there
+    # spares FIRE the slow relaxation of nearly floppy states
     first = start.packing if isinstance(start, MinimizeResult) else start
     if "newton" not in minimize_kw:
+        model = minimize_kw.get("model") or first.model
         minimize_kw = dict(minimize_kw, newton=SEARCH_NEWTON if SEARCH_NEWTON is not None
-                           else first.model.nonlinear(first))
+                           else model.nonlinear(first))
     mk = dict(tol=tol, energy_zero=lo_e * 1e-2, **minimize_kw)
-    mk_trial = dict(mk, energy_zero=lo_e)
+    mk_trial = dict(mk, energy_zero=lo_e * TRIAL_STOP)
     res = start if isinstance(start, MinimizeResult) else minimize(start, **mk)
     count = 0 if isinstance(start, MinimizeResult) else 1
     steps, newton, wall = res.fire_steps, res.newton_steps, res.wall_time
@@ -174,10 +180,12 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
             guess = 0.5 * (phi_lo + phi_hi) if phi_lo > 0 else phi_hi - phi_step
         if phi_hi - phi_lo < 1e-13 * phi_hi:
             break   # bracket closed across a jump in E(phi): keep the jammed side, flagged
-        # a trial only needs to tell "above lo_e" from "at or below": it may stop as soon as its
-        # energy falls under lo_e (FIRE's energy does not climb back above its value at a
-        # lower point of the same descent), which spares the slow creep of unjamming states
-        # toward zero; jammed trials end exactly where they did with the lower stop
+        # a trial only needs to tell "above lo_e" from "at or below", so it stops as soon as its
+        # energy falls under lo_e; that spares the slow creep of unjamming states toward zero.
+        # A trial that dips under lo_e and then ends above it would be misread; FIRE's energy can
+        # rise (on steps with F.v < 0), so this is an empirical property, not a theorem: on the
+        # reference cases and 40 seeds (tests/test_protocols.py) every trial ends on the same side
+        # as with the stop at lo_e / 100, and the searches are bit-identical
         trial = minimize(hi.packing.scaled_to(guess), **mk_trial)
         count += 1
         steps, newton, wall = steps + trial.fire_steps, newton + trial.newton_steps, wall + trial.wall_time

@@ -2,7 +2,9 @@
 
 Generated once, at commit fc54a13 (the last commit before the model-seam refactor), with
 ``python tests/data/make_reference.py``; the test recomputes the same quantities with the
-current code and asserts equality to the last bit.  Not rerun by the tests.
+current code and asserts equality to the last bit.  Not rerun by the tests.  Run as a script it
+pins the phi_c search of that commit (Newton in every minimization, trials stopped at low / 100:
+``jamming.SEARCH_NEWTON``, ``jamming.TRIAL_STOP``), so the files it writes are the same.
 """
 from pathlib import Path
 
@@ -74,6 +76,8 @@ def extra_arrays():
 
 
 if __name__ == "__main__":
+    import jamrepro.protocols.jamming as jamming
+    jamming.SEARCH_NEWTON, jamming.TRIAL_STOP = True, 1e-2
     here = Path(__file__).parent
     for case in CASES:
         dim, alpha, n, seed, _ = case
