@@ -5,8 +5,8 @@
 For 2D bidisperse and 3D monodisperse packings of growing N (random starts, minimized to a
 relative residual 1e-3, i.e. a near-jammed contact network like the ones FIRE spends its
 time on), the force evaluation in ns per particle, best of ``--repeat`` rounds: the serial
-kernel (``SPHERES``), and the two-block kernel (``blocked_spheres(2)``) on one and on two numba
-threads.  It also confirms the two-block result is bit-identical on one and two threads.
+kernel (``SPHERES``'s ``flat_energy_forces``), and the two-block kernel
+(``flat_energy_forces_blocked``, what ``blocked_spheres(2)`` runs) on one and on two numba threads.  It also confirms the two-block result is bit-identical on one and two threads.
 """
 from __future__ import annotations
 

@@ -346,3 +346,17 @@ def blocked_spheres(blocks: int = 2) -> ParticleModel:
         raise ValueError(f"blocks must be >= 1, got {blocks}")
     return replace(SPHERES, name=f"soft_spheres_blocked{blocks}", force_kernel=flat_energy_forces_blocked,
                    kernel_args=lambda p, pi, pj: (sphere_params(p), pi, pj, np.empty((blocks, p.n, p.dim))))
+
+
+def force_model(n: int, dim: int, threads: int = 1) -> ParticleModel:
+    """The sphere model a job with ``threads`` cores should minimize with: :func:`blocked_spheres`
+    with two blocks where two threads pay (:data:`THREADED_MIN_N`), else the serial :data:`SPHERES`.
+
+    Args: n, particles; dim, 2 or 3; threads, cores the job may use (>= 1).
+    Returns: the ParticleModel.
+    """
+    if int(threads) < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
+    if threads >= 2 and n >= THREADED_MIN_N.get(dim, np.inf):
+        return blocked_spheres(2)
+    return SPHERES
