@@ -38,7 +38,7 @@ def record(cfg, rule, job):
     if not f.exists():
         return None
     t = pd.read_csv(f, sep="\t")
-    return plan.record_cpu_seconds(t), float(t["max_rss"].iloc[0])
+    return plan.job_seconds(t), float(t["max_rss"].iloc[0])
 
 
 _CHUNKS = {}

@@ -62,7 +62,12 @@ def fire_ns_per_particle_step(p, steps=2000):
 
 
 def random_starts(k, lammps_fire):
-    """Both codes on k random starts of each anchor's kind: medians of time, iterations, E/N."""
+    """Both codes on k random starts of each anchor's kind: medians of time, iterations, E/N.
+
+    Args: k, starts per kind (seeds 0..k-1); lammps_fire, the loaded ``lammps_fire`` module.
+    The φ = 0.86 anchor's kind is left out to keep the run short (far above jamming the two
+    codes' iteration counts from the anchor agree within 10 %).
+    """
     from jamrepro import Box, Packing, minimize
     print(f"\nRandom starts of each anchor's kind, {k} per kind, to max|F| < 1e-12 (medians; ratio = "
           "median over starts of LAMMPS time / jamrepro time):")

@@ -4,9 +4,9 @@
 
 For each system, ``--seeds`` searches from the workflow's own random starts (``find_phi_c`` as
 ``ensembles.generate`` calls it) and a table of where the minimizations and FIRE iterations go:
-the first minimization of the random start, the compressions of unjammed starts, and the
-bracketing trials split by outcome (jammed above the band, in the band, or below it: unjammed
-or under the band).  Prints the phi_c of every seed too, so two versions can be compared
+the first minimization of the random start, then every later minimization by its outcome
+(jammed above the band, in the band, or below it: unjammed or under the band; a compression of
+an unjammed start counts by its outcome too).  Prints the phi_c of every seed too, so two versions can be compared
 packing by packing.
 """
 from __future__ import annotations

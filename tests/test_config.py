@@ -121,13 +121,13 @@ def test_rule_logs_carry_the_traceback(tmp_path):
     assert "rule dz_sqrt_data failed" in text and "Traceback" in text and "KeyError: 'delta_phi'" in text
 
 
-def test_record_cpu_seconds_does_not_trust_snakemakes_sampled_cpu_time(tmp_path):
+def test_job_seconds_does_not_trust_snakemakes_sampled_cpu_time(tmp_path):
     """Snakemake samples cpu_time (every 30 s after the first 15 s): a single-threaded job's cost
     is its wall time when that is larger, and its wall time when cpu_time is NA."""
     import pandas as pd
     f = tmp_path / "job.tsv"
     pd.DataFrame({"s": [34.27], "h:m:s": ["0:00:34"], "max_rss": [231.8], "cpu_time": [15.18]}).to_csv(f, sep="\t", index=False)
-    assert plan.record_cpu_seconds(f) == 34.27
+    assert plan.job_seconds(f) == 34.27
     pd.DataFrame({"s": [0.4], "max_rss": [100.0], "cpu_time": ["NA"]}).to_csv(f, sep="\t", index=False)
-    assert plan.record_cpu_seconds(f) == 0.4
-    assert plan.record_cpu_seconds(pd.DataFrame({"s": [2.0], "cpu_time": [3.5]})) == 3.5
+    assert plan.job_seconds(f) == 0.4
+    assert plan.job_seconds(pd.DataFrame({"s": [2.0], "cpu_time": [3.5]})) == 3.5

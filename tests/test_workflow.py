@@ -146,7 +146,7 @@ def test_accuracy_cost_uses_benchmark_records(workflow):
     assert np.allclose(per, per[0], rtol=1e-12)
     full_at = (ds.check.values == "phic_width_omega") & (ds.knob.values == "packings") & (ds.setting.values == 1.0)
     full_cost = float(ds.cost.values[full_at][0])
-    cpu = sum(plan.record_cpu_seconds(f)
+    cpu = sum(plan.job_seconds(f)
               for f in (ROOT / "results" / "quick" / "benchmarks" / "ensemble_phic").glob("phic_2d-bi_a2_N*_s*.tsv")
               if int(f.stem.split("_N")[1].split("_")[0]) in (16, 32, 64, 128, 256))
     assert full_cost == pytest.approx(cpu, rel=1e-9)

@@ -130,7 +130,7 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
     Returns: (dataset of :func:`jamrepro.analysis.accuracy_cost.analyze` with cost_per_packing (s)
         along ``ensemble``, checks).
     """
-    cpu = {plan.benchmark_job(f): plan.record_cpu_seconds(f) for f in context["benchmarks"]}
+    cpu = {plan.benchmark_job(f): plan.job_seconds(f) for f in context["benchmarks"]}
     cfg = dict(context["config"])
     cost, share = {}, {}
     for label, ref in refs.items():

@@ -299,14 +299,15 @@ def benchmark_job(record: str) -> str:
     return record.rsplit("/", 1)[-1].removesuffix(".tsv")
 
 
-def record_cpu_seconds(record) -> float:
-    """CPU seconds of one job from its Snakemake benchmark record.
+def job_seconds(record) -> float:
+    """The cost of one job, in seconds, from its Snakemake benchmark record.
 
     Snakemake samples a job's CPU time every 0.5 s for its first 15 s and then every 30 s, so
     ``cpu_time`` misses whatever ran after the last sample (a 34 s phi_c chunk read 15 s where
-    /usr/bin/time measured 37 s of user time).  Every job here is single-threaded and has a
-    core of its own (``--cores 2`` runs two), so its wall time ``s`` is its CPU time; the larger
-    of the two is returned.
+    /usr/bin/time measured 37 s of user time).  Every job here is single-threaded and, under
+    ``--cores 2`` on two cores, has a core of its own, so its wall time ``s`` is its CPU time up
+    to what other load on the machine steals; the larger of the two is returned.  (On a shared
+    or oversubscribed machine this counts waiting too: it is a job's seconds, not strictly CPU.)
 
     Args: record, path of a ``.tsv`` benchmark record or its table (pandas DataFrame).
     Returns: seconds.

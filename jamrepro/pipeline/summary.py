@@ -12,7 +12,7 @@ from jamrepro.io.atomic import write_text
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
 from jamrepro.pipeline.common import setup_logging
-from jamrepro.pipeline.plan import record_cpu_seconds
+from jamrepro.pipeline.plan import job_seconds
 
 sm = snakemake  # noqa: F821
 setup_logging(sm)
@@ -21,7 +21,7 @@ rows = []
 for f in sm.input.benchmarks:
     t = pd.read_csv(f, sep="\t")
     rule = Path(f).parent.name
-    rows.append(dict(rule=rule, job=Path(f).stem, cpu_s=record_cpu_seconds(t),
+    rows.append(dict(rule=rule, job=Path(f).stem, cpu_s=job_seconds(t),
                      wall_s=float(t["s"].iloc[0]), max_rss_mb=float(t["max_rss"].iloc[0])))
 bench = pd.DataFrame(rows)
 checks = {Path(f).name.removesuffix(".check.json"): json.loads(Path(f).read_text()) for f in sm.input.checks}
