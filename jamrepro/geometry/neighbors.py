@@ -95,12 +95,17 @@ def _pairs_cells(x, L, shear, reach, skin, nc, capacity):
     noff = 3 ** d
     ci = np.empty(d, dtype=np.int64)
     cn = np.empty(d, dtype=np.int64)
-    dr = np.empty(d)
+    L0, L1 = L[0], L[1]
+    L2 = L[2] if d == 3 else 1.0
+    sL1 = shear * L[1]
     cnt = 0
     pi = np.empty(capacity, dtype=np.int64)
     pj = np.empty(capacity, dtype=np.int64)
-    for i in range(n):
-        c = cell[i]
+    # the 3^d neighbor cells of every cell, once (integer division is what a per-particle
+    # computation would spend most of its time on)
+    nbr = np.empty((ncell, noff), dtype=np.int64)
+    for c0 in range(ncell):
+        c = c0
         for a in range(d):
             ci[a] = c % nc[a]
             c //= nc[a]
@@ -112,17 +117,27 @@ def _pairs_cells(x, L, shear, reach, skin, nc, capacity):
                 oo //= 3
             for a in range(d - 1, -1, -1):
                 cc = cc * nc[a] + cn[a]
+            nbr[c0, o] = cc
+    for i in range(n):
+        for o in range(noff):
+            cc = nbr[cell[i], o]
             for t in range(start[cc], start[cc + 1]):
                 j = order[t]
                 if j <= i:
                     continue
-                # spelled out, not box.separation2: the inlined helper costs ~25 % here
-                for a in range(d):
-                    dr[a] = x[j, a] - x[i, a]
-                minimum_image(dr, L, shear)
-                r2 = 0.0
-                for a in range(d):
-                    r2 += dr[a] * dr[a]
+                # box.minimum_image spelled out in scalars (the same operations in the same
+                # order, so the same r2 to the last bit), not on a scratch array: 2x faster
+                dx = x[j, 0] - x[i, 0]
+                dy = x[j, 1] - x[i, 1]
+                ny = np.round(dy / L1)
+                dx -= sL1 * ny
+                dy -= L1 * ny
+                dx -= L0 * np.round(dx / L0)
+                r2 = 0.0 + dx * dx + dy * dy
+                if d == 3:
+                    dz = x[j, 2] - x[i, 2]
+                    dz -= L2 * np.round(dz / L2)
+                    r2 += dz * dz
                 rc = reach[i] + reach[j] + skin
                 if r2 < rc * rc:
                     if cnt < capacity:
