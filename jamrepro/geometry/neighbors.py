@@ -6,9 +6,9 @@ adjacent cells also under shear.  A pair is listed when it is closer than its ow
 reach_i + reach_j + skin (per-particle reaches: the radii of spheres), so a bidisperse or
 polydisperse list holds no pair that cannot touch before the next rebuild (the 2D bidisperse
 system: 22 % fewer pairs than with the largest cutoff for all; a monodisperse one: none fewer;
-the dropped pairs never interact, so forces are summed over the same contacts in the same order).  The half list (i < j) is rebuilt only when
-some particle has moved more than half the skin since the last build
-(:meth:`NeighborList.stale`).
+the dropped pairs never interact, so forces are summed over the same contacts in the same
+order).  The half list (i < j) is rebuilt only when some particle has moved more than half
+the skin since the last build (:meth:`NeighborList.stale`).
 
 Pair identity: every pair i < j carries the key i N + j (:func:`pair_keys`), so per-pair state
 (a tangential spring, a contact age) survives a rebuild through :func:`carry`, which moves it
@@ -95,9 +95,7 @@ def _pairs_cells(x, L, shear, reach, skin, nc, capacity):
     noff = 3 ** d
     ci = np.empty(d, dtype=np.int64)
     cn = np.empty(d, dtype=np.int64)
-    L0, L1 = L[0], L[1]
-    L2 = L[2] if d == 3 else 1.0
-    sL1 = shear * L[1]
+    dr = np.empty(d)
     cnt = 0
     pi = np.empty(capacity, dtype=np.int64)
     pj = np.empty(capacity, dtype=np.int64)
@@ -125,19 +123,12 @@ def _pairs_cells(x, L, shear, reach, skin, nc, capacity):
                 j = order[t]
                 if j <= i:
                     continue
-                # box.minimum_image spelled out in scalars (the same operations in the same
-                # order, so the same r2 to the last bit), not on a scratch array: 2x faster
-                dx = x[j, 0] - x[i, 0]
-                dy = x[j, 1] - x[i, 1]
-                ny = np.round(dy / L1)
-                dx -= sL1 * ny
-                dy -= L1 * ny
-                dx -= L0 * np.round(dx / L0)
-                r2 = 0.0 + dx * dx + dy * dy
-                if d == 3:
-                    dz = x[j, 2] - x[i, 2]
-                    dz -= L2 * np.round(dz / L2)
-                    r2 += dz * dz
+                for a in range(d):
+                    dr[a] = x[j, a] - x[i, a]
+                minimum_image(dr, L, shear)
+                r2 = 0.0
+                for a in range(d):
+                    r2 += dr[a] * dr[a]
                 rc = reach[i] + reach[j] + skin
                 if r2 < rc * rc:
                     if cnt < capacity:

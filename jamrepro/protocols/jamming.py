@@ -35,9 +35,8 @@ PHI_CEILING = 0.95
 ENERGY_BAND = (1e-16, 2e-16)
 #: Newton polish in the phi_c search's minimizations: None = only for nonlinear contacts (the
 #: default), True = always (the search before issue 12; tests/test_reference.py pins it),
-#: False = never.  For
-#: harmonic contacts the FIRE-only search is 24-35 % faster in 2D (N = 64, 256) and 11-27 % in
-#: 3D (N = 256, 512) (benchmarks/phic_search.py): the near-band trials sit on nearly floppy
+#: False = never.  For harmonic contacts the FIRE-only search is 11-35 % faster in 2D
+#: (N = 64, 256) and 11-27 % in 3D (N = 256, 512) (benchmarks/phic_search.py): the near-band trials sit on nearly floppy
 #: networks where a Newton step that fails to be accepted still costs a sparse factorization
 #: (3D N = 1000: 90 ms, ~1400 FIRE iterations).  Hertzian searches keep Newton: in 3D they were
 #: 50 % slower without it (FIRE's step shrinks with the stiffness k ~ delta^(1/2) near J).
