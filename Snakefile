@@ -38,6 +38,7 @@ wildcard_constraints:
     seed1="[0-9]+",
     tol="[0-9.e+-]+",
     kind="phic|dphi|dphi-tol[0-9.e+-]+",
+    proto="[a-z0-9_.]+",
     p="[0-9]+",
 
 
@@ -49,7 +50,7 @@ def figure_deps(fig):
 ALL_JOBS = sorted({rj for f in FIGURES for rj in plan.figure_jobs(config, f)})
 
 
-localrules: all, phic_width, dz_sqrt, gr_divergence, dos, moduli, p_alpha, accuracy_cost, summary
+localrules: all, phic_width, phic_protocols, dz_sqrt, gr_divergence, dos, moduli, p_alpha, accuracy_cost, summary
 
 
 rule all:
@@ -59,19 +60,19 @@ rule all:
 
 
 rule ensemble_phic:
-    """Random (T = infinity) starts minimized and brought to their own phi_c (O'Hern 2003)."""
-    output: f"{R}/ensembles/phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    """Random (T = infinity) starts brought to their own phi_c by the named protocol (O'Hern 2003 by default)."""
+    output: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params:
         n=lambda w: int(w.n), alpha=lambda w: float(w.alpha), seed0=lambda w: int(w.seed0),
         seed1=lambda w: int(w.seed1), dim=lambda w: SYSTEMS[w.system]["dim"],
         size_distribution=lambda w: SYSTEMS[w.system]["size_distribution"],
-        phi_start=lambda w: SYSTEMS[w.system].get("phi_start"), tol=config["tol"],
+        phi_c_protocol=lambda w: config["phi_c_protocols"][w.proto], tol=config["tol"],
     threads: 1
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
-    log: f"{R}/logs/ensemble_phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
-    benchmark: f"{R}/benchmarks/ensemble_phic/phic_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
+    log: f"{R}/logs/ensemble_phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ensemble_phic/phic_{{proto}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/ensemble_phic.py"
 
 
@@ -83,43 +84,43 @@ PRIORITY = dict(dphi=10, merge=20, data=30)
 
 rule ensemble_dphi:
     """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
-    input: f"{R}/ensembles/phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
-    output: f"{R}/ensembles/dphi/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
-    params: delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n)), tol=config["tol"]
+    input: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    output: f"{R}/ensembles/dphi/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    params: delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n), w.proto), tol=config["tol"]
     threads: 1
     priority: PRIORITY["dphi"]
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
-    log: f"{R}/logs/ensemble_dphi/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
-    benchmark: f"{R}/benchmarks/ensemble_dphi/dphi_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
+    log: f"{R}/logs/ensemble_dphi/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ensemble_dphi/dphi_{{proto}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/ensemble_dphi.py"
 
 
 rule ensemble_dphi_tol:
     """The same compressions at a looser force tolerance (the accuracy_cost figure's tolerance knob)."""
-    input: f"{R}/ensembles/phic/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
-    output: f"{R}/ensembles/dphi-tol{{tol}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    input: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    output: f"{R}/ensembles/dphi-tol{{tol}}/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=lambda w: float(w.tol)
     threads: 1
     priority: PRIORITY["dphi"]
     resources:
         mem_mb=lambda w: 500 + int(w.n) // 2,
         runtime=lambda w: 10 + int(w.n) // 20,
-    log: f"{R}/logs/ensemble_dphi_tol/{{tol}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
-    benchmark: f"{R}/benchmarks/ensemble_dphi_tol/dphi-tol{{tol}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
+    log: f"{R}/logs/ensemble_dphi_tol/{{tol}}_{{proto}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ensemble_dphi_tol/dphi-tol{{tol}}_{{proto}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/ensemble_dphi.py"
 
 
 rule merge_ensemble:
     """Chunks of one ensemble into one file, streamed chunk by chunk (never all in memory)."""
-    input: lambda w: plan.chunks(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p))
-    output: f"{R}/ensembles/merged/{{kind}}/{{system}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
+    input: lambda w: plan.chunks(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p), w.proto)
+    output: f"{R}/ensembles/merged/{{kind}}/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
     threads: 1
     priority: PRIORITY["merge"]
     resources: mem_mb=1000, runtime=30
-    log: f"{R}/logs/merge_ensemble/{{kind}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.log"
-    benchmark: f"{R}/benchmarks/merge_ensemble/merged-{{kind}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
+    log: f"{R}/logs/merge_ensemble/{{kind}}_{{proto}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.log"
+    benchmark: f"{R}/benchmarks/merge_ensemble/merged-{{kind}}_{{proto}}_{{system}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
     script: "jamrepro/pipeline/merge.py"
 
 
@@ -161,6 +162,15 @@ rule phic_width:
         png=report(f"{FIG}/phic_width.png", category="figures", caption="report/phic_width.rst"),
     log: f"{R}/logs/phic_width.log"
     script: "figures/phic_width.py"
+
+
+rule phic_protocols:
+    input: nc=f"{R}/phic_protocols.nc"
+    output:
+        pdf=f"{FIG}/phic_protocols.pdf",
+        png=report(f"{FIG}/phic_protocols.png", category="figures", caption="report/phic_protocols.rst"),
+    log: f"{R}/logs/phic_protocols.log"
+    script: "figures/phic_protocols.py"
 
 
 rule dz_sqrt:

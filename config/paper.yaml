@@ -4,9 +4,25 @@ scale: paper
 tol: 1.0e-12
 n_boot: 2000
 chunk_work: 4096
+# phi_c protocols (jamrepro.protocols.jamming.PhiCProtocol): every figure's ensembles use
+# phi_c_protocol; phic_protocols compares the named ones on the same seeds.  Names appear in paths.
+phi_c_protocol: ohern
+phi_c_protocols:
+  ohern:             {name: ohern}                                  # O'Hern 2003: from phi = 0.80 (2D) / 0.60 (3D) in 1e-3 steps halved at reversals
+  quench_decompress: {name: quench_decompress}                      # the protocol before issue 13: quench at 0.86 / 0.66, then decompress
+  quench0.84:        {name: quench_decompress, phi_start: 0.84}     # quenches from other phi above jamming (2D)
+  quench0.90:        {name: quench_decompress, phi_start: 0.90}
+  ohern_cycle:       {name: ohern, cycle_depth: 0.04}               # one decompress-recompress cycle: band -> phi_band - 0.04 -> O'Hern walk
 systems:
   2d-bi:   {dim: 2, size_distribution: bidisperse}
   3d-mono: {dim: 3, size_distribution: monodisperse}
+phic_protocols:           # review Sec. 3.1 footnote: does history matter for frictionless spheres?
+  system: 2d-bi
+  alpha: 2.0
+  packings: {64: 400, 256: 200, 1024: 100}    # N -> seeds, the same seeds for every protocol
+  protocols: [ohern, quench_decompress, quench0.84, quench0.90, ohern_cycle]
+  reference: ohern        # each other protocol is compared with it seed by seed
+  delta_phi: [1.0e-2, 1.0e-1]
 phic_width:
   alpha: 2.0
   packings:

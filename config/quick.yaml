@@ -5,9 +5,25 @@ n_boot: 1000
 # packings per ensemble job; chunks are canonical (seeds [k*C, (k+1)*C)) so every figure that
 # asks for a (system, alpha, N) ensemble shares the same files; requests round up to whole chunks
 chunk_work: 4096          # C(N) = clip(chunk_work // N, 4, 100)
+# phi_c protocols (jamrepro.protocols.jamming.PhiCProtocol): every figure's ensembles use
+# phi_c_protocol; phic_protocols compares the named ones on the same seeds.  Names appear in paths.
+phi_c_protocol: ohern
+phi_c_protocols:
+  ohern:             {name: ohern}                                  # O'Hern 2003: from phi = 0.80 (2D) / 0.60 (3D) in 1e-3 steps halved at reversals
+  quench_decompress: {name: quench_decompress}                      # the protocol before issue 13: quench at 0.86 / 0.66, then decompress
+  quench0.84:        {name: quench_decompress, phi_start: 0.84}     # quenches from other phi above jamming (2D)
+  quench0.90:        {name: quench_decompress, phi_start: 0.90}
+  ohern_cycle:       {name: ohern, cycle_depth: 0.04}               # one decompress-recompress cycle: band -> phi_band - 0.04 -> O'Hern walk
 systems:
   2d-bi:   {dim: 2, size_distribution: bidisperse}
   3d-mono: {dim: 3, size_distribution: monodisperse}
+phic_protocols:           # review Sec. 3.1 footnote: does history matter for frictionless spheres?
+  system: 2d-bi
+  alpha: 2.0
+  packings: {64: 64, 128: 64, 256: 32}    # N -> seeds, the same seeds for every protocol
+  protocols: [ohern, quench_decompress, quench0.84, quench0.90, ohern_cycle]
+  reference: ohern        # each other protocol is compared with it seed by seed
+  delta_phi: [1.0e-2, 1.0e-1]
 phic_width:
   alpha: 2.0
   packings:               # N -> packings per size

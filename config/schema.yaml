@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
-required: [scale, tol, n_boot, chunk_work, systems, phic_width, dz_sqrt, gr_divergence, dos, moduli,
+required: [scale, tol, n_boot, chunk_work, systems, phi_c_protocol, phi_c_protocols, phic_protocols, phic_width, dz_sqrt, gr_divergence, dos, moduli,
            p_alpha, accuracy_cost]
 additionalProperties: false     # a misspelt key is an error, not silently ignored
 properties:
@@ -20,8 +20,35 @@ properties:
       properties:
         dim: {type: integer, enum: [2, 3]}
         size_distribution: {type: string, enum: [bidisperse, monodisperse]}
-        phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
-                    description: "optional override of jamrepro.model.particles.PHI_START"}
+  phi_c_protocol: {type: string, pattern: "^[a-z0-9_.]+$",
+                   description: "the phi_c protocol of every figure's ensembles: a key of phi_c_protocols"}
+  phi_c_protocols:
+    type: object
+    propertyNames: {pattern: "^[a-z0-9_.]+$"}           # the Snakefile's protocol wildcard
+    additionalProperties:
+      type: object
+      required: [name]
+      additionalProperties: false
+      properties:
+        name: {type: string, enum: [ohern, quench_decompress]}
+        phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.95}
+        step: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.1}
+        cycle_depth: {type: number, minimum: 0, exclusiveMaximum: 0.2}
+  phic_protocols:
+    type: object
+    required: [system, alpha, packings, protocols, reference, delta_phi]
+    additionalProperties: false
+    properties:
+      system: {type: string}
+      alpha: {type: number, exclusiveMinimum: 1}
+      packings:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[0-9]+$"}
+        additionalProperties: {type: integer, minimum: 8}
+      protocols: {type: array, items: {type: string}, minItems: 2}
+      reference: {type: string, description: "the protocol every other one is compared with, seed by seed"}
+      delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
   gr_divergence:
     type: object
     required: [systems, delta_phi]

@@ -79,6 +79,8 @@ def parser() -> argparse.ArgumentParser:
         s.add_argument("--delta-phi", type=_delta_phi, nargs="+", default=[1e-6],
                        help="excess packing fractions above phi_c, each in (0, 1)")
         s.add_argument("--tol", type=float, default=1e-12, help="force-residual target, in (0, 1e-3]")
+        s.add_argument("--protocol", default="ohern", choices=("ohern", "quench_decompress"),
+                       help="phi_c protocol: O'Hern's walk from below jamming (default) or the quench-decompress search")
         s.add_argument("--progress", action=argparse.BooleanOptionalAction, default=sys.stderr.isatty(),
                        help="progress bar on stderr (default: when stderr is a terminal)")
     pack, ens = sub.choices["pack"], sub.choices["ensemble"]
@@ -120,7 +122,7 @@ def _check(ap: argparse.ArgumentParser, a) -> None:
 def _table(ds) -> str:
     at = ds.attrs
     rows = [f"{int(at['dimension'])}D N={ds.sizes['particle']} alpha={float(at['alpha']):g} seed={int(ds.seed[0])}: "
-            f"phi_c = {float(ds.phi_c[0]):.10f} ({float(ds.wall_time_phi_c[0]):.2f} s)"]
+            f"phi_c = {float(ds.phi_c[0]):.10f} ({float(ds.wall_time_phi_c[0]):.2f} s, protocol {at['phi_c_protocol']})"]
     rows.append(f"{'delta_phi':>10} {'phi':>12} {'P':>11} {'z':>7} {'N_c-iso':>7} {'ratt':>5} "
                 f"{'residual':>9} {'floor':>9} {'steps':>7} {'newton':>6} {'s':>6} {'conv':>4}")
     for k in range(ds.sizes["packing"]):
@@ -137,6 +139,7 @@ def _json(ds) -> str:
             "force_residual", "float64_floor", "iterations", "newton_steps", "wall_time", "converged", "jammed")
     rows = [{k: ds[k].values[i].item() for k in keys} for i in range(ds.sizes["packing"])]
     return json.dumps({"dimension": int(ds.attrs["dimension"]), "n": ds.sizes["particle"],
+                       "phi_c_protocol": json.loads(ds.attrs["phi_c_protocol_parameters"]),
                        "alpha": float(ds.attrs["alpha"]), "seed": int(ds.seed[0]), "packings": rows}, indent=2)
 
 
@@ -158,7 +161,7 @@ def main(argv=None) -> int:
     seeds = [a.seed] if a.cmd == "pack" else a.seeds
     with tqdm(total=len(seeds), unit="seed", desc=a.cmd, disable=not a.progress) as bar:
         ds = make_ensemble(a.n, a.dim, seeds, "delta_phi", a.delta_phi, a.alpha, a.size_distribution, tol=a.tol,
-                           progress=lambda done, total: bar.update(done - bar.n))
+                           progress=lambda done, total: bar.update(done - bar.n), phi_c_protocol=a.protocol)
     if a.cmd == "ensemble" or a.format == "netcdf":
         write_ensemble(ds, a.output)
         print(f"wrote {ds.sizes['packing']} packings to {a.output}")

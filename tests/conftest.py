@@ -7,13 +7,13 @@ from jamrepro.protocols.jamming import find_phi_c, random_packing
 @pytest.fixture(scope="session")
 def jammed_2d():
     """phi_c packing of a 2D N=256 bidisperse harmonic system (seed 1)."""
-    return find_phi_c(random_packing(256, 2, 0.86, 1))
+    return find_phi_c(random_packing(256, 2, 0.86, 1), "quench_decompress")
 
 
 @pytest.fixture(scope="session")
 def jammed_3d():
     """phi_c packing of a 3D N=256 monodisperse harmonic system (seed 1)."""
-    return find_phi_c(random_packing(256, 3, 0.66, 1))
+    return find_phi_c(random_packing(256, 3, 0.66, 1), "quench_decompress")
 
 
 def numerical_forces(energy, x, h=1e-6):

@@ -96,7 +96,7 @@ def test_a_users_configfile_replaces_the_default_whole(tmp_path):
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-3000:]
     out = run.stdout + run.stderr
-    assert "results/mine/ensembles/phic/2d-bi" in out and "3d-mono" not in out and "results/quick" not in out
+    assert "results/mine/ensembles/phic/ohern/2d-bi" in out and "3d-mono" not in out and "results/quick" not in out
 
 
 def test_rule_logs_carry_the_traceback(tmp_path):

@@ -54,7 +54,7 @@ def test_tiny_hertzian_overlaps_have_exact_forces():
 
 def test_hertzian_packing_at_delta_phi_1e8():
     """A Hertzian 2D packing 1e-8 above its phi_c: finite, converged to its floor, rigid."""
-    jam = find_phi_c(random_packing(128, 2, 0.86, 5, alpha=2.5))
+    jam = find_phi_c(random_packing(128, 2, 0.86, 5, alpha=2.5), "quench_decompress")
     res = compress_to(jam, 1e-8)
     assert res.converged and res.jammed
     assert np.isfinite(res.energy) and res.pressure > 0
@@ -80,7 +80,7 @@ def test_decompress_recompress_cycles_reproduce_phi_c(jammed_2d):
     phis, zs = [jammed_2d.phi_c], [contact_network(jammed_2d.result.packing).z]
     jam = jammed_2d
     for _ in range(3):
-        jam = find_phi_c(compress_to(jam, 1e-6))
+        jam = find_phi_c(compress_to(jam, 1e-6), "quench_decompress")
         phis.append(jam.phi_c)
         zs.append(contact_network(jam.result.packing).z)
     assert np.ptp(phis) < 1e-10
@@ -100,7 +100,7 @@ def test_double_double_polish_below_the_float64_floor(dim, phi0):
     confirmed by an independent 40-digit decimal recomputation; P ~ Delta phi; rigid backbone."""
     from decimal_oracle import residual_decimal
     from jamrepro.solvers.extended import polish_extended
-    jam = find_phi_c(random_packing(128, dim, phi0, 2))
+    jam = find_phi_c(random_packing(128, dim, phi0, 2), "quench_decompress")
     res = compress_to(jam, 1e-8)
     assert res.residual > 1e-9                       # float64 cannot do much better here
     ext = polish_extended(res.packing)
@@ -118,7 +118,7 @@ def test_exactly_d_zero_modes_near_J(dim, phi0):
     """Delta phi = 1e-8, rattlers removed: exactly d zero modes (translations), a clear gap above
     them, and the same count for tolerances 100x apart."""
     from jamrepro.observables.hessian import dynamical_matrix, zero_mode_count
-    res = compress_to(find_phi_c(random_packing(128, dim, phi0, 4)), 1e-8)
+    res = compress_to(find_phi_c(random_packing(128, dim, phi0, 4), "quench_decompress"), 1e-8)
     ev = np.linalg.eigvalsh(dynamical_matrix(res.packing).toarray())
     assert ev.min() > -1e-10 * ev.max()               # no negative mode beyond round-off
     assert zero_mode_count(ev, 1e-12) == zero_mode_count(ev, 1e-10) == dim

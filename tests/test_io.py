@@ -72,10 +72,10 @@ def test_failed_seed_is_skipped_and_listed(monkeypatch, tmp_path):
     import jamrepro.protocols.ensembles as gen
     real = gen.find_phi_c
 
-    def flaky(start, **kw):
+    def flaky(start, *args, **kw):
         if abs(start.positions[0, 0] - np.random.default_rng(1).random() * start.box.lengths[0]) < 1e-12:
             raise RuntimeError("forced failure for seed 1")
-        return real(start, **kw)
+        return real(start, *args, **kw)
 
     monkeypatch.setattr(gen, "find_phi_c", flaky)
     ds = ens.make_ensemble(32, 2, [0, 1, 2], "phi_c")
@@ -153,7 +153,7 @@ def test_figures_select_only_jammed_converged_packings(monkeypatch):
     ds = make_ensemble(16, 2, [0, 1, 2], "delta_phi", [1e-2])
     ds["converged"].values[0] = 0
     ds["jammed"].values[1] = 0
-    refs = {"2d-bi": EnsembleRef("dphi", "2d-bi", 2, 2.0, 16, 3, "unused.nc")}
+    refs = {"2d-bi": EnsembleRef("dphi", "2d-bi", 2, 2.0, 16, 3, "unused.nc", "ohern")}
     seen = {}
 
     def capture(name):

@@ -62,7 +62,7 @@ def test_strain_directions():
 
 @pytest.fixture(scope="module", params=[2.0, 2.5], ids=["harmonic", "hertz"])
 def packing_2d(request):
-    jam = find_phi_c(random_packing(32, 2, 0.86, 3, alpha=request.param))
+    jam = find_phi_c(random_packing(32, 2, 0.86, 3, alpha=request.param), "quench_decompress")
     return compress_to(jam, 5e-2, tol=1e-14).packing
 
 

@@ -148,7 +148,7 @@ def coupled_model(ref):
 @pytest.fixture(scope="module")
 def jammed():
     from jamrepro.protocols.jamming import find_phi_c
-    return compress_to(find_phi_c(random_packing(64, 2, 0.86, 3)), 1e-2).packing
+    return compress_to(find_phi_c(random_packing(64, 2, 0.86, 3), "quench_decompress"), 1e-2).packing
 
 
 def _rolling(p, seed=0, amplitude=1e-2):

@@ -13,7 +13,7 @@ import pytest
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
+FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
 
 # Checks that deviate from the published value at quick scale for a physical reason, with the
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.

@@ -1,10 +1,20 @@
 """A check: a measured value with its bootstrap interval against a published value.
 
+The band is published +- tolerance, with the tolerance the published error (or, where the source
+gives none, the allowance stated with the entry in :mod:`.published`) combined in quadrature with a
+systematic the analysis measured (the spread of the result over its alternative fit windows):
+tolerance = sqrt(tol_published^2 + tol_systematic^2); both parts are recorded.
+
 status:
-* ``pass``          |measured - published| <= tolerance and the 95 % interval is no wider than it;
-* ``inconclusive``  not a pass (an unbounded interval is written as null), but the 95 % interval still reaches the band published +- tolerance
-                    (too few packings, or too narrow a range, to decide);
-* ``fail``          the whole 95 % interval lies outside published +- tolerance.
+* ``pass``          the whole 95 % interval lies inside the band;
+* ``fail``          the whole 95 % interval lies outside it (or the value is not finite);
+* ``inconclusive``  the interval straddles an edge of the band, or is unbounded;
+* ``report``        kind "report": the value is recorded beside the published one, never judged.
+
+kind (from the published entry): ``published`` (a measured or predicted number of the
+literature), ``consistency`` (an identity of the contact law: it can only fail through a bug),
+``sanity`` (a geometric necessity), ``diagnostic`` (a property of the method, not of the physics),
+``report`` (a model comparison reported, not judged).
 """
 from __future__ import annotations
 
@@ -16,7 +26,22 @@ from tabulate import tabulate
 from .published import published
 
 
-def make_check(key: str, value: float, low: float, high: float, regime: dict, note: str = "") -> dict:
+def band_status(value: float, low: float, high: float, centre: float, tolerance: float) -> str:
+    """Status of an interval [low, high] against the band centre +- tolerance (module docstring).
+
+    Args: value, the estimate; low, high: its 95 % interval (+-inf where unbounded); centre,
+    tolerance: the band.  Returns: "pass", "fail" or "inconclusive".
+    """
+    lo_band, hi_band = centre - tolerance, centre + tolerance
+    if not math.isfinite(value) or high < lo_band or low > hi_band:
+        return "fail"
+    if lo_band <= low and high <= hi_band:
+        return "pass"
+    return "inconclusive"
+
+
+def make_check(key: str, value: float, low: float, high: float, regime: dict, note: str = "",
+               tol_systematic: float = 0.0, windows: list | None = None) -> dict:
     """A measured value judged against the published value ``key`` (status as in the module docstring).
 
     Args:
@@ -25,27 +50,29 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
         low, high: its 95 % interval (bootstrap); +-inf where unbounded.
         regime: where it was measured (system, dim, alpha, N, packings, fit window, rules, ...).
         note: free text (fit method, side results).
-    Returns: dict with key, quantity, measured, ci95 [low, high] (None where not finite),
-        ci_halfwidth, published, published_error, citation, status_of_published_value, tolerance,
-        tolerance_reason, deviation (measured - published), status, passed, regime and note.
+        tol_systematic: the measured systematic (>= 0), e.g. the spread over ``windows``.
+        windows: the pre-registered alternative windows and their results ([{...}, ...]), or None.
+    Returns: dict with key, kind, quantity, measured, ci95 [low, high] (None where not finite),
+        ci_halfwidth, published, published_error, citation, status_of_published_value,
+        tol_published, tol_systematic, tolerance, tolerance_reason, windows, deviation (measured -
+        published), deviation_over_error (None without a published error), status, passed,
+        regime and note.
     """
     pub = published(key)
+    if not (math.isfinite(tol_systematic) and tol_systematic >= 0):
+        raise ValueError(f"tol_systematic must be finite and >= 0, got {tol_systematic!r}")
     dev = value - pub.value
     half = 0.5 * (high - low)
-    band = (pub.value - pub.tolerance, pub.value + pub.tolerance)
-    if not math.isfinite(value):
-        status = "fail"
-    elif abs(dev) <= pub.tolerance and half <= pub.tolerance:
-        status = "pass"
-    elif high >= band[0] and low <= band[1]:
-        status = "inconclusive"
-    else:
-        status = "fail"
-    return {"key": key, "quantity": pub.quantity, "measured": value,
+    tol_pub = pub.error if pub.error is not None else pub.tolerance
+    tol = math.hypot(tol_pub, tol_systematic)
+    status = "report" if pub.kind == "report" else band_status(value, low, high, pub.value, tol)
+    return {"key": key, "kind": pub.kind, "quantity": pub.quantity, "measured": value,
             "ci95": [low if math.isfinite(low) else None, high if math.isfinite(high) else None],
             "ci_halfwidth": half if math.isfinite(half) else None, "published": pub.value, "published_error": pub.error,
             "citation": pub.citation, "status_of_published_value": pub.status,
-            "tolerance": pub.tolerance, "tolerance_reason": pub.why, "deviation": dev,
+            "tol_published": tol_pub, "tol_systematic": tol_systematic, "tolerance": tol,
+            "tolerance_reason": pub.why, "windows": windows or [], "deviation": dev,
+            "deviation_over_error": dev / pub.error if pub.error else None,
             "status": status, "passed": status == "pass", "regime": regime, "note": note}
 
 
@@ -66,7 +93,8 @@ def check_rows(checks: list[dict]) -> list[dict]:
         rows.append({"check": c["key"] + (f" ({reg['check']})" if reg.get("check") else ""),
                      "system": f"{reg.get('system', '')} alpha={reg.get('alpha', '')}",
                      "measured [95% CI]": f"{_fmt(c['measured'])} [{_fmt(c['ci95'][0])}, {_fmt(c['ci95'][1])}]",
-                     "published": pub, "tolerance": f"±{c['tolerance']:.3g}", "status": c["status"],
+                     "published": pub, "tolerance": f"±{c['tolerance']:.3g}", "kind": c.get("kind", ""),
+                     "status": c["status"],
                      "source": c["citation"], "note": c["note"]})
     return rows
 

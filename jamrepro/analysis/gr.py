@@ -6,13 +6,18 @@ the split second peak at sqrt(3) and 2.  The tail is fitted on the cumulative co
 
     Z(h) = (2 / N) #{pairs with xi < 1 + h},   Z(h) - Z(0) ~ h^(1 - gamma),
 
-far less noisy than a histogram of g(h); gamma = 1/2 is the value the review quotes.
+far less noisy than a histogram of g(h).  The tail counts gaps between non-rattlers only (a
+rattler's gaps are set by its cage, not by the jammed network) and is normalized by N', the
+non-rattlers.  Two hypotheses are tested separately on the same pre-registered h window:
+gamma = 1/2 (Silbert 2006, the value the review quotes) and the mean-field 0.41269
+(Charbonneau et al. 2014).
 """
 from __future__ import annotations
 
 import numpy as np
 import xarray as xr
 
+from ..observables.contacts import contact_network
 from ..observables.pairs import pair_distances
 from .checks import make_check
 from .fits import bootstrap, power_law
@@ -22,32 +27,35 @@ H_BINS = np.logspace(-10, 0, 41)
 
 
 def _per_packing(packings, xi_max: float):
-    """Per packing: gaps h of non-contacting pairs below xi_max, contacts per particle, and xi."""
+    """Per packing: gaps h of non-contacting non-rattler pairs below xi_max and N' (the tail), contacts
+    per particle and xi of all pairs (g(xi) and the delta peak, rattlers counted in N)."""
     out = []
     for p in packings:
         r, xi = pair_distances(p, xi_max)
-        out.append(dict(h=np.sort(xi[xi >= 1.0] - 1.0), z_contact=2.0 * np.sum(xi < 1.0) / p.n, xi=xi,
-                        n=p.n, volume=p.box.volume))
+        backbone = ~contact_network(p).is_rattler
+        _, xi_b = pair_distances(p, xi_max, among=backbone)
+        out.append(dict(h=np.sort(xi_b[xi_b >= 1.0] - 1.0), n_backbone=int(backbone.sum()),
+                        z_contact=2.0 * np.sum(xi < 1.0) / p.n, xi=xi, n=p.n, volume=p.box.volume))
     return out
 
 
 def cumulative_excess(packs, h):
-    """Z(h) - Z(0) averaged over packings: 2/N times the pairs with 0 <= xi - 1 < h.
+    """Z(h) - Z(0) averaged over packings: 2/N' times the non-rattler pairs with 0 <= xi - 1 < h.
 
     Args:
         packs: per-packing records (dicts with "h", the sorted gaps xi - 1 >= 0 of the
-            non-contacting pairs, and "n", the number of particles), as made by ``_per_packing``.
+            non-contacting non-rattler pairs, and "n_backbone", N'), as made by ``_per_packing``.
         h: (H,) gaps xi - 1 (1).
     Returns: (H,) Z(h) - Z(0) (1).
     """
-    return np.mean([2.0 * np.searchsorted(pk["h"], h) / pk["n"] for pk in packs], axis=0)
+    return np.mean([2.0 * np.searchsorted(pk["h"], h) / pk["n_backbone"] for pk in packs], axis=0)
 
 
 def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float = 2.2):
     """g(h), g(xi), the contact weight and the fitted gamma per system (module docstring).
 
     The exponent is fitted at each system's smallest Delta phi; only 3D systems get a
-    gr_exponent check (the published value is for 3D monodisperse spheres).
+    gr_exponent_silbert and gr_exponent_mean_field check (the published values are for 3D spheres).
 
     Args:
         packings: system -> {Delta phi: [jammed Packing, ...]}.
@@ -74,7 +82,7 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
             zc.append(np.mean([pk["z_contact"] for pk in packs]))
             cum.append(cumulative_excess(packs, hc))
             # g(h): pairs per particle per unit gap, normalized by the ideal-gas density of pairs at contact
-            counts = np.mean([np.histogram(pk["h"], H_BINS)[0] * 2.0 / pk["n"] for pk in packs], axis=0)
+            counts = np.mean([np.histogram(pk["h"], H_BINS)[0] * 2.0 / pk["n_backbone"] for pk in packs], axis=0)
             rho = np.mean([pk["n"] / pk["volume"] for pk in packs])
             shell = 2 * np.pi if d == 2 else 4 * np.pi
             gh.append(counts / np.diff(H_BINS) / (rho * shell * sig ** d))
@@ -101,10 +109,11 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                 if d != 3:
                     continue    # the published exponent is for 3D monodisperse spheres (Silbert 2006);
                     # for 2D bidisperse discs the review only states "a similar divergence" in xi
-                checks.append(make_check(
-                    "gr_exponent", float(g_est), float(g_lo), float(g_hi), regime,
-                    f"fit of Z(h) - Z(0) ~ h^(1-gamma); distance to the mean-field value {GAMMA_MEAN_FIELD} "
-                    f"({CHARBONNEAU_2014}): {g_est - GAMMA_MEAN_FIELD:+.3f}"))
+                for key in ("gr_exponent_silbert", "gr_exponent_mean_field"):
+                    checks.append(make_check(
+                        key, float(g_est), float(g_lo), float(g_hi), regime,
+                        "fit of Z(h) - Z(0) ~ h^(1-gamma) over non-rattler gaps; the two hypotheses 1/2 and "
+                        f"{GAMMA_MEAN_FIELD} ({CHARBONNEAU_2014}) are judged separately"))
         parts.append(xr.Dataset(
             {"z_excess_cumulative": (("delta_phi", "h"), np.array(cum),
                                      {"long_name": "Z(h) - Z(0): pairs per particle with 0 <= xi-1 < h, times 2",

@@ -1,7 +1,9 @@
 """Published values every check is measured against: one table, with citations and tolerances.
 
 Each entry: value, error (as published; None where the source gives none), system, citation,
-tolerance (the largest |measured - published| a check accepts) and why that tolerance.
+tolerance (equal to the error where one is published; otherwise the stated allowance for a
+theoretical value, with why), and kind (``analysis.checks``: published, consistency, sanity,
+diagnostic, report).  A check widens the tolerance only by a systematic it measured.
 Status marks how the number was verified (``../shared/references/published_values.md``):
 V verified in a retrieved source, V-q trend verified/number from memory, M memory, M? uncertain.
 """
@@ -27,9 +29,11 @@ class Published:
         error: the published error (None where the source gives none).
         system: the systems it applies to.
         citation: the source(s).
-        tolerance: the largest |measured - published| a check accepts.
+        tolerance: the published error, or where none is published the allowance of a
+            theoretical value (before the measured systematic is combined with it).
         why: the reason for that tolerance.
         status: how the number was verified (V, V-q, M, M?; module docstring).
+        kind: "published", "consistency", "sanity", "diagnostic" or "report" (``analysis.checks``).
     """
 
     key: str
@@ -41,46 +45,62 @@ class Published:
     tolerance: float
     why: str
     status: str
+    kind: str = "published"
 
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
+        if self.error is not None and self.tolerance != self.error:
+            raise ValueError(f"{self.key}: with a published error the tolerance is that error "
+                             f"({self.error}), got {self.tolerance}")
+
+
+#: kinds of check (``analysis.checks``)
+KINDS = ("published", "consistency", "sanity", "diagnostic", "report")
 
 TABLE = {p.key: p for p in [
     Published("phic_width_omega", "Omega in W(N) ~ N^-Omega, width of P(phi_c)", 0.55, 0.03,
               "2D bidisperse and 3D monodisperse, harmonic", OHERN_2003 + "; review Sec. 3.2 quotes N^-1/2",
-              0.10, "O'Hern's 0.55 +- 0.03 and the review's 1/2 differ by 0.05; 0.10 spans both plus "
-              "the small-N corrections of a quick-scale fit over one decade in N", "M?"),
+              0.03, "published error; the review's 1/2 lies 0.05 below, a separate hypothesis", "M?"),
     Published("phi_star_3d", "phi* (N -> infinity peak of P(phi_c)), 3D monodisperse", 0.639, 0.001,
-              "3D monodisperse, harmonic", OHERN_2003, 0.005,
-              "protocol dependence of phi_J in 3D is ~0.01 (Chaudhuri et al. PRL 104, 165701 (2010)); "
-              "0.005 is half of it", "M"),
+              "3D monodisperse, harmonic, O'Hern's protocol", OHERN_2003, 0.001,
+              "published error; the protocol is O'Hern's, so no protocol allowance (Chaudhuri et al. "
+              "PRL 104, 165701 (2010): phi_J varies over ~0.01 between protocols)", "M"),
     Published("phi_star_2d", "phi* (N -> infinity peak of P(phi_c)), 2D bidisperse 1:1.4", 0.842, 0.001,
-              "2D bidisperse 1:1.4, harmonic", OHERN_2003 + "; 0.8432: Vagberg et al. PRE 83, 030303 (2011)",
-              0.005, "same protocol allowance as in 3D", "M"),
+              "2D bidisperse 1:1.4, harmonic, O'Hern's protocol",
+              OHERN_2003 + "; phi_J = 0.8432 (2D, verified): Nat. Commun. 15 (2024), doi 10.1038/s41467-024-51319-4, "
+              "Fig. 6 caption", 0.001, "published error, as in 3D", "M"),
     Published("finite_size_nu", "nu in phi* - phi_0 = A N^(-1/(nu d))", 0.71, 0.08,
-              "2D and 3D, harmonic", OHERN_2003, 0.30,
-              "Vagberg et al. (2011) find nu ~ 1 once corrections to scaling are included; the "
-              "tolerance spans 0.71 and 1.0", "M?"),
+              "2D and 3D, harmonic", OHERN_2003 + "; nu ~ 1 with corrections to scaling: Vagberg et al. PRE 83, "
+              "030303 (2011)", 0.08, "reported beside the published value: a model comparison "
+              "(0.71 without a correction to scaling against 1 with one), not a pass/fail test", "M?", "report"),
     Published("finite_size_A", "A in phi* - phi_0 = A N^(-1/(nu d))", 0.12, 0.03,
-              "2D and 3D, harmonic", OHERN_2003, 0.08,
-              "unverified prefactor (M?); +-0.08 is the published error plus the spread of nu", "M?"),
+              "2D and 3D, harmonic", OHERN_2003, 0.03, "reported with nu (its value depends on the fitted nu)",
+              "M?", "report"),
     Published("dz_exponent", "beta in Delta z = z_0 Delta phi^beta", 0.50, 0.03,
-              "2D bidisperse, 3D monodisperse; alpha = 2 and 5/2", OHERN_2003, 0.05,
-              "the published error 0.03 plus 0.02 for the finite fit range at N <= 1024", "V-q"),
+              "2D bidisperse, 3D monodisperse; alpha = 2 and 5/2", OHERN_2003, 0.03, "published error", "V-q"),
     Published("dz_prefactor_2d", "z_0 in Delta z = z_0 Delta phi^(1/2), 2D", 3.5, 0.3,
-              "2D bidisperse 1:1.4", OHERN_2003, 0.5,
-              "unverified prefactor (M?): +-15 % as the reference table recommends", "M?"),
+              "2D bidisperse 1:1.4, at O'Hern's N", OHERN_2003, 0.3, "published error (review Sec. 3.4)", "M?"),
     Published("dz_prefactor_3d", "z_0 in Delta z = z_0 Delta phi^(1/2), 3D", 7.9, 0.5,
-              "3D monodisperse", OHERN_2003, 1.2,
-              "unverified prefactor (M?): +-15 % as the reference table recommends", "M?"),
-    Published("z_c_2d", "z_c at jamming (rattlers excluded), 2D", 4.0, 0.01, "2D", OHERN_2003 +
-              "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.02,
-              "published error 0.01 plus finite-N isostaticity: z_iso(N') = 2d - 2(d-1)/N' is 0.008 "
-              "below 4 at N' = 250", "M?"),
-    Published("z_c_3d", "z_c at jamming (rattlers excluded), 3D", 6.0, 0.03, "3D", OHERN_2003 +
-              "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.05,
-              "published error 0.03 plus finite-N isostaticity: z_iso(N') is 0.016 below 6 at N' = 250",
-              "M?"),
+              "3D monodisperse, at O'Hern's N", OHERN_2003, 0.5, "published error (review Sec. 3.4)", "M?"),
+    Published("z_c_2d", "z_c at jamming (rattlers excluded), 2D, measured at O'Hern's N", 3.99, 0.01, "2D",
+              OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.01,
+              "O'Hern's measured value and error; at Delta phi = 1e-6 z sits at the isostatic count "
+              "2d - 2(d-1)/N' by construction of a minimized packing, so this confirms the contact "
+              "counting (rattler removal, backbone) rather than testing the physics", "M?"),
+    Published("z_c_3d", "z_c at jamming (rattlers excluded), 3D, measured at O'Hern's N", 5.97, 0.03, "3D",
+              OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.03,
+              "as in 2D: by construction near the isostatic count", "M?"),
 ]}
 
+HISTORY = ("review Sec. 3.1: 'for frictionless systems, we are not aware of significant differences between "
+           "packings obtained by MD and by this method' (footnote: an open question whether history never "
+           "plays a role, e.g. under repeated decompression and recompression); Chaudhuri, Berthier, Sastry, "
+           "PRL 104, 165701 (2010): phi_J depends on the protocol")
+TABLE["phic_history_shift"] = Published(
+    "phic_history_shift", "paired same-seed shift of phi_c, other protocol minus O'Hern's", 0.0, None,
+    "2D bidisperse 1:1.4 harmonic, same random seeds", HISTORY, 0.001,
+    "O'Hern's error on phi* (0.001): a history effect smaller than it would not show in the published phi_c", "V")
 
 def published(key: str) -> Published:
     """The published value named ``key``.
@@ -99,24 +119,30 @@ SILBERT_2006 = "L. E. Silbert, A. J. Liu, S. R. Nagel, PRE 73, 041304 (2006)"
 GAMMA_MEAN_FIELD = 0.41269
 CHARBONNEAU_2014 = ("P. Charbonneau, J. Kurchan, G. Parisi, P. Urbani, F. Zamponi, Nat. Commun. 5, 3725 (2014): "
                     "gamma = 0.41269")
-TABLE["gr_exponent"] = Published(
-    "gr_exponent", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))", 0.5, None,
-    "3D monodisperse harmonic, Delta phi -> 0", SILBERT_2006 + "; review Sec. 3.3", 0.10,
-    "the review quotes 1/2; the exact mean-field value 0.41269 (" + CHARBONNEAU_2014 + ") lies 0.087 "
-    "below, and finite-N, finite-Delta phi fits fall between the two (reference notes)", "V-q")
+TABLE["gr_exponent_silbert"] = Published(
+    "gr_exponent_silbert", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))", 0.5, None,
+    "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", SILBERT_2006 + "; review Sec. 3.3", 0.05,
+    "one hypothesis of two (the review's 1/2); +-0.05, half the gap to the mean-field value", "V-q")
+TABLE["gr_exponent_mean_field"] = Published(
+    "gr_exponent_mean_field", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))",
+    GAMMA_MEAN_FIELD, None, "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", CHARBONNEAU_2014, 0.05,
+    "the other hypothesis (exact in infinite dimension, found in d = 2 and 3 by later work); +-0.05", "V-q")
 
 ELLENBROEK_2006 = "W. G. Ellenbroek, E. Somfai, M. van Hecke, W. van Saarloos, PRL 97, 258001 (2006)"
 ELLENBROEK_2009 = "W. G. Ellenbroek, M. van Hecke, W. van Saarloos, PRE 80, 061307 (2009)"
 SILBERT_2005 = "L. E. Silbert, A. J. Liu, S. R. Nagel, PRL 95, 098301 (2005)"
-_MODULI_TOL = ("the issue's +-0.05 on a scaling exponent: the published exponents are exact scaling "
-               "results (P, K from the contact law; G from G ~ k Delta z)")
+_MODULI_TOL = ("+-0.05 on a scaling exponent with no published error: G ~ k Delta z is a scaling result")
+_IDENTITY_TOL = ("an identity of the contact law (P = sum f r, K and affine G from k ~ delta^(alpha-2)) on a "
+                 "fixed window: +-0.01, so only a bug or the window's own curvature can fail it")
 for _a in (1.5, 2.0, 2.5):
     for _q, _v, _what in (("P", _a - 1.0, "P ~ Delta phi^(alpha-1)"), ("K", _a - 2.0, "K ~ Delta phi^(alpha-2)"),
                           ("G", _a - 1.5, "G ~ Delta phi^(alpha-3/2)"),
                           ("G_affine", _a - 2.0, "affine G ~ Delta phi^(alpha-2)")):
+        _identity = _q != "G"
         TABLE[f"moduli_{_q}_exponent_a{_a:g}"] = Published(
             f"moduli_{_q}_exponent_a{_a:g}", f"exponent of {_what}, alpha = {_a:g}", _v, None,
-            "2D bidisperse 1:1.4", OHERN_2003 + "; review Sec. 3.5.3, Fig. 10", 0.05, _MODULI_TOL, "M")
+            "2D bidisperse 1:1.4", OHERN_2003 + "; review Sec. 3.5.3, Fig. 10", 0.01 if _identity else 0.05,
+            _IDENTITY_TOL if _identity else _MODULI_TOL, "M", "consistency" if _identity else "published")
     TABLE[f"moduli_GK_dz_slope_a{_a:g}"] = Published(
         f"moduli_GK_dz_slope_a{_a:g}", f"slope of G/K against Delta z, alpha = {_a:g}", 1.0, None,
         "2D bidisperse 1:1.4", ELLENBROEK_2006 + "; review Eq. (13)", 0.05, _MODULI_TOL, "V-q")
@@ -133,7 +159,8 @@ TABLE["dos_plateau_flatness"] = Published(
 TABLE["p_alpha_shear_peak"] = Published(
     "p_alpha_shear_peak", "position of the maximum of P(alpha) under shear near jamming (radians)",
     math.pi / 2, None, "2D Hertzian discs, z ~ 4.1", ELLENBROEK_2006 + "; review Fig. 14c",
-    0.05, "floppy-like sliding puts the peak at pi/2; 0.05 rad is 1.5 histogram bins of width pi/91", "V-q")
+    0.05, "floppy-like sliding puts the peak at pi/2; 0.05 rad is 1.5 histogram bins of width pi/91", "V-q",
+    "sanity")
 TABLE["p_alpha_width_slope"] = Published(
     "p_alpha_width_slope", "slope of the width w of the shear P(alpha) against Delta z", 1.0, None,
     "2D Hertzian discs", ELLENBROEK_2009 + "; review Eq. (15)", 0.15,
@@ -159,4 +186,4 @@ TABLE["ci_cost_slope"] = Published(
     "ci_cost_slope", "slope of log(95 % half-width) against log(CPU s) as packings are added", -0.5, None,
     "any ensemble average with independent packings", "central limit theorem (standard error ~ n^(-1/2))",
     0.15, "four points from 4 to 32 packings, each half-width itself a bootstrap estimate; small "
-    "ensembles (4 packings) understate it", "D")
+    "ensembles (4 packings) understate it", "D", "diagnostic")

@@ -84,7 +84,7 @@ def _variables(rec: PackingRecord) -> dict:
 
 def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(), alpha: float = 2.0,
                   size_distribution: str | None = None, phi_start: float | None = None,
-                  tol: float = 1e-12, band=ENERGY_BAND, progress=None) -> xr.Dataset:
+                  tol: float = 1e-12, band=ENERGY_BAND, progress=None, phi_c_protocol="ohern") -> xr.Dataset:
     """Make the packings of one ensemble (``protocols.ensembles.generate``) as a dataset.
 
     The arguments are those of :class:`~jamrepro.protocols.ensembles.EnsembleSpec`, plus ``progress``.
@@ -98,15 +98,17 @@ def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(
             every seed.
         alpha: exponent of V = (eps/alpha) delta^alpha.
         size_distribution: default by dimension (2D bidisperse, 3D monodisperse).
-        phi_start: packing fraction of the random start (default by dimension and sizes).
+        phi_start: packing fraction of the random start (default: the phi_c protocol's).
         tol: force-residual target of every minimization.
         band: O'Hern's band of E/N for phi_c (eps).
         progress: optional callable(done, total), called after each seed.
+        phi_c_protocol: a ``jamming.PhiCProtocol``, its name or its fields (default "ohern").
     Returns: the ensemble dataset (schema :data:`VARIABLES`; dimensions packing, particle, dim),
-        seeds whose phi_c search failed in its ``failed_seeds`` attribute.
+        seeds whose phi_c search failed in its ``failed_seeds`` attribute, the phi_c protocol's
+        name and parameters (JSON) in ``phi_c_protocol`` and ``phi_c_protocol_parameters``.
     """
     spec = EnsembleSpec(n, dim, tuple(seeds), protocol, tuple(values), alpha, size_distribution, phi_start,
-                        tol, tuple(band))
+                        tol, tuple(band), phi_c_protocol)
     records, failed = generate(spec, progress)
     return _dataset(records, particles.radii(spec.n, spec.size_distribution),
                     dict(spec.parameters(), failed_seeds=failed))
@@ -180,8 +182,19 @@ def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> 
         tolerance=params["tol"], seed=np.array(params["seeds"], dtype=np.int64),
         failed_seeds=np.array(params.get("failed_seeds", []), dtype=np.int64),
         energy_band=np.array(params["energy_band"]), units_note="lengths in small diameters, energies in eps",
+        phi_c_protocol=protocol_name(params),
+        phi_c_protocol_parameters=json.dumps(params.get("phi_c_protocol"), sort_keys=True),
         **provenance(params))
     return ds
+
+
+def protocol_name(params: dict) -> str:
+    """The phi_c protocol's name in an ensemble's parameters ("none" for "fixed_phi").
+
+    Args: params, the ``parameters`` of an ensemble (its JSON, parsed).  Returns: the name.
+    """
+    proto = params.get("phi_c_protocol")
+    return proto["name"] if proto else "none"
 
 
 def write_ensemble(ds: xr.Dataset, path) -> None:
@@ -236,7 +249,7 @@ def merge_chunks(paths, out) -> Path:
     Args:
         paths: the chunk files, in the order their packings are to appear (at least one).  They
             must come from one ensemble: same dimension, alpha, eps, size distribution, protocol,
-            tolerance, N and Delta phi list (else ValueError).
+            phi_c protocol and its parameters, tolerance, N and Delta phi list (else ValueError).
         out: the merged file.
     Returns: ``Path(out)``.
     """
@@ -246,7 +259,8 @@ def merge_chunks(paths, out) -> Path:
     if not paths:
         raise ValueError("merge_chunks needs at least one chunk")
     out = Path(out)
-    same = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance")
+    same = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance", "phi_c_protocol",
+            "phi_c_protocol_parameters")
     with atomic_path(out) as tmp:
         with _open_chunk(paths[0]) as first, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
             dst.set_auto_mask(False)             # raw values: NaN stays NaN, fill values are not applied
@@ -297,7 +311,7 @@ def merge_chunks(paths, out) -> Path:
 
 #: global attributes every ensemble chunk carries
 ENSEMBLE_ATTRIBUTES = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance", "parameters",
-                       "seed")
+                       "seed", "phi_c_protocol")
 
 
 def _open_chunk(path: str):

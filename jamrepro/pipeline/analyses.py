@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import accuracy_cost, dos, dz_sqrt, gr, moduli, p_alpha, phic_width
-from ..analysis.published import CHARBONNEAU_2014, GAMMA_MEAN_FIELD, published
+from ..analysis import accuracy_cost, dos, dz_sqrt, gr, moduli, p_alpha, phic_protocols, phic_width
+from ..analysis.published import published
 from ..analysis.tables import at_targets
 from ..io.ensemble import packings_by_target
 from . import plan
@@ -31,6 +31,47 @@ def phic_width_data(refs, ens, settings, n_boot, context=None):
     for label, ref in refs.items():
         by_system.setdefault(ref.system, {})[ref.n] = ens[label]
     return phic_width.analyze(by_system, n_boot=n_boot)
+
+
+def phic_protocols_data(refs, ens, settings, n_boot, context=None):
+    """Figure phic_protocols: phi_c and fixed-Delta phi ensembles of every protocol, into ``phic_protocols.analyze``.
+
+    Args:
+        refs: label -> EnsembleRef of the figure (kinds "phic" and "dphi" per protocol and N).
+        ens: label -> the lazily opened ensemble dataset.
+        settings: the ``phic_protocols`` config block: system, reference, delta_phi.
+        n_boot: bootstrap replicas.
+        context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.phic_protocols.analyze`.
+    """
+    phic, dphi = {}, {}
+    for label, ref in refs.items():
+        (phic if ref.kind == "phic" else dphi)[ref.protocol, ref.n] = ens[label]
+    return phic_protocols.analyze(phic, dphi, settings["reference"], settings["delta_phi"], n_boot=n_boot,
+                                  system=settings["system"])
+
+
+#: figures whose ensembles may come from several phi_c protocols (every other one refuses to mix)
+MIXES_PROTOCOLS = ("phic_protocols",)
+
+
+def protocol_of(fig: str, refs, ens) -> str:
+    """The one phi_c protocol of a figure's ensembles; ValueError when they mix protocols.
+
+    Args: fig, the figure; refs, label -> EnsembleRef; ens, label -> opened ensemble (its
+    ``phi_c_protocol`` attribute is what counts, the ref's name must agree with it).
+    Returns: the protocol name, or the sorted names joined by "," for :data:`MIXES_PROTOCOLS`.
+    """
+    names = set()
+    for label, ds in ens.items():
+        recorded = ds.attrs.get("phi_c_protocol")
+        if recorded is None:
+            raise ValueError(f"{refs[label].path}: no phi_c_protocol attribute (made before issue 13); rebuild it")
+        names.add(str(recorded))
+    if len(names) > 1 and fig not in MIXES_PROTOCOLS:
+        raise ValueError(f"figure {fig} would mix phi_c protocols {sorted(names)}: one figure's "
+                         "ensembles must come from one protocol")
+    return ",".join(sorted(names))
 
 
 def gr_divergence_data(refs, ens, settings, n_boot, context=None):
@@ -156,7 +197,7 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
     return data.assign_coords(ensemble=list(refs)), checks
 
 
-ANALYSES = {"phic_width": phic_width_data, "dz_sqrt": dz_sqrt_data, "gr_divergence": gr_divergence_data,
+ANALYSES = {"phic_width": phic_width_data, "phic_protocols": phic_protocols_data, "dz_sqrt": dz_sqrt_data, "gr_divergence": gr_divergence_data,
             "dos": dos_data, "moduli": moduli_data, "p_alpha": p_alpha_data, "accuracy_cost": accuracy_cost_data}
 
 #: published reference lines each figure draws: variable name -> published-table key (scalar),
@@ -164,8 +205,7 @@ ANALYSES = {"phic_width": phic_width_data, "dz_sqrt": dz_sqrt_data, "gr_divergen
 REFERENCE_LINES = {
     "phic_width": {"published_omega": "phic_width_omega", "published_nu": "finite_size_nu"},
     "dz_sqrt": {"published_beta": "dz_exponent", "published_z0": {2: "dz_prefactor_2d", 3: "dz_prefactor_3d"}},
-    "gr_divergence": {"published_gamma": "gr_exponent",
-                      "mean_field_gamma": (GAMMA_MEAN_FIELD, "exact mean-field gamma", CHARBONNEAU_2014)},
+    "gr_divergence": {"published_gamma": "gr_exponent_silbert", "mean_field_gamma": "gr_exponent_mean_field"},
 }
 
 

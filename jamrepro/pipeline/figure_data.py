@@ -7,7 +7,7 @@ from jamrepro.io.atomic import write_checks, write_text
 from jamrepro.io.ensemble import open_lazily
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
-from jamrepro.pipeline.analyses import ANALYSES, annotate
+from jamrepro.pipeline.analyses import ANALYSES, annotate, protocol_of
 from jamrepro.pipeline.common import setup
 from jamrepro.pipeline.plan import EnsembleRef
 
@@ -19,9 +19,12 @@ refs = {label: EnsembleRef.from_dict(d) for label, d in json.loads(p.groups).ite
 settings = json.loads(p.settings)      # the figure's block of the config
 context = dict(json.loads(p.context), benchmarks=list(sm.input.benchmarks))
 ens = {label: open_lazily(ref.path) for label, ref in refs.items()}
+protocol = protocol_of(p.figure, refs, ens)         # a figure never mixes phi_c protocols silently
 data, checks = ANALYSES[p.figure](refs, ens, settings, int(p.n_boot), context)
 annotate(data, p.figure, refs)
-data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale,
+for c in checks:
+    c["regime"].setdefault("phi_c_protocol", protocol)
+data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale, phi_c_protocol=protocol,
                   **provenance({"figure": p.figure, "groups": json.loads(p.groups), "settings": settings,
                                 "n_boot": p.n_boot, "scale": p.scale},
                                references=[c["citation"] for c in checks]))

@@ -5,8 +5,9 @@ the paper-scale job list can be costed without running it.
 
 Every path lies under ``results/<scale>/`` (:func:`root`), so the quick and paper scales live
 side by side in one directory and never overwrite each other's ensembles, results or records:
-  chunk   results/<scale>/ensembles/{kind}/{system}_a{alpha:g}_N{n}_s{a}-{b}.nc    (kind: phic, dphi, dphi-tol<t>)
-  merged  results/<scale>/ensembles/merged/{kind}/{system}_a{alpha:g}_N{n}_p{k}.nc (the first k seeds)
+  chunk   results/<scale>/ensembles/{kind}/{protocol}/{system}_a{alpha:g}_N{n}_s{a}-{b}.nc    (kind: phic, dphi, dphi-tol<t>)
+  merged  results/<scale>/ensembles/merged/{kind}/{protocol}/{system}_a{alpha:g}_N{n}_p{k}.nc (the first k seeds)
+(protocol: a key of ``config["phi_c_protocols"]``; every figure but phic_protocols reads ``config["phi_c_protocol"]``)
   record  results/<scale>/benchmarks/{rule}/{job}.tsv
 """
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-FIGURES = ["phic_width", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
+FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
 
 
 def root(config: dict) -> str:
@@ -59,6 +60,7 @@ class ChunkRef:
         alpha: pair-law exponent; n: number of particles N.
         seed0, seed1: the seed range.
         path: the chunk file.
+        protocol: the phi_c protocol, a key of ``config["phi_c_protocols"]``.
     """
 
     kind: str
@@ -69,6 +71,7 @@ class ChunkRef:
     seed0: int
     seed1: int
     path: str
+    protocol: str
 
     @property
     def packings(self) -> int:
@@ -81,15 +84,15 @@ class ChunkRef:
 
     @property
     def job(self) -> str:
-        """The benchmark job name, "{kind}_{file stem}"."""
-        return self.kind + "_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
+        """The benchmark job name, "{kind}_{protocol}_{file stem}"."""
+        return f"{self.kind}_{self.protocol}_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
 
     def phic(self) -> "ChunkRef":
         """The phi_c chunk of the same seeds (what a Delta phi chunk is compressed from)."""
         return replace(self, kind="phic", path=self.path.replace(f"/{self.kind}/", "/phic/"))
 
 
-def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings) -> list[ChunkRef]:
+def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None) -> list[ChunkRef]:
     """Canonical chunks covering the first ``packings`` seeds (rounded up to whole chunks).
 
     Args:
@@ -99,18 +102,21 @@ def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings) -> list
         alpha: pair-law exponent.
         n: number of particles N.
         packings: seeds wanted (the first ones).
+        protocol: a key of ``config["phi_c_protocols"]`` (default ``config["phi_c_protocol"]``).
     Returns: the :class:`ChunkRef` of each chunk, seeds [a, a + C) (file names in the module docstring).
     """
     c = chunk_size(config, n)
     dim = int(config["systems"][system]["dim"])
+    protocol = protocol or config["phi_c_protocol"]
     return [ChunkRef(kind, system, dim, float(alpha), int(n), a, a + c,
-                     f"{root(config)}/ensembles/{kind}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc")
+                     f"{root(config)}/ensembles/{kind}/{protocol}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc",
+                     protocol)
             for a in range(0, int(packings), c)]
 
 
-def chunks(config: dict, kind: str, system: str, alpha, n, packings) -> list[str]:
+def chunks(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None) -> list[str]:
     """The paths of :func:`chunk_refs` (Snakemake inputs).  Args as :func:`chunk_refs`."""
-    return [c.path for c in chunk_refs(config, kind, system, alpha, n, packings)]
+    return [c.path for c in chunk_refs(config, kind, system, alpha, n, packings, protocol)]
 
 
 @dataclass(frozen=True)
@@ -125,6 +131,7 @@ class EnsembleRef:
         n: number of particles N.
         packings: the first ``packings`` seeds (whole chunks).
         path: the merged file.
+        protocol: the phi_c protocol, a key of ``config["phi_c_protocols"]``.
     """
 
     kind: str
@@ -134,6 +141,7 @@ class EnsembleRef:
     n: int
     packings: int
     path: str
+    protocol: str
 
     @classmethod
     def from_dict(cls, d: dict) -> "EnsembleRef":
@@ -147,15 +155,15 @@ class EnsembleRef:
 
     @property
     def job(self) -> str:
-        """The benchmark job name of the merge, "merged-{kind}_{file stem}"."""
-        return "merged-" + self.kind + "_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
+        """The benchmark job name of the merge, "merged-{kind}_{protocol}_{file stem}"."""
+        return f"merged-{self.kind}_{self.protocol}_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
 
     def chunks(self, config: dict) -> list[ChunkRef]:
         """The chunks merged into this ensemble."""
-        return chunk_refs(config, self.kind, self.system, self.alpha, self.n, self.packings)
+        return chunk_refs(config, self.kind, self.system, self.alpha, self.n, self.packings, self.protocol)
 
 
-def merged(config: dict, kind: str, system: str, alpha, n, packings) -> EnsembleRef:
+def merged(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None) -> EnsembleRef:
     """The :class:`EnsembleRef` of the first ``packings`` seeds of an ensemble (whole chunks).
 
     Args:
@@ -165,24 +173,34 @@ def merged(config: dict, kind: str, system: str, alpha, n, packings) -> Ensemble
         alpha: pair-law exponent.
         n: number of particles N.
         packings: seeds wanted (rounded up to whole chunks).
+        protocol: a key of ``config["phi_c_protocols"]`` (default ``config["phi_c_protocol"]``).
     Returns: the EnsembleRef (path ``results/<scale>/ensembles/merged/...``, see the module docstring).
     """
     k = covered(config, n, packings)
-    path = f"{root(config)}/ensembles/merged/{kind}/{system}_a{float(alpha):g}_N{int(n)}_p{k}.nc"
-    return EnsembleRef(kind, system, int(config["systems"][system]["dim"]), float(alpha), int(n), k, path)
+    protocol = protocol or config["phi_c_protocol"]
+    path = f"{root(config)}/ensembles/merged/{kind}/{protocol}/{system}_a{float(alpha):g}_N{int(n)}_p{k}.nc"
+    return EnsembleRef(kind, system, int(config["systems"][system]["dim"]), float(alpha), int(n), k, path, protocol)
 
 
-def ladder(config: dict, system: str, alpha: float, n: int) -> list[float]:
-    """The Delta phi values some figure needs from the (system, alpha, N) ensemble, and no others.
+def ladder(config: dict, system: str, alpha: float, n: int, protocol: str | None = None) -> list[float]:
+    """The Delta phi values some figure needs from the (system, alpha, N, protocol) ensemble, and no others.
 
     Args:
         config: the workflow config.
         system: a key of ``config["systems"]``.
         alpha: pair-law exponent.
         n: number of particles N.
+        protocol: a key of ``config["phi_c_protocols"]`` (default ``config["phi_c_protocol"]``).
     Returns: the sorted Delta phi (1); empty when no figure reads this ensemble.
     """
     need = set()
+    pp = config["phic_protocols"]
+    protocol = protocol or config["phi_c_protocol"]
+    if protocol in pp["protocols"] and system == pp["system"] and alpha == pp["alpha"] \
+            and n in {int(k) for k in pp["packings"]}:
+        need |= set(pp["delta_phi"])
+    if protocol != config["phi_c_protocol"]:
+        return sorted(need)        # every other figure reads the default protocol's ensembles
     dz, gr, dos, mod, pa = (config[k] for k in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"))
     if alpha in dz["alphas"] and dz["systems"].get(system, {}).get("n") == n:
         need |= set(dz["delta_phi"])
@@ -217,7 +235,8 @@ def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
         config: the workflow config.
     Returns: {figure: {label: EnsembleRef}}; labels "<system>|<N>" (phic_width),
         "<system>|<alpha:g>" (dz_sqrt, moduli), "<system>" (gr_divergence, dos, p_alpha) and
-        "dz|N<n>", "dz|tol<t:.0e>", "phic|<n>", "moduli" (accuracy_cost).
+        "dz|N<n>", "dz|tol<t:.0e>", "phic|<n>", "moduli" (accuracy_cost),
+        "<protocol>|<N>|phic" and "<protocol>|<N>|dphi" (phic_protocols).
     """
     def m(kind, s, a, n, k):
         return merged(config, kind, s, a, n, k)
@@ -233,9 +252,13 @@ def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
                 for n, k in pw["packings"][ac["phic"]["system"]].items()})
     acc["moduli"] = m("dphi", ac["moduli"]["system"], ac["moduli"]["alpha"], mod["systems"][ac["moduli"]["system"]]["n"],
                       ac["moduli"]["packings"][-1])
+    pp = config["phic_protocols"]
+    protocols = {f"{proto}|{n}|{kind}": merged(config, kind, pp["system"], pp["alpha"], n, k, proto)
+                 for proto in pp["protocols"] for n, k in pp["packings"].items() for kind in ("phic", "dphi")}
     return {
         "phic_width": {f"{s}|{n}": m("phic", s, pw["alpha"], n, k) for s, by_n in pw["packings"].items()
                        for n, k in by_n.items()},
+        "phic_protocols": protocols,
         "dz_sqrt": {f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in dz["systems"].items()
                     for a in dz["alphas"]},
         "gr_divergence": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in gr["systems"].items()},
@@ -354,6 +377,19 @@ def check_config(config: dict) -> None:
             raise ValueError(f"config: {key} must increase strictly, got {values}")
 
     need("phic_width.packings", config["phic_width"]["packings"])
+    known = set(config["phi_c_protocols"])
+    pp = config["phic_protocols"]
+    for key, names in (("phi_c_protocol", [config["phi_c_protocol"]]), ("phic_protocols.protocols", pp["protocols"]),
+                       ("phic_protocols.reference", [pp["reference"]])):
+        for name in names:
+            if name not in known:
+                raise ValueError(f"config: {key} names protocol {name!r}, which is not defined under "
+                                 f"'phi_c_protocols' (defined: {sorted(known)})")
+    if pp["reference"] not in pp["protocols"]:
+        raise ValueError(f"config: phic_protocols.reference {pp['reference']!r} must be one of phic_protocols.protocols")
+    if len(set(pp["protocols"])) != len(pp["protocols"]):
+        raise ValueError(f"config: phic_protocols.protocols repeats a name: {pp['protocols']}")
+    need("phic_protocols.system", [pp["system"]])
     for fig in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"):
         need(f"{fig}.systems", config[fig]["systems"])
         dphi = config[fig]["delta_phi"]

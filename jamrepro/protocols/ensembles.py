@@ -8,6 +8,9 @@ Protocols:
 * ``"pressure"``  every seed brought to each requested pressure;
 * ``"fixed_phi"`` the quench at ``phi_start`` alone (no phi_c search).
 
+The phi_c search follows the spec's ``phi_c_protocol`` (``jamming.PhiCProtocol``, default
+O'Hern's walk from below jamming); every dataset records its name and parameters.
+
 Each seed's random start and minimizations are deterministic: the same seed gives the same
 positions to the last bit.
 """
@@ -15,12 +18,13 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 from ..model import particles
 from ..model.potentials import check_alpha
 from ..solvers.minimize import MinimizeResult, NotConvergedError
-from .jamming import ENERGY_BAND, at_pressure, compress_packing, find_phi_c, quench, random_packing
+from .jamming import (ENERGY_BAND, PhiCProtocol, as_protocol, at_pressure, compress_packing, find_phi_c, quench,
+                      random_packing)
 
 PROTOCOLS = ("phi_c", "delta_phi", "pressure", "fixed_phi")
 log = logging.getLogger(__name__)
@@ -39,10 +43,12 @@ class EnsembleSpec:
             from every seed.
         alpha: exponent of V = (eps/alpha) delta^alpha.
         size_distribution: default by dimension (2D bidisperse, 3D monodisperse).
-        phi_start: packing fraction of the random start (default by dimension and sizes,
-            ``particles.default_phi_start``).
+        phi_start: packing fraction of the random start (default: the phi_c protocol's, O'Hern's
+            0.80 / 0.60 below jamming; "fixed_phi": ``particles.default_phi_start``).
         tol: force-residual target of every minimization (relative to the mean contact force).
         energy_band: O'Hern's band of E/N for phi_c (eps).
+        phi_c_protocol: how phi_c is found, a ``jamming.PhiCProtocol``, its name or its fields
+            (default "ohern"); stored resolved (start phi and step filled in); None for "fixed_phi".
         eps: energy scale of the pair law, fixed to 1 (not an init argument).
     """
 
@@ -56,6 +62,7 @@ class EnsembleSpec:
     phi_start: float | None = None
     tol: float = 1e-12
     energy_band: tuple = ENERGY_BAND
+    phi_c_protocol: PhiCProtocol | str | dict | None = "ohern"
     eps: float = field(default=1.0, init=False)
 
     def __post_init__(self):
@@ -75,7 +82,19 @@ class EnsembleSpec:
         set_("values", tuple(float(v) for v in self.values))
         if self.protocol in ("delta_phi", "pressure") and not self.values:
             raise ValueError(f"protocol {self.protocol!r} needs a non-empty list of values")
-        set_("phi_start", float(self.phi_start or particles.default_phi_start(self.dim, dist)))
+        if self.protocol == "fixed_phi":
+            set_("phi_c_protocol", None)
+            set_("phi_start", particles.check_phi(self.phi_start or particles.default_phi_start(self.dim, dist)))
+        else:
+            proto = as_protocol(self.phi_c_protocol if self.phi_c_protocol is not None else "ohern")
+            if self.phi_start is not None:
+                if proto.phi_start is not None and proto.phi_start != float(self.phi_start):
+                    raise ValueError(f"phi_start {self.phi_start!r} contradicts the phi_c protocol's "
+                                     f"phi_start {proto.phi_start!r}")
+                proto = replace(proto, phi_start=float(self.phi_start))
+            proto = proto.resolved(self.dim, dist)
+            set_("phi_c_protocol", proto)
+            set_("phi_start", proto.phi_start)
         set_("energy_band", tuple(float(e) for e in self.energy_band))
 
     def parameters(self) -> dict:
@@ -152,7 +171,7 @@ def generate(spec: EnsembleSpec, progress=None) -> tuple[list[PackingRecord], li
         else:
             start = random_packing(spec.n, spec.dim, spec.phi_start, seed, spec.alpha, spec.size_distribution)
             try:
-                jam = find_phi_c(start, band=spec.energy_band, tol=spec.tol)
+                jam = find_phi_c(start, spec.phi_c_protocol, band=spec.energy_band, tol=spec.tol)
             except (NotConvergedError, RuntimeError) as err:
                 # one stubborn seed must not sink a chunk of a hundred: skip it, loudly, and list it
                 log.warning("seed %d: phi_c search failed (%s); seed skipped", seed, err)

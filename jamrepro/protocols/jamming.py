@@ -1,25 +1,34 @@
 """How packings are made (O'Hern, Silbert, Liu, Nagel, PRE 68, 011306 (2003), Sec. II).
 
 (a) :func:`quench`          fixed phi: uniformly random positions (T = infinity), minimized;
-(b) :func:`find_phi_c`      phi_c of one packing: decompress/compress (affine rescaling plus
-                            re-minimization) until E/N lies in a narrow band above zero;
+(b) :func:`find_phi_c`      phi_c of one packing by a named :class:`PhiCProtocol`: compress or
+                            decompress (affine rescaling plus re-minimization) until E/N lies in
+                            O'Hern's band 1e-16 < E/N < 2e-16;
 (c) :func:`compress_to`     a packing at Delta phi = phi - phi_c above its own phi_c;
 (d) :func:`at_pressure`     a packing at a requested pressure.
 
-Root finding for (b).  Near J the energy per particle obeys E/N = c Delta phi^alpha
-and P V = alpha phi E / Delta phi (from P = -dE/dV), so every jammed state gives an
-estimate of its own distance to jamming, Delta phi ~ alpha phi E / (P V).  Each trial
-phi is that estimate shifted to the centre of the band, kept inside the bracket
-[largest unjammed phi, smallest jammed phi] and replaced by bisection when it falls
-outside.  This converges in a handful of minimizations instead of O'Hern's ~30 halvings
-and lands in the same band.  The packing fraction returned as ``phi_c`` is the band
-packing's phi minus its own Delta phi estimate (a correction of ~1e-8); ``phi_band`` is
-O'Hern's definition.
+The phi_c protocols (:data:`PHI_C_PROTOCOLS`):
+
+``"ohern"`` (the default)   O'Hern's path: a random start *below* jamming (phi = 0.80 in 2D, 0.60
+    in 3D), minimized, then compressed while E/N < 1e-16 and decompressed while E/N > 2e-16 in
+    steps of 1e-3 halved at every reversal, each step re-minimized from the previous state.  No
+    secant acceleration: jumping a jammed state straight to its own estimate of the band phi
+    cut the minimizations by a third but cost more FIRE steps (a large rescaling of a nearly
+    floppy state relaxes slowly; 2D N = 64 and 256, same phi_c to 1e-5 on every seed tried).
+``"quench_decompress"``     the protocol before issue 13: a random start *above* jamming
+    (0.86 / 0.66) quenched, then decompressed from the smallest-phi jammed state in secant jumps
+    inside a bracket [largest unjammed phi, smallest jammed phi].
+
+The secant estimate.  Near J the energy per particle obeys E/N = c Delta phi^alpha and
+P V = alpha phi E / Delta phi (from P = -dE/dV), so every jammed state gives an estimate of its
+own distance to jamming, Delta phi ~ alpha phi E / (P V), and of the phi where E/N would sit at
+the band's centre.  The packing fraction returned as ``phi_c`` is the band packing's phi minus
+its own Delta phi estimate (a correction of ~1e-8); ``phi_band`` is O'Hern's definition.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -44,6 +53,84 @@ SEARCH_NEWTON = None
 #: a bracketing trial of the phi_c search stops once E/N < TRIAL_STOP * (the band's lower edge);
 #: 1e-2 was the stop before issue 12 (the same packings, more FIRE steps)
 TRIAL_STOP = 1.0
+#: the phi_c protocols :func:`find_phi_c` knows (module docstring)
+PHI_C_PROTOCOLS = ("ohern", "quench_decompress")
+#: O'Hern's start below jamming, by dimension (2D bidisperse phi_c ~ 0.84, 3D monodisperse ~ 0.64)
+OHERN_PHI_START = {2: 0.80, 3: 0.60}
+#: first step of each protocol: O'Hern's 1e-3 (halved at reversals); the compression step of an
+#: unjammed start in the quench-decompress search
+DEFAULT_STEP = {"ohern": 1e-3, "quench_decompress": 0.01}
+
+
+@dataclass(frozen=True)
+class PhiCProtocol:
+    """A named phi_c protocol with its parameters (module docstring); datasets record both.
+
+    Args:
+        name: one of :data:`PHI_C_PROTOCOLS`.
+        phi_start: phi of the random start (None: by protocol and dimension, :meth:`start_phi`).
+        step: the first phi step (None: :data:`DEFAULT_STEP`), in (0, 0.1).
+        cycle_depth: 0, or one decompress-recompress cycle: the band packing is decompressed to
+            phi_band - cycle_depth, minimized, and brought back to the band by O'Hern's walk.
+    """
+
+    name: str = "ohern"
+    phi_start: float | None = None
+    step: float | None = None
+    cycle_depth: float = 0.0
+
+    def __post_init__(self):
+        if self.name not in PHI_C_PROTOCOLS:
+            raise ValueError(f"protocol must be one of {PHI_C_PROTOCOLS}, got {self.name!r}")
+        if self.phi_start is not None and not (np.isfinite(self.phi_start) and 0 < self.phi_start < PHI_CEILING):
+            raise ValueError(f"phi_start must lie in (0, {PHI_CEILING}), got {self.phi_start!r}")
+        if self.step is not None and not (np.isfinite(self.step) and 0 < self.step < 0.1):
+            raise ValueError(f"step must lie in (0, 0.1), got {self.step!r}")
+        if not (np.isfinite(self.cycle_depth) and 0 <= self.cycle_depth < 0.2):
+            raise ValueError(f"cycle_depth must lie in [0, 0.2), got {self.cycle_depth!r}")
+
+    @property
+    def first_step(self) -> float:
+        """The first phi step (1)."""
+        return DEFAULT_STEP[self.name] if self.step is None else float(self.step)
+
+    def start_phi(self, dim: int, size_distribution: str | None = None) -> float:
+        """phi of the random start: ``phi_start``, else O'Hern's below jamming (:data:`OHERN_PHI_START`)
+        or the quench's above it (``particles.default_phi_start``).
+
+        Args: dim, 2 or 3; size_distribution, default by dimension.  Returns: phi (1).
+        """
+        if self.phi_start is not None:
+            return float(self.phi_start)
+        if self.name == "ohern":
+            return OHERN_PHI_START[particles.check_dim(dim)]
+        return particles.default_phi_start(dim, size_distribution)
+
+    def resolved(self, dim: int, size_distribution: str | None = None) -> "PhiCProtocol":
+        """The protocol with its start and step filled in (what a dataset records)."""
+        return replace(self, phi_start=self.start_phi(dim, size_distribution), step=self.first_step)
+
+    def parameters(self) -> dict:
+        """The fields as a JSON-ready dict."""
+        return asdict(self)
+
+
+def as_protocol(protocol) -> PhiCProtocol:
+    """A :class:`PhiCProtocol` from itself, its name, or its fields (a dict, as datasets store it).
+
+    Args: protocol, a PhiCProtocol, a name of :data:`PHI_C_PROTOCOLS` or a dict of its fields.
+    Returns: the PhiCProtocol (ValueError for an unknown name or field).
+    """
+    if isinstance(protocol, PhiCProtocol):
+        return protocol
+    if isinstance(protocol, str):
+        return PhiCProtocol(protocol)
+    if isinstance(protocol, dict):
+        try:
+            return PhiCProtocol(**protocol)
+        except TypeError as err:
+            raise ValueError(f"protocol fields: {err}") from None
+    raise ValueError(f"protocol must be a PhiCProtocol, a name in {PHI_C_PROTOCOLS} or a dict, got {protocol!r}")
 
 
 def random_packing(n: int, dim: int, phi: float, seed: int, alpha: float = 2.0,
@@ -95,6 +182,7 @@ class JammingResult:
         fire_steps, newton_steps: FIRE and Newton steps, summed over them.
         wall_time: their wall time, s.
         in_band: False if the bracket closed without landing in the band.
+        protocol: the :class:`PhiCProtocol` that made it (start phi and step filled in).
     """
 
     result: MinimizeResult
@@ -105,6 +193,7 @@ class JammingResult:
     newton_steps: int
     wall_time: float
     in_band: bool
+    protocol: PhiCProtocol = None
 
 
 def delta_phi_estimate(res: MinimizeResult) -> float:
@@ -119,63 +208,137 @@ def delta_phi_estimate(res: MinimizeResult) -> float:
     return p.alpha * p.phi * res.energy / pv if pv > 0 else 0.0
 
 
-def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENERGY_BAND,
-               tol: float = 1e-12, max_minimizations: int = 80, phi_step: float = 0.01,
+class _Search:
+    """The minimizations of one phi_c search and what they cost (count, FIRE and Newton steps, s)."""
+
+    def __init__(self, limit: int):
+        self.limit, self.count, self.fire, self.newton, self.wall = limit, 0, 0, 0, 0.0
+
+    def add(self, res: MinimizeResult) -> MinimizeResult:
+        self.fire, self.newton, self.wall = self.fire + res.fire_steps, self.newton + res.newton_steps, \
+            self.wall + res.wall_time
+        return res
+
+    def run(self, packing: Packing, **kw) -> MinimizeResult:
+        if self.count >= self.limit:
+            raise RuntimeError(f"find_phi_c: no state in the energy band after {self.count} minimizations")
+        self.count += 1
+        return self.add(minimize(packing, **kw))
+
+
+def _band_guess(res: MinimizeResult, e_target: float) -> float:
+    """phi where a jammed state's E/N would be e_target, from its own Delta phi estimate (E ~ Delta phi^alpha)."""
+    dphi = delta_phi_estimate(res)
+    e = res.energy / res.packing.n
+    if dphi <= 0 or e <= 0:
+        return -1.0
+    return res.packing.phi - dphi + dphi * (e_target / e) ** (1.0 / res.packing.alpha)
+
+
+def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "ohern",
+               band: tuple[float, float] = ENERGY_BAND, tol: float = 1e-12, max_minimizations: int = 400,
                **minimize_kw) -> JammingResult:
-    """Protocol (b): phi_c of one packing by bracketing on phi with affine rescaling.
+    """Protocol (b): phi_c of one packing by a named phi_c protocol (module docstring).
 
     Args:
-        start: a packing (minimized here) or an already minimized result.
+        start: a packing (minimized here) at the protocol's start phi, or an already minimized result.
+        protocol: a :class:`PhiCProtocol` or its name ("ohern" default, "quench_decompress").
         band: (low, high) of E/N, eps, with 0 < low < high.
         tol: force-residual target of every minimization.
-        max_minimizations: limit of the bracketing (RuntimeError beyond it).
-        phi_step: phi increment while compressing an unjammed start, and the fallback step down
-            from a jammed state while no unjammed phi is known (1).
+        max_minimizations: limit of the whole search (RuntimeError beyond it).
         **minimize_kw: further arguments of :func:`~jamrepro.solvers.minimize.minimize`
-            (``energy_zero`` is set here: low / 100 for the start and its compressions, low for
-            the bracketing trials; ``newton`` defaults to :data:`SEARCH_NEWTON`'s rule: FIRE
-            only for linear contacts).
+            (``energy_zero`` is set here; ``newton`` defaults to :data:`SEARCH_NEWTON`'s rule:
+            FIRE only for linear contacts).
     Returns: the :class:`JammingResult` (band packing, phi_c, phi_band, cost of the search);
         RuntimeError when no jammed state exists below phi = 0.95.
     """
+    proto = as_protocol(protocol)
     lo_e, hi_e = band
     if not (0 < lo_e < hi_e):
         raise ValueError(f"band must satisfy 0 < low < high, got {band}")
-    # the start and its compressions count as unjammed two decades below the band: stopping there
-    # spares FIRE the slow relaxation of nearly floppy states
     first = start.packing if isinstance(start, MinimizeResult) else start
     if "newton" not in minimize_kw:
         model = minimize_kw.get("model") or first.model
         minimize_kw = dict(minimize_kw, newton=SEARCH_NEWTON if SEARCH_NEWTON is not None
                            else model.nonlinear(first))
-    mk = dict(tol=tol, energy_zero=lo_e * 1e-2, **minimize_kw)
-    mk_trial = dict(mk, energy_zero=lo_e * TRIAL_STOP)
-    res = start if isinstance(start, MinimizeResult) else minimize(start, **mk)
-    count = 0 if isinstance(start, MinimizeResult) else 1
-    steps, newton, wall = res.fire_steps, res.newton_steps, res.wall_time
+    # a state counts as unjammed once E/N falls under the band (O'Hern's criterion); the
+    # quench-decompress start and its compressions relax two decades further (the search before
+    # issue 13, kept to the bit)
+    mk_trial = dict(tol=tol, energy_zero=lo_e * TRIAL_STOP, **minimize_kw)
+    search = _Search(max_minimizations)
+    if proto.name == "ohern":
+        res = search.add(start) if isinstance(start, MinimizeResult) else search.run(start, **mk_trial)
+        hi, in_band = _ohern_walk(res, proto, band, search, mk_trial)
+        if proto.cycle_depth > 0:
+            down = search.run(hi.packing.scaled_to(hi.packing.phi - proto.cycle_depth), **mk_trial)
+            hi, in_band = _ohern_walk(down, proto, band, search, mk_trial)
+    else:
+        mk = dict(mk_trial, energy_zero=lo_e * 1e-2)
+        res = search.add(start) if isinstance(start, MinimizeResult) else search.run(start, **mk)
+        hi, in_band = _quench_decompress(res, proto, band, search, mk, mk_trial)
+        if proto.cycle_depth > 0:
+            down = search.run(hi.packing.scaled_to(hi.packing.phi - proto.cycle_depth), **mk_trial)
+            hi, in_band = _ohern_walk(down, proto, band, search, mk_trial)
+    phi_band = hi.packing.phi
+    return JammingResult(hi, phi_band - delta_phi_estimate(hi), phi_band, search.count, search.fire, search.newton,
+                         search.wall, in_band, proto.resolved(first.dim))
+
+
+def _ohern_walk(res: MinimizeResult, proto: PhiCProtocol, band, search: _Search, mk: dict):
+    """O'Hern's compress/decompress walk from a minimized state; returns (band state, in_band).
+
+    Compress while E/N <= low, decompress while E/N >= high, by a step halved at every reversal,
+    each trial minimized from the previous state.  Ends flagged (in_band False) on the last
+    jammed state once the step falls below 1e-13 phi (a jump in E(phi) across the band).
+    """
+    lo_e, hi_e = band
     n = res.packing.n
+    step, direction = proto.first_step, 0
+    last_jammed = None
+    while True:
+        e = res.energy / n
+        if lo_e < e < hi_e:
+            return res, True
+        want = 1 if e <= lo_e else -1
+        if direction and want != direction:
+            step *= 0.5
+        direction = want
+        phi = res.packing.phi
+        if want < 0:
+            last_jammed = res
+        if last_jammed is not None and step < 1e-13 * phi:
+            return last_jammed, False
+        if phi + step >= PHI_CEILING:
+            raise RuntimeError(f"find_phi_c: no jammed state below phi = {PHI_CEILING}")
+        res = search.run(res.packing.scaled_to(phi + want * step), **mk)
+
+
+def _quench_decompress(res: MinimizeResult, proto: PhiCProtocol, band, search: _Search, mk: dict, mk_trial: dict):
+    """The quench-decompress search from a minimized start; returns (band state, in_band).
+
+    Compresses an unjammed start in ``proto.first_step`` steps until jammed, then brackets phi
+    between the largest unjammed and the smallest jammed phi, each trial rescaled from the
+    smallest-phi jammed state to its secant estimate (bisection when that leaves the bracket).
+    """
+    lo_e, hi_e = band
+    n = res.packing.n
+    phi_step = proto.first_step
     phi_lo = 0.0
-    # compress until jammed
-    while res.energy / n <= lo_e:
+    while res.energy / n <= lo_e:          # compress until jammed
         phi_lo = max(phi_lo, res.packing.phi)
         if res.energy / n > 0 and res.jammed:
             break
         phi_new = res.packing.phi + phi_step
         if phi_new >= PHI_CEILING:
             raise RuntimeError(f"find_phi_c: no jammed state below phi = {PHI_CEILING}")
-        res = minimize(res.packing.scaled_to(phi_new), **mk)
-        count += 1
-        steps, newton, wall = steps + res.fire_steps, newton + res.newton_steps, wall + res.wall_time
+        res = search.run(res.packing.scaled_to(phi_new), **mk)
     hi = res                      # smallest-phi jammed state so far
     e_target = math.sqrt(lo_e * hi_e)
     in_band = lo_e < hi.energy / n < hi_e
     while not in_band:
-        if count >= max_minimizations:
-            raise RuntimeError(f"find_phi_c: no state in the band {band} after {count} minimizations")
         phi_hi = hi.packing.phi
-        dphi = delta_phi_estimate(hi)
-        guess = phi_hi - dphi + dphi * (e_target / (hi.energy / n)) ** (1.0 / hi.packing.alpha)
-        if not (phi_lo < guess < phi_hi) or dphi <= 0:
+        guess = _band_guess(hi, e_target)
+        if not (phi_lo < guess < phi_hi):
             guess = 0.5 * (phi_lo + phi_hi) if phi_lo > 0 else phi_hi - phi_step
         if phi_hi - phi_lo < 1e-13 * phi_hi:
             break   # bracket closed across a jump in E(phi): keep the jammed side, flagged
@@ -185,18 +348,13 @@ def find_phi_c(start: Packing | MinimizeResult, band: tuple[float, float] = ENER
         # rise (on steps with F.v < 0), so this is an empirical property, not a theorem: on the
         # reference cases and 40 seeds (tests/test_protocols.py) every trial ends on the same side
         # as with the stop at lo_e / 100, and the searches are bit-identical
-        trial = minimize(hi.packing.scaled_to(guess), **mk_trial)
-        count += 1
-        steps, newton, wall = steps + trial.fire_steps, newton + trial.newton_steps, wall + trial.wall_time
-        e = trial.energy / n
-        if e <= lo_e:
+        trial = search.run(hi.packing.scaled_to(guess), **mk_trial)
+        if trial.energy / n <= lo_e:
             phi_lo = guess
         else:
             hi = trial
-            in_band = e < hi_e
-    phi_band = hi.packing.phi
-    return JammingResult(hi, phi_band - delta_phi_estimate(hi), phi_band, count, steps, newton, wall,
-                         in_band)
+            in_band = trial.energy / n < hi_e
+    return hi, in_band
 
 
 def compress_to(jam: JammingResult, delta_phi: float, **minimize_kw) -> MinimizeResult:

@@ -2,7 +2,9 @@
 
 Generated once, at commit fc54a13 (the last commit before the model-seam refactor), with
 ``python tests/data/make_reference.py``; the test recomputes the same quantities with the
-current code and asserts equality to the last bit.  Not rerun by the tests.  Run as a script it
+current code and asserts equality to the last bit.  Not rerun by the tests.  The phi_c
+protocol of that commit is named explicitly (``"quench_decompress"``; O'Hern's walk from below
+jamming is the default since issue 13).  Run as a script it
 pins the phi_c search of that commit (Newton in every minimization, trials stopped at low / 100:
 ``jamming.SEARCH_NEWTON``, ``jamming.TRIAL_STOP``), so the files it writes are the same.
 """
@@ -20,7 +22,7 @@ DELTA_PHI = (1e-6, 1e-3, 1e-1)
 
 
 def case_arrays(dim, alpha, n, seed, phi0):
-    jam = find_phi_c(random_packing(n, dim, phi0, seed, alpha))
+    jam = find_phi_c(random_packing(n, dim, phi0, seed, alpha), "quench_decompress")
     out = {"phic_position": jam.result.packing.positions, "phi_c": jam.phi_c, "phi_band": jam.phi_band,
            "minimizations": jam.minimizations, "phic_fire_steps": jam.fire_steps}
     for k, dphi in enumerate(DELTA_PHI):
@@ -53,7 +55,7 @@ def extra_arrays():
     from jamrepro.io.netcdf import open_dataset
     from jamrepro.protocols.jamming import at_pressure
     out = {}
-    jam = find_phi_c(random_packing(64, 2, 0.86, 0))
+    jam = find_phi_c(random_packing(64, 2, 0.86, 0), "quench_decompress")
     res = at_pressure(jam, 1e-3)
     out["pressure_position"], out["pressure_value"] = res.packing.positions, res.pressure
     p = random_packing(64, 2, 0.9, 7)
@@ -66,7 +68,7 @@ def extra_arrays():
         paths = []
         for seeds in ([0, 1], [2]):
             paths.append(f"{tmp}/c{seeds[0]}.nc")
-            write_ensemble(compress_ensemble(make_ensemble(16, 2, seeds, "phi_c"), [1e-3, 1e-1]), paths[-1])
+            write_ensemble(compress_ensemble(make_ensemble(16, 2, seeds, "phi_c", phi_c_protocol="quench_decompress"), [1e-3, 1e-1]), paths[-1])
         merged = open_dataset(merge_chunks(paths, f"{tmp}/m.nc"))
         for key in ("position", "pressure", "z", "phi_c", "energy"):
             out[f"ensemble_{key}"] = merged[key].values

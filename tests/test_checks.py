@@ -1,0 +1,86 @@
+"""The pass rule of every check (issue 13) and the refusal to mix phi_c protocols."""
+import math
+
+import pytest
+
+from jamrepro.analysis.checks import band_status, make_check
+from jamrepro.analysis.published import TABLE, Published
+
+
+@pytest.mark.parametrize("low,high,status", [
+    (0.49, 0.51, "pass"),              # whole interval inside 0.5 +- 0.03
+    (0.47, 0.53, "pass"),              # touching both edges still inside
+    (0.46, 0.54, "inconclusive"),      # wider than the band: not a pass although centred
+    (0.52, 0.60, "inconclusive"),      # straddles the upper edge
+    (0.531, 0.60, "fail"),             # entirely above
+    (0.30, 0.469, "fail"),             # entirely below
+    (0.49, math.inf, "inconclusive"),  # unbounded
+])
+def test_pass_needs_the_whole_interval_inside_the_band(low, high, status):
+    assert band_status(0.5 * (low + min(high, 1.0)), low, high, 0.5, 0.03) == status
+
+
+def test_a_nonfinite_value_fails():
+    assert band_status(float("nan"), 0.4, 0.6, 0.5, 0.1) == "fail"
+
+
+def test_tolerance_is_the_published_error_combined_with_the_measured_systematic():
+    c = make_check("dz_exponent", 0.51, 0.49, 0.53, {"system": "x"}, tol_systematic=0.04,
+                   windows=[{"window": "a", "value": 0.51}, {"window": "b", "value": 0.55}])
+    assert c["tol_published"] == 0.03 and c["tol_systematic"] == 0.04
+    assert c["tolerance"] == pytest.approx(0.05)
+    assert c["status"] == "pass" and c["kind"] == "published" and len(c["windows"]) == 2
+    assert c["deviation_over_error"] == pytest.approx(0.01 / 0.03)
+    # the same interval without the systematic straddles 0.5 +- 0.03
+    assert make_check("dz_exponent", 0.52, 0.49, 0.54, {})["status"] == "inconclusive"
+    with pytest.raises(ValueError, match="tol_systematic"):
+        make_check("dz_exponent", 0.5, 0.4, 0.6, {}, tol_systematic=-1.0)
+
+
+def test_report_checks_are_never_judged():
+    c = make_check("finite_size_nu", 5.0, 4.0, 6.0, {})
+    assert c["kind"] == "report" and c["status"] == "report" and not c["passed"]
+
+
+def test_published_errors_are_the_tolerances_and_kinds_are_known():
+    for p in TABLE.values():
+        if p.error is not None:
+            assert p.tolerance == p.error, p.key
+    with pytest.raises(ValueError, match="kind"):
+        Published("x", "q", 1.0, None, "s", "c", 0.1, "w", "M", "opinion")
+    with pytest.raises(ValueError, match="tolerance is that error"):
+        Published("x", "q", 1.0, 0.1, "s", "c", 0.3, "w", "M")
+    # identities of the contact law are consistency checks at +-0.01, the shear peak a sanity check
+    assert TABLE["moduli_P_exponent_a2"].kind == "consistency" and TABLE["moduli_P_exponent_a2"].tolerance == 0.01
+    assert TABLE["moduli_G_exponent_a2"].kind == "published"
+    assert TABLE["p_alpha_shear_peak"].kind == "sanity" and TABLE["ci_cost_slope"].kind == "diagnostic"
+
+
+class _Ds:
+    def __init__(self, name):
+        self.attrs = {"phi_c_protocol": name}
+
+
+class _Ref:
+    path = "x.nc"
+
+
+def test_figures_refuse_to_mix_protocols():
+    from jamrepro.pipeline.analyses import protocol_of
+    refs = {"a": _Ref(), "b": _Ref()}
+    assert protocol_of("dz_sqrt", refs, {"a": _Ds("ohern"), "b": _Ds("ohern")}) == "ohern"
+    with pytest.raises(ValueError, match="would mix phi_c protocols"):
+        protocol_of("dz_sqrt", refs, {"a": _Ds("ohern"), "b": _Ds("quench_decompress")})
+    assert protocol_of("phic_protocols", refs, {"a": _Ds("ohern"), "b": _Ds("quench_decompress")}) == \
+        "ohern,quench_decompress"
+    with pytest.raises(ValueError, match="no phi_c_protocol"):
+        protocol_of("dz_sqrt", {"a": _Ref()}, {"a": type("D", (), {"attrs": {}})()})
+
+
+def test_merge_refuses_chunks_of_two_protocols(tmp_path):
+    from jamrepro.io.ensemble import make_ensemble, merge_chunks, write_ensemble
+    a, b = tmp_path / "a.nc", tmp_path / "b.nc"
+    write_ensemble(make_ensemble(16, 2, [0], "phi_c"), a)
+    write_ensemble(make_ensemble(16, 2, [1], "phi_c", phi_c_protocol="quench_decompress"), b)
+    with pytest.raises(ValueError, match="phi_c_protocol"):
+        merge_chunks([a, b], tmp_path / "m.nc")
