@@ -33,15 +33,32 @@ dz_sqrt:
   systems:
     2d-bi:   {n: 1024, packings: 100}
     3d-mono: {n: 512, packings: 100}
-  delta_phi: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
-  min_dphi_n2: 100.0
-  max_dphi: 0.1
+  delta_phi: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
+  min_dphi_n2: 100.0      # pre-registered window (issue 13), reason below
+  max_dphi: 1.0e-2
+  window_reason: "Delta phi N^2 >= 100: bulk scaling needs Delta phi N^2 >> 1 (Goodrich 2012); Delta phi <= 1e-2: above it the pressure-Delta phi relation itself curves"
+  alternative_windows:    # the measured systematic: the largest shift of an exponent over these
+    - {min_dphi_n2: 30.0, max_dphi: 1.0e-2, reason: "a factor ~3 lower, into the finite-size crossover"}
+    - {min_dphi_n2: 300.0, max_dphi: 1.0e-2, reason: "a factor ~3 deeper into the bulk"}
+    - {min_dphi_n2: 100.0, max_dphi: 3.0e-3, reason: "half a decade less at the upper end"}
+    - {min_dphi_n2: 100.0, max_dphi: 3.0e-2, reason: "half a decade more, into the curvature of P(Delta phi)"}
+  collapse:               # Goodrich-Liu-Nagel finite-size collapse over sizes (the dz_collapse_exponent check)
+    system: 2d-bi
+    alpha: 2.0
+    packings: {64: 100, 128: 100, 256: 100, 512: 100, 1024: 100}
+    max_dphi: 1.0e-2
+    window_reason: "all Delta phi N^2 (the crossover is what the collapse tests) up to Delta phi = 1e-2, where P(Delta phi) curves"
+    alternative_windows:
+      - {max_dphi: 3.0e-3, reason: "half a decade less at the upper end"}
+      - {max_dphi: 3.0e-2, reason: "half a decade more"}
 gr_divergence:
+  window_reason: "h from 1e-6 (100 times the smallest Delta phi: below it the gaps are set by the compression) to 1e-2 (above it the tail merges into the first-shell background)"
   systems:
     3d-mono: {n: 1024, packings: 100, h_min: 1.0e-6, h_max: 1.0e-2}
     2d-bi:   {n: 1024, packings: 16, h_min: 1.0e-6, h_max: 1.0e-2}
   delta_phi: [1.0e-4, 1.0e-6, 1.0e-8]
 dos:
+  window_reason: "Delta phi N^2 >= 100: bulk scaling of omega* needs Delta phi N^2 >> 1 (Goodrich 2012); Delta phi <= 0.1: the ladder's end"
   systems:
     3d-mono: {n: 1024, packings: 50}
   delta_phi: [1.0e-8, 1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
@@ -50,6 +67,7 @@ dos:
   min_dphi_n2: 100.0
   max_dphi: 0.1
 moduli:
+  window_reason: "G, G/K: Delta phi N^2 >= 100 (bulk, Goodrich 2012) to 0.1; P, K, G_affine: smallest Delta phi to 1e-2, where their corrections of relative order Delta phi stay below a few per cent"
   alphas: [2.0, 2.5]
   systems:
     2d-bi: {n: 1024, packings: 100}
@@ -58,6 +76,7 @@ moduli:
   max_dphi: 0.1
   affine_max_dphi: 0.01
 p_alpha:
+  window_reason: "u_par, u_perp and the width: Delta phi N^2 >= 100 (bulk, Goodrich 2012) to 0.1"
   alpha: 2.5
   systems:
     2d-bi: {n: 1024, packings: 100}

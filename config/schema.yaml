@@ -51,9 +51,10 @@ properties:
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
   gr_divergence:
     type: object
-    required: [systems, delta_phi]
+    required: [systems, delta_phi, window_reason]
     additionalProperties: false
     properties:
+      window_reason: {type: string, minLength: 20}
       systems:
         type: object
         additionalProperties:
@@ -81,7 +82,7 @@ properties:
           additionalProperties: {type: integer, minimum: 8}
   dz_sqrt:
     type: object
-    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi]
+    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, window_reason, alternative_windows, collapse]
     additionalProperties: false
     properties:
       alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
@@ -97,11 +98,46 @@ properties:
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}, minItems: 4}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
+      window_reason: {type: string, minLength: 20}
+      alternative_windows:
+        type: array
+        items:
+          type: object
+          required: [min_dphi_n2, max_dphi, reason]
+          additionalProperties: false
+          properties:
+            min_dphi_n2: {type: number, minimum: 0}
+            max_dphi: {type: number, exclusiveMinimum: 0}
+            reason: {type: string, minLength: 10}
+      collapse:
+        type: object
+        required: [system, alpha, packings, max_dphi, window_reason, alternative_windows]
+        additionalProperties: false
+        properties:
+          system: {type: string}
+          alpha: {type: number, exclusiveMinimum: 1}
+          packings:
+            type: object
+            minProperties: 2
+            propertyNames: {pattern: "^[0-9]+$"}
+            additionalProperties: {type: integer, minimum: 4}
+          max_dphi: {type: number, exclusiveMinimum: 0}
+          window_reason: {type: string, minLength: 20}
+          alternative_windows:
+            type: array
+            items:
+              type: object
+              required: [max_dphi, reason]
+              additionalProperties: false
+              properties:
+                max_dphi: {type: number, exclusiveMinimum: 0}
+                reason: {type: string, minLength: 10}
   dos:
     type: object
-    required: [systems, delta_phi, omega_range, bins_per_decade, min_dphi_n2, max_dphi]
+    required: [systems, delta_phi, omega_range, bins_per_decade, min_dphi_n2, max_dphi, window_reason]
     additionalProperties: false
     properties:
+      window_reason: {type: string, minLength: 20}
       systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
       omega_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
@@ -110,9 +146,10 @@ properties:
       max_dphi: {type: number, exclusiveMinimum: 0}
   moduli:
     type: object
-    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, affine_max_dphi]
+    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, affine_max_dphi, window_reason]
     additionalProperties: false
     properties:
+      window_reason: {type: string, minLength: 20}
       alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
       systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
@@ -121,9 +158,10 @@ properties:
       affine_max_dphi: {type: number, exclusiveMinimum: 0}
   p_alpha:
     type: object
-    required: [alpha, systems, delta_phi, z_show, min_dphi_n2, max_dphi]
+    required: [alpha, systems, delta_phi, z_show, min_dphi_n2, max_dphi, window_reason]
     additionalProperties: false
     properties:
+      window_reason: {type: string, minLength: 20}
       alpha: {type: number, exclusiveMinimum: 1}
       systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}

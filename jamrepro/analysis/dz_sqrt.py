@@ -1,21 +1,39 @@
 """Figure "dz_sqrt": excess contact number against excess packing fraction (review Fig. 7a).
 
-Delta z = z - z_c with z_c = 2d (rattlers excluded from z, included in phi), averaged over
-packings at each Delta phi, fitted as Delta z = z_0 Delta phi^beta (O'Hern et al. 2003).
-Bulk scaling needs Delta phi N^2 >> 1 (Goodrich, Liu, Nagel 2012): below that a finite
-packing sits at its finite-size isostatic count N_c = d(N'-1)+1, i.e. z_iso(N') =
-2d - 2(d-1)/N', so z - 2d turns negative.  The fit is restricted to
-Delta phi N^2 >= ``min_dphi_n2`` and the excess over the finite-size count,
-Delta z_iso = 2 (N_c - N_iso) / N', is shown beside it.
+A finite packing sits at its finite-size isostatic count N_c = d(N'-1)+1 at jamming, i.e.
+z_iso(N') = 2d - 2(d-1)/N' (Goodrich, Liu, Nagel PRL 109, 095704 (2012)), so the excess is
+measured per packing as
+
+    Delta Z = z - z_iso(N') = 2 (N_c - [d(N'-1)+1]) / N'
+
+and fitted as Delta Z = z_0 Delta phi^beta (O'Hern et al. 2003) on the pre-registered window
+Delta phi N^2 >= min_dphi_n2 (bulk scaling) and Delta phi <= max_dphi (above ~1e-2 the
+pressure-Delta phi relation itself curves), and against the pressure, Delta Z ~ p^beta_p with
+beta_p = beta / (alpha - 1).  The measured systematic of each exponent is its largest shift over
+the alternative windows that hold at least 3 points over half a decade (narrower ones are
+recorded, flagged unused).  The fit of z - 2d is kept as a diagnostic (it mixes the finite-size
+count into the exponent).
+
+The finite-size collapse (Goodrich 2012): N' Delta Z is a function of Delta phi N^2 alone when
+Delta Z ~ Delta phi^(1/2); with a general beta the scaling variable is Delta phi N^(1/beta).
+:func:`collapse_exponent` finds the beta that minimizes the scatter between sizes of
+log(N' Delta Z) against log(Delta phi N^(1/beta)); that is the dz_collapse_exponent check.
 """
 from __future__ import annotations
 
 import numpy as np
 import xarray as xr
+from scipy.optimize import minimize_scalar
 
 from .checks import make_check
-from .fits import bootstrap_joint, power_law
+from .fits import bootstrap, bootstrap_joint, power_law
 from .tables import seed_table, usable
+
+#: search interval of the collapse exponent
+BETA_RANGE = (0.2, 1.2)
+#: an alternative window enters the systematic only with this many points spanning this ratio in
+#: Delta phi (a two-point slope over a factor 1.5 measures noise, not a systematic)
+MIN_WINDOW_POINTS, MIN_WINDOW_SPAN = 3, 3.0
 
 
 def _table(ds: xr.Dataset, var: str):
@@ -28,9 +46,124 @@ def _table(ds: xr.Dataset, var: str):
     return targets, tab[var], dropped
 
 
-def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,
-            n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
-    """Delta z against Delta phi per (system, alpha) and the fits of the module docstring.
+def excess_table(ds: xr.Dataset):
+    """Delta Z = z - z_iso(N') and the pressure per packing: (targets (T,), Delta Z (S, T), p (S, T),
+    z (S, T), seeds dropped), rows the seeds jammed and converged at every target."""
+    n = ds.sizes["particle"]
+    ds = ds.assign(excess_iso=2.0 * ds.isostatic_excess / (n - ds.n_rattlers))
+    targets, z, dropped = _table(ds, "z")
+    _, ziso, _ = _table(ds, "excess_iso")
+    _, p, _ = _table(ds, "pressure")
+    return targets, ziso, p, z, dropped
+
+
+def _fit_window(targets, n, min_dphi_n2, max_dphi):
+    lo_fit = max(min_dphi_n2 / n ** 2, targets.min())
+    return (targets >= lo_fit * (1 - 1e-9)) & (targets <= max_dphi * (1 + 1e-9))
+
+
+def _slopes(tab_dz, tab_p, targets, fit):
+    """(beta against Delta phi, z_0, z_0 at beta = 1/2, beta_p against the mean pressure) of mean tables."""
+    m = tab_dz.mean(axis=0)[fit]
+    if fit.sum() < 2 or np.any(m <= 0):
+        return np.full(4, np.nan)
+    beta, z0 = power_law(targets[fit], m)
+    z0_half = float(np.exp(np.mean(np.log(m) - 0.5 * np.log(targets[fit]))))
+    beta_p, _ = power_law(tab_p.mean(axis=0)[fit], m)
+    return np.array([beta, z0, z0_half, beta_p])
+
+
+def collapse_scatter(beta: float, curves) -> float:
+    """Mean squared difference between sizes of log(N' Delta Z) against log(Delta phi N^(1/beta)).
+
+    Args: beta, the trial exponent; curves, [(N, Delta phi (T,), N' Delta Z (T,) > 0), ...].
+    Every pair of sizes is compared where their scaled ranges overlap (linear interpolation in
+    log-log).  Returns: the scatter (1); NaN when no two curves overlap.
+    """
+    pts = [(np.log(x) + np.log(n) / beta, np.log(y)) for n, x, y in curves]
+    sq = []
+    for i, (xa, ya) in enumerate(pts):
+        for xb, yb in pts[i + 1:]:
+            inside = (xa >= xb.min()) & (xa <= xb.max())
+            sq.extend((ya[inside] - np.interp(xa[inside], xb, yb)) ** 2)
+            inside = (xb >= xa.min()) & (xb <= xa.max())
+            sq.extend((yb[inside] - np.interp(xb[inside], xa, ya)) ** 2)
+    return float(np.mean(sq)) if sq else float("nan")
+
+
+def collapse_exponent(curves) -> float:
+    """The beta in :data:`BETA_RANGE` that minimizes :func:`collapse_scatter` (bounded Brent search).
+
+    Args: curves, as :func:`collapse_scatter`.  Returns: beta (1); NaN when the curves never overlap.
+    """
+    if not np.isfinite(collapse_scatter(0.5, curves)):
+        return float("nan")
+    res = minimize_scalar(lambda b: collapse_scatter(b, curves), bounds=BETA_RANGE, method="bounded",
+                          options={"xatol": 1e-4})
+    return float(res.x)
+
+
+def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: int = 1000):
+    """The Goodrich collapse over sizes (module docstring) and its dz_collapse_exponent check.
+
+    Args:
+        ensembles: N -> Delta phi ensemble dataset (one system, one alpha).
+        max_dphi: upper end of the collapse window (1).
+        alternatives: the alternative windows, [{"max_dphi": ..., "reason": ...}, ...] (their
+            results give the measured systematic).
+        n_boot: bootstrap replicas (each size resampled over its packings).
+    Returns: (dataset over collapse_N, delta_phi: n_delta_z, scaled_delta_phi at beta = 1/2;
+        beta_collapse; the check).
+    """
+    sizes = sorted(ensembles)
+    tabs, groups = {}, []          # N -> Delta phi targets; per size (S, T) of N' Delta Z
+    first = ensembles[sizes[0]]
+    d = int(first.attrs["dimension"])
+    for n in sizes:
+        ds = ensembles[n]
+        # N' Delta Z = 2 (N_c - [d(N'-1)+1]) per packing
+        targets, n_dz, _ = _table(ds.assign(n_excess=2.0 * ds.isostatic_excess), "n_excess")
+        tabs[n] = targets
+        groups.append(n_dz)
+
+    def beta_of(resampled, window=max_dphi):
+        curves = []
+        for n, g in zip(sizes, resampled):
+            targets = tabs[n]
+            y = g.mean(axis=0)
+            keep = (targets <= window * (1 + 1e-9)) & (y > 0)
+            curves.append((n, targets[keep], y[keep]))
+        return collapse_exponent(curves)
+
+    est, lo, hi, _ = bootstrap(groups, beta_of, n_boot, seed=5)
+    alt = [{"max_dphi": float(w["max_dphi"]), "reason": w["reason"], "value": beta_of(groups, float(w["max_dphi"]))}
+           for w in alternatives]
+    sysdev = max([abs(w["value"] - est) for w in alt if np.isfinite(w["value"])], default=0.0)
+    regime = {"dim": d, "alpha": float(first.attrs["alpha"]), "N": sizes,
+              "packings": [int(g.shape[0]) for g in groups], "fit_delta_phi_max": max_dphi,
+              "window_reason": "Delta phi <= max_dphi: above it the pressure-Delta phi relation curves; every "
+                               "Delta phi N^2 below is part of the collapse (the crossover is what it tests)",
+              "method": "beta minimizing the scatter between sizes of log(N' Delta Z) vs log(Delta phi N^(1/beta))"}
+    check = make_check("dz_collapse_exponent", float(est), float(lo), float(hi), regime,
+                       "Goodrich-Liu-Nagel collapse, N' Delta Z against Delta phi N^(1/beta) over sizes",
+                       tol_systematic=float(sysdev), windows=alt)
+    x_all = np.unique(np.concatenate([tabs[n] for n in sizes]))
+    ndz = np.full((len(sizes), len(x_all)), np.nan)
+    for k, n in enumerate(sizes):
+        ndz[k, np.searchsorted(x_all, tabs[n])] = groups[k].mean(axis=0)
+    data = xr.Dataset(
+        {"collapse_n_delta_z": (("collapse_N", "collapse_delta_phi"), ndz,
+                                {"long_name": "N' (z - z_iso(N')) averaged over packings", "units": "1"}),
+         "beta_collapse": ((), float(est), {"long_name": "beta minimizing the collapse scatter", "units": "1"})},
+        coords={"collapse_N": sizes, "collapse_delta_phi": x_all})
+    data["collapse_N"].attrs.update(long_name="number of particles of the collapse ensembles", units="1")
+    data["collapse_delta_phi"].attrs.update(long_name="excess packing fraction (collapse ensembles)", units="1")
+    return data, check
+
+
+def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
+            n_boot: int = 1000, alternatives=()) -> tuple[xr.Dataset, list[dict]]:
+    """Delta Z against Delta phi and pressure per (system, alpha) and the fits of the module docstring.
 
     Args:
         ensembles: (system, alpha) -> Delta phi ensemble dataset (``io.ensemble`` schema); only
@@ -38,48 +171,63 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,
         min_dphi_n2: lower end of the fit window, Delta phi N^2 >= min_dphi_n2 (1).
         max_dphi: upper end of the fit window (1).
         n_boot: bootstrap replicas over packings.
-    Returns: (dataset over system, alpha, delta_phi: z, delta_z, delta_z_sem, delta_z_iso, in_fit,
-        beta, z0, z0_half, z0_corrected, z1_corrected (all 1); checks dz_exponent,
+        alternatives: alternative windows [{"min_dphi_n2", "max_dphi", "reason"}, ...]; the
+            largest shift of an exponent over them is its measured systematic.
+    Returns: (dataset over system, alpha, delta_phi: z, delta_z (z - 2d), delta_z_iso, its
+        standard error, pressure, in_fit, beta, beta_pressure, beta_2d (diagnostic), z0, z0_half,
+        z0_corrected, z1_corrected (all 1); checks dz_exponent, dz_pressure_exponent_a<alpha>,
         dz_prefactor_<d>d and z_c_<d>d per (system, alpha)).
     """
     checks, parts = [], []
     for (system, alpha), ds in ensembles.items():
         d = int(ds.attrs["dimension"])
         n = ds.sizes["particle"]
-        ds = ds.assign(excess_iso=2.0 * ds.isostatic_excess / (n - ds.n_rattlers))
-        targets, z, dropped = _table(ds, "z")
-        _, ziso, _ = _table(ds, "excess_iso")
+        targets, dzi, pres, z, dropped = excess_table(ds)
         dz = z - 2 * d
-        lo_fit = max(min_dphi_n2 / n ** 2, targets.min())
-        fit = (targets >= lo_fit * (1 - 1e-9)) & (targets <= max_dphi * (1 + 1e-9))
+        fit = _fit_window(targets, n, min_dphi_n2, max_dphi)
+        tab = np.stack([dzi, pres], axis=-1)
+        est, lo, hi, _ = bootstrap_joint(tab, lambda t: _slopes(t[..., 0], t[..., 1], targets, fit), n_boot)
+        beta_2d = _slopes(dz, pres, targets, fit)[0]
+        alt = []
+        for w in alternatives:
+            f = _fit_window(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"]))
+            v = _slopes(dzi, pres, targets, f)
+            span = float(targets[f].max() / targets[f].min()) if f.any() else 0.0
+            alt.append({"min_dphi_n2": float(w["min_dphi_n2"]), "max_dphi": float(w["max_dphi"]),
+                        "reason": w["reason"], "beta": float(v[0]), "beta_pressure": float(v[3]),
+                        "z0_half": float(v[2]), "points": int(f.sum()),
+                        "used": bool(f.sum() >= MIN_WINDOW_POINTS and span >= MIN_WINDOW_SPAN)})
 
-        def fit_stat(tab):
-            m = tab.mean(axis=0)[fit]
-            if np.any(m <= 0):
-                return np.array([np.nan, np.nan, np.nan])
-            beta, z0 = power_law(targets[fit], m)
-            z0_half = float(np.exp(np.mean(np.log(m) - 0.5 * np.log(targets[fit]))))
-            return np.array([beta, z0, z0_half])
-
-        est, lo, hi, _ = bootstrap_joint(dz, fit_stat, n_boot)
-        # correction to scaling: Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi, linear least squares
-        xf, mf = targets[fit], dz.mean(axis=0)[fit]
-        (c0, c1), *_ = np.linalg.lstsq(np.stack([xf ** 0.5, xf], 1), mf, rcond=None)
-        corr_note = (f"with an analytic correction, Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi fits the "
-                     f"same points with z_0 = {c0:.3f}, z_1 = {c1:.3f}"
-                     + (": a positive z_1 steepens the effective log-log slope above 1/2 at the "
-                        "Delta phi a finite N affords" if c1 > 0 else ""))
+        def systematic(key, central):
+            vals = [a[key] for a in alt if a["used"] and np.isfinite(a[key])]
+            return float(max((abs(v - central) for v in vals), default=0.0)) if np.isfinite(central) else 0.0
+        # correction to scaling: Delta Z = z_0 Delta phi^(1/2) + z_1 Delta phi, linear least squares
+        xf, mf = targets[fit], dzi.mean(axis=0)[fit]
+        (c0, c1), *_ = np.linalg.lstsq(np.stack([xf ** 0.5, xf], 1), mf, rcond=None) if fit.sum() >= 2 \
+            else ((np.nan, np.nan), None, None, None)
+        corr_note = (f"with an analytic correction, Delta Z = z_0 Delta phi^(1/2) + z_1 Delta phi fits the "
+                     f"same points with z_0 = {c0:.3f}, z_1 = {c1:.3f}; the z - 2d fit (diagnostic) gives "
+                     f"beta = {beta_2d:.3f}")
         zc_est, zc_lo, zc_hi, _ = bootstrap_joint(z, lambda t: t.mean(axis=0)[0], n_boot)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(z.shape[0]),
                   "packings_dropped_unjammed_or_unconverged": dropped,
-                  "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())],
+                  "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())] if fit.any() else [],
+                  "fit_points": int(fit.sum()),
                   "fit_rule": f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g}",
-                  "z_c": 2 * d}
+                  "excess_over": "z_iso(N') = 2d - 2(d-1)/N' per packing"}
         checks.append(make_check("dz_exponent", float(est[0]), float(lo[0]), float(hi[0]), regime,
-                                 "log-log fit of <z> - 2d against Delta phi; bootstrap over packings; "
-                                 + corr_note))
+                                 "log-log fit of <z - z_iso(N')> against Delta phi; bootstrap over packings; "
+                                 + corr_note, tol_systematic=systematic("beta", est[0]),
+                                 windows=[{k: a[k] for k in ("min_dphi_n2", "max_dphi", "reason", "beta", "points", "used")}
+                                          for a in alt]))
+        checks.append(make_check(f"dz_pressure_exponent_a{alpha:g}", float(est[3]), float(lo[3]), float(hi[3]),
+                                 regime, "log-log fit of <z - z_iso(N')> against the mean pressure",
+                                 tol_systematic=systematic("beta_pressure", est[3]),
+                                 windows=[{k: a[k] for k in ("min_dphi_n2", "max_dphi", "reason", "beta_pressure",
+                                                             "points", "used")} for a in alt]))
         checks.append(make_check(f"dz_prefactor_{d}d", float(est[2]), float(lo[2]), float(hi[2]), regime,
-                                 "z_0 = <(z - 2d) / Delta phi^(1/2)> (geometric mean) over the fit range"))
+                                 "z_0 = <Delta Z / Delta phi^(1/2)> (geometric mean) over the fit window",
+                                 tol_systematic=systematic("z0_half", est[2])))
         zc_note = (f"<z> at the smallest Delta phi = {targets[0]:g}; the finite-size isostatic value "
                    f"2d - 2(d-1)/N' is {2 * d - 2 * (d - 1) / (n - float(ds.n_rattlers.mean())):.4f} here")
         checks.append(make_check(f"z_c_{d}d", float(zc_est), float(zc_lo), float(zc_hi),
@@ -87,17 +235,19 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1,
         parts.append(xr.Dataset(
             {"z": (("delta_phi",), z.mean(0), {"long_name": "mean contact number of non-rattlers", "units": "1"}),
              "delta_z": (("delta_phi",), dz.mean(0), {"long_name": "z - 2d", "units": "1"}),
-             "delta_z_sem": (("delta_phi",), dz.std(0, ddof=1) / np.sqrt(len(dz)),
-                             {"long_name": "standard error of z - 2d over packings", "units": "1"}),
-             "delta_z_iso": (("delta_phi",), ziso.mean(0),
-                             {"long_name": "2 (N_c - [d(N'-1)+1]) / N', excess over finite-size isostaticity",
-                              "units": "1"}),
+             "delta_z_iso": (("delta_phi",), dzi.mean(0),
+                             {"long_name": "Delta Z = z - z_iso(N') = 2 (N_c - [d(N'-1)+1]) / N'", "units": "1"}),
+             "delta_z_iso_sem": (("delta_phi",), dzi.std(0, ddof=1) / np.sqrt(len(dzi)),
+                                 {"long_name": "standard error of Delta Z over packings", "units": "1"}),
+             "pressure": (("delta_phi",), pres.mean(0), {"long_name": "mean pressure", "units": "eps d_small^-d"}),
              "in_fit": (("delta_phi",), fit.astype(np.int8), {"long_name": "point used in the fit", "units": "1"}),
-             "z0_corrected": ((), c0, {"long_name": "z_0 of Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi",
+             "z0_corrected": ((), c0, {"long_name": "z_0 of Delta Z = z_0 Delta phi^(1/2) + z_1 Delta phi",
                                        "units": "1"}),
-             "z1_corrected": ((), c1, {"long_name": "z_1 of Delta z = z_0 Delta phi^(1/2) + z_1 Delta phi",
+             "z1_corrected": ((), c1, {"long_name": "z_1 of Delta Z = z_0 Delta phi^(1/2) + z_1 Delta phi",
                                        "units": "1"}),
-             "beta": ((), est[0], {"long_name": "fitted exponent beta", "units": "1"}),
+             "beta": ((), est[0], {"long_name": "fitted exponent beta of Delta Z against Delta phi", "units": "1"}),
+             "beta_pressure": ((), est[3], {"long_name": "fitted exponent of Delta Z against pressure", "units": "1"}),
+             "beta_2d": ((), beta_2d, {"long_name": "diagnostic: exponent of z - 2d on the same window", "units": "1"}),
              "z0": ((), est[1], {"long_name": "fitted prefactor z_0 (free exponent)", "units": "1"}),
              "z0_half": ((), est[2], {"long_name": "prefactor z_0 at beta = 1/2", "units": "1"}),
              "n_packings": ((), z.shape[0], {"long_name": "packings averaged", "units": "1"}),

@@ -53,7 +53,7 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
     Returns: (dataset over protocol, N, seed, delta_phi; checks phic_history_shift per protocol
         other than the reference and per N).
     """
-    protocols = list(dict.fromkeys(p for p, _ in phic))
+    protocols = [reference] + sorted({p for p, _ in phic} - {reference})
     sizes = sorted({n for _, n in phic})
     if reference not in protocols:
         raise ValueError(f"reference protocol {reference!r} is not among {protocols}")
@@ -88,6 +88,8 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
             for name, fn in fns.items():
                 est, lo, hi, _ = bootstrap([x], lambda g: fn(g[0]), n_boot, seed=10 * i + j)
                 stat[name][i, j] = est, lo, hi
+    for i, proto in enumerate(protocols):
+        for j, n in enumerate(sizes):
             if i == r:
                 continue
             both = np.isfinite(phi_c[i, j]) & np.isfinite(phi_c[r, j])
@@ -126,7 +128,7 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
                                                             "units": "1"}),
          "phi_c_skew": (("protocol", "N", "ci"), stat["skew"], {"long_name": "skewness of P(phi_c), 95 % CI",
                                                                 "units": "1"}),
-         "shift": (("protocol", "N", "ci"), shift, {"long_name": "paired phi_c shift against the reference, 95 % CI",
+         "phi_c_shift": (("protocol", "N", "ci"), shift, {"long_name": "paired phi_c shift against the reference, 95 % CI",
                                                     "units": "1"}),
          "same_packing_fraction": (("protocol", "N"), same, {"long_name": "fraction of seeds with the reference's "
                                                              f"phi_c to {SAME_PACKING:g}", "units": "1"}),

@@ -93,6 +93,17 @@ TABLE = {p.key: p for p in [
               "as in 2D: by construction near the isostatic count", "M?"),
 ]}
 
+TABLE["dz_collapse_exponent"] = Published(
+    "dz_collapse_exponent", "beta that collapses N' Delta Z against Delta phi N^(1/beta) over sizes", 0.50, 0.03,
+    "2D bidisperse harmonic, N = 64 ... 1024", GOODRICH_2012 + " (collapse in Delta phi N^2, i.e. beta = 1/2); "
+    "beta = 0.50 +- 0.03: " + OHERN_2003, 0.03, "the published error of beta", "V-q")
+for _a in (2.0, 2.5):
+    TABLE[f"dz_pressure_exponent_a{_a:g}"] = Published(
+        f"dz_pressure_exponent_a{_a:g}", f"exponent of Delta Z against pressure, alpha = {_a:g} (beta / (alpha - 1))",
+        0.5 / (_a - 1.0), 0.03 / (_a - 1.0), "2D bidisperse, 3D monodisperse",
+        OHERN_2003 + " (beta = 0.50 +- 0.03 with P ~ Delta phi^(alpha-1))", 0.03 / (_a - 1.0),
+        "the published error of beta divided by alpha - 1", "V-q")
+
 HISTORY = ("review Sec. 3.1: 'for frictionless systems, we are not aware of significant differences between "
            "packings obtained by MD and by this method' (footnote: an open question whether history never "
            "plays a role, e.g. under repeated decompression and recompression); Chaudhuri, Berthier, Sastry, "

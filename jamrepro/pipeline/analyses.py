@@ -98,14 +98,24 @@ def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
     Args:
         refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
         ens: label -> the lazily opened ensemble dataset.
-        settings: the ``dz_sqrt`` config block: delta_phi, min_dphi_n2, max_dphi.
+        settings: the ``dz_sqrt`` config block: delta_phi, min_dphi_n2, max_dphi, alternative_windows,
+            collapse (system, alpha, packings, max_dphi, alternative_windows).
         n_boot: bootstrap replicas.
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.dz_sqrt.analyze`.
     """
-    keyed = {(ref.system, ref.alpha): ens[label].isel(packing=np.flatnonzero(at_targets(ens[label], settings["delta_phi"])))
-             for label, ref in refs.items()}
-    return dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]), n_boot)
+    def at(label):
+        return ens[label].isel(packing=np.flatnonzero(at_targets(ens[label], settings["delta_phi"])))
+    keyed = {(ref.system, ref.alpha): at(label) for label, ref in refs.items() if not label.startswith("collapse|")}
+    data, checks = dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]), n_boot,
+                                   settings["alternative_windows"])
+    col = settings["collapse"]
+    sizes = {ref.n: at(label) for label, ref in refs.items() if label.startswith("collapse|")}
+    cdata, check = dz_sqrt.analyze_collapse(sizes, float(col["max_dphi"]), col["alternative_windows"], n_boot)
+    check["regime"].update(system=col["system"], window_reason=col["window_reason"])
+    for c in checks:
+        c["regime"].setdefault("window_reason", settings["window_reason"])
+    return data.merge(cdata), checks + [check]
 
 
 def dos_data(refs, ens, settings, n_boot, context=None):

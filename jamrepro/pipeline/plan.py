@@ -204,6 +204,9 @@ def ladder(config: dict, system: str, alpha: float, n: int, protocol: str | None
     dz, gr, dos, mod, pa = (config[k] for k in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"))
     if alpha in dz["alphas"] and dz["systems"].get(system, {}).get("n") == n:
         need |= set(dz["delta_phi"])
+    col = dz["collapse"]
+    if system == col["system"] and alpha == col["alpha"] and n in {int(k) for k in col["packings"]}:
+        need |= set(dz["delta_phi"])
     if alpha == 2.0 and gr["systems"].get(system, {}).get("n") == n:
         need |= set(gr["delta_phi"])
     if alpha == 2.0 and dos["systems"].get(system, {}).get("n") == n:
@@ -234,7 +237,7 @@ def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
     Args:
         config: the workflow config.
     Returns: {figure: {label: EnsembleRef}}; labels "<system>|<N>" (phic_width),
-        "<system>|<alpha:g>" (dz_sqrt, moduli), "<system>" (gr_divergence, dos, p_alpha) and
+        "<system>|<alpha:g>" and "collapse|<N>" (dz_sqrt), "<system>|<alpha:g>" (moduli), "<system>" (gr_divergence, dos, p_alpha) and
         "dz|N<n>", "dz|tol<t:.0e>", "phic|<n>", "moduli" (accuracy_cost),
         "<protocol>|<N>|phic" and "<protocol>|<N>|dphi" (phic_protocols).
     """
@@ -259,8 +262,10 @@ def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
         "phic_width": {f"{s}|{n}": m("phic", s, pw["alpha"], n, k) for s, by_n in pw["packings"].items()
                        for n, k in by_n.items()},
         "phic_protocols": protocols,
-        "dz_sqrt": {f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in dz["systems"].items()
-                    for a in dz["alphas"]},
+        "dz_sqrt": {**{f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in dz["systems"].items()
+                       for a in dz["alphas"]},
+                    **{f"collapse|{n}": m("dphi", dz["collapse"]["system"], dz["collapse"]["alpha"], n, k)
+                       for n, k in dz["collapse"]["packings"].items()}},
         "gr_divergence": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in gr["systems"].items()},
         "dos": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in dos["systems"].items()},
         "moduli": {f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in mod["systems"].items()
@@ -390,6 +395,7 @@ def check_config(config: dict) -> None:
     if len(set(pp["protocols"])) != len(pp["protocols"]):
         raise ValueError(f"config: phic_protocols.protocols repeats a name: {pp['protocols']}")
     need("phic_protocols.system", [pp["system"]])
+    need("dz_sqrt.collapse.system", [config["dz_sqrt"]["collapse"]["system"]])
     for fig in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"):
         need(f"{fig}.systems", config[fig]["systems"])
         dphi = config[fig]["delta_phi"]
@@ -450,3 +456,33 @@ def unknown_keys(config: dict, schema: dict) -> None:
                 walk(v, extra, f"{where}{key}.")
 
     walk(config, schema, "")
+
+
+def fit_windows(config: dict) -> dict[str, dict]:
+    """Every pre-registered fit window of a config with its written reason.
+
+    Args: config, the workflow config.
+    Returns: {path: {"values": {...}, "reason": str}}, paths like "dz_sqrt",
+        "dz_sqrt.alternative_windows[0]", "dz_sqrt.collapse", "gr_divergence", "moduli".
+        ``tests/test_windows.py`` holds them against ``tests/data/windows.json``: a window may
+        change only together with its reason.
+    """
+    out = {}
+    dz = config["dz_sqrt"]
+    out["dz_sqrt"] = {"values": {"min_dphi_n2": dz["min_dphi_n2"], "max_dphi": dz["max_dphi"]},
+                      "reason": dz["window_reason"]}
+    for k, w in enumerate(dz["alternative_windows"]):
+        out[f"dz_sqrt.alternative_windows[{k}]"] = {"values": {"min_dphi_n2": w["min_dphi_n2"],
+                                                                "max_dphi": w["max_dphi"]}, "reason": w["reason"]}
+    col = dz["collapse"]
+    out["dz_sqrt.collapse"] = {"values": {"max_dphi": col["max_dphi"]}, "reason": col["window_reason"]}
+    for k, w in enumerate(col["alternative_windows"]):
+        out[f"dz_sqrt.collapse.alternative_windows[{k}]"] = {"values": {"max_dphi": w["max_dphi"]},
+                                                              "reason": w["reason"]}
+    gr = config["gr_divergence"]
+    out["gr_divergence"] = {"values": {s: [v["h_min"], v["h_max"]] for s, v in sorted(gr["systems"].items())},
+                            "reason": gr["window_reason"]}
+    for fig, keys in (("dos", ("min_dphi_n2", "max_dphi")), ("moduli", ("min_dphi_n2", "max_dphi", "affine_max_dphi")),
+                      ("p_alpha", ("min_dphi_n2", "max_dphi"))):
+        out[fig] = {"values": {k: config[fig][k] for k in keys}, "reason": config[fig]["window_reason"]}
+    return out
