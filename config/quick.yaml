@@ -25,6 +25,9 @@ phic_protocols:           # review Sec. 3.1 footnote: does history matter for fr
   reference: ohern        # each other protocol is compared with it seed by seed
   delta_phi: [1.0e-2, 1.0e-1]
 phic_width:
+  n_min: {2d-bi: 32, 3d-mono: 64}   # fits use N >= n_min (reason below)
+  q6_max: 0.2             # 3D packings with global Q6 above it are crystallites, screened out and counted
+  window_reason: "2D: bidisperse 1:1.4 discs do not crystallize at N >= 32, and an N = 16 box is under five large diameters wide; 3D: N < 64 monodisperse boxes crystallize often. Q6 > 0.2: between random packings and fcc (0.575) / hcp (0.485). Measured after it was set: random packings give a median Q6 of 0.13 at N = 64 and 0.10 at N = 128, so at N = 64 the cut also takes the tail of the random distribution (kept, not tuned)"
   alpha: 2.0
   packings:               # N -> packings per size
     2d-bi:   {16: 400, 32: 300, 64: 200, 128: 160, 256: 96}
@@ -96,7 +99,7 @@ accuracy_cost:            # knobs turned one at a time on the workflow's own ens
     packings: [4, 8, 16, 32]
     sizes: [64, 128, 256]
     size_packings: 32
-    min_delta_phi: [3.0e-2, 1.0e-2, 3.0e-3, 1.0e-3]
+    min_delta_phi: [5.0e-3, 3.0e-3, 2.0e-3, 1.0e-3]   # the dz window ends at 1e-2: each keeps >= 3 points
     tols: [1.0e-4, 1.0e-6, 1.0e-9]
     tol_packings: 16
   phic:

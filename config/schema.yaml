@@ -69,10 +69,13 @@ properties:
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
   phic_width:
     type: object
-    required: [alpha, packings]
+    required: [alpha, packings, n_min, q6_max, window_reason]
     additionalProperties: false
     properties:
       alpha: {type: number, exclusiveMinimum: 1}
+      n_min: {type: object, additionalProperties: {type: integer, minimum: 2}}
+      q6_max: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      window_reason: {type: string, minLength: 20}
       packings:
         type: object
         additionalProperties:

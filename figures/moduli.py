@@ -33,13 +33,13 @@ for system in ds.system.values:
                   title=fr"{system} N={int(s.N)}, $\alpha$={alpha:g}: published "
                         + ", ".join(f"{q} {float(s[q + '_exponent_published']):g}" for q in ("P", "K", "G")))
         ax[k].legend(fontsize=7)
-        dz = s.z.values - 2 * int(s.dimension)
+        dz = s.dz_iso.values                  # Delta Z = z - z_iso(N'), the fit's variable
         ok = dz > 0
         ax[-1].plot(dz[ok], (s.G / s.K).values[ok], "o-", ms=4,
                     label=fr"$\alpha$={alpha:g} (slope {float(s.GK_dz_slope):.2f} in fit)")
 xx = np.array([1e-2, 2.0])
 ax[-1].plot(xx, 0.1 * xx, "k--", lw=1, label="slope 1")
-ax[-1].set(xscale="log", yscale="log", xlabel=r"$\Delta z$", ylabel="G/K", title=r"$G/K \sim \Delta z$")
+ax[-1].set(xscale="log", yscale="log", xlabel=r"$\Delta Z = z - z_{\rm iso}(N')$", ylabel="G/K", title=r"$G/K \sim \Delta Z$")
 ax[-1].legend(fontsize=7)
 fig.suptitle(f"moduli, {ds.attrs.get('scale')} scale (lines: fits; P, K, G_aff from the smallest $\\Delta\\phi$ to 1e-2, G over $\\Delta\\phi N^2 \\geq 100$)")
 for out in (sm.output.pdf, sm.output.png):

@@ -19,7 +19,7 @@ for system in ds.system.values:
         lab = fr"z={float(s.z[k]):.2f} ($\Delta\phi$={float(s.delta_phi[k]):.0e})"
         ax[0].plot(s.angle, s.p_alpha_compression[k], "-", label=lab)
         ax[1].plot(s.angle, s.p_alpha_shear[k], "-", label=lab)
-    dz = s.z.values - 2 * int(s.dimension)
+    dz = s.dz_iso.values                      # Delta Z = z - z_iso(N'), the fits' variable
     ok = dz > 0
     fit = ok & (s.in_fit.values == 1)
     ax[2].plot(dz[ok], s.w_shear.values[ok], "o", mfc="none", color="C3", label="shear")
@@ -37,7 +37,7 @@ for a, title in ((ax[0], "compression"), (ax[1], "shear")):
     a.axvline(np.pi / 2, color="gray", lw=0.5)
     a.legend(fontsize=7)
 ax[1].set_yscale("log")
-ax[2].set(xscale="log", yscale="log", xlabel=r"$\Delta z$", ylabel=r"$w$ = median $|\alpha - \pi/2|$",
+ax[2].set(xscale="log", yscale="log", xlabel=r"$\Delta Z = z - z_{\rm iso}(N')$", ylabel=r"$w$ = median $|\alpha - \pi/2|$",
           title=r"width of the peak at $\pi/2$")
 ax[2].legend(fontsize=7)
 ax[3].set(xscale="log", yscale="log", xlabel=r"$\Delta\phi$", ylabel=r"mean $|u_\parallel|$, $u_\perp$ per unit strain",

@@ -27,7 +27,8 @@ for row, system in enumerate(ds.system.values):
     ax[row, 1].plot(nn, w[0] * (nn / nn[0]) ** (-om), "-", label=fr"fit $\Omega$ = {om:.3f}")
     om_pub = float(ds.published_omega)
     ax[row, 1].plot(nn, w[0] * (nn / nn[0]) ** (-om_pub), "k--", label=fr"$N^{{-{om_pub:g}}}$ (O'Hern)")
-    ax[row, 1].set(xscale="log", yscale="log", xlabel="N", ylabel="W (IQR/1.349)", title="width")
+    ax[row, 1].set(xscale="log", yscale="log", xlabel="N", ylabel="W (standard deviation)",
+                   title=f"width (fits: N >= {int(s.N.values[s.in_fit.values == 1].min())})")
     ax[row, 1].legend(fontsize=8)
     x = nn ** (-1 / (float(ds.published_nu) * d))
     p0 = s.phi_0.sel(N=sizes).values
@@ -37,7 +38,13 @@ for row, system in enumerate(ds.system.values):
     xx = np.linspace(0, x.max() * 1.05, 50)
     ax[row, 2].plot(xx, float(s.phi_star) - float(s.A) * xx, "-",
                     label=fr"$\phi^*$ = {float(s.phi_star):.4f}, A = {float(s.A):.3f}")
-    ax[row, 2].set(xlabel=fr"$N^{{-1/(\nu d)}}$, $\nu$ = {float(ds.published_nu):g}", ylabel=r"$\phi_0$ (median)", title="peak")
+    ax[row, 2].plot(x, s.phi_mean.sel(N=sizes).values, "s", mfc="none", ms=4, label="mean")
+    xn = np.linspace(nn.min() * 0.8, nn.max() * 4, 60)
+    pc = float(s.phi_star_corrected)
+    ax[row, 2].plot(xn ** (-1 / (float(ds.published_nu) * d)), np.full_like(xn, pc), ":", color="C3",
+                    label=fr"$\phi^*$ = {pc:.4f} ($\nu$ = 1 + correction)")
+    ax[row, 2].set(xlabel=fr"$N^{{-1/(\nu d)}}$, $\nu$ = {float(ds.published_nu):g}",
+                   ylabel=r"$\phi_0$ (KDE peak)", title="peak")
     ax[row, 2].legend(fontsize=8)
 fig.suptitle(f"phi_c finite-size width (O'Hern et al. 2003; review Sec. 3.2), {ds.attrs.get('scale')} scale")
 for out in (sm.output.pdf, sm.output.png):

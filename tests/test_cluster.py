@@ -12,9 +12,9 @@ from jamrepro.io.netcdf import open_dataset
 ROOT = Path(__file__).resolve().parents[1]
 # the quick config with chunks of 4 packings and a Delta phi ensemble at N = 32: the same rules
 # and DAG shape as the quick run at a tenth of its cost (results under results/cluster/)
-TARGETS = ["results/cluster/ensembles/phic/2d-bi_a2_N16_s0-4.nc",          # two independent jobs and a chain
-           "results/cluster/ensembles/dphi/2d-bi_a2_N32_s0-4.nc",          # of dependent ones:
-           "results/cluster/ensembles/merged/dphi/2d-bi_a2_N32_p4.nc"]     # phic -> dphi -> merge
+TARGETS = ["results/cluster/ensembles/phic/ohern/2d-bi_a2_N16_s0-4.nc",          # two independent jobs and a chain
+           "results/cluster/ensembles/dphi/ohern/2d-bi_a2_N32_s0-4.nc",          # of dependent ones:
+           "results/cluster/ensembles/merged/dphi/ohern/2d-bi_a2_N32_p4.nc"]     # phic -> dphi -> merge
 
 
 def _config(tmp_path: Path) -> Path:
@@ -46,4 +46,4 @@ def test_cluster_generic_matches_local(tmp_path):
         assert np.array_equal(a.position.values, b.position.values)
         assert np.array_equal(a.phi_c.values, b.phi_c.values)
         assert np.array_equal(a.z.values, b.z.values)
-    assert (tmp_path / "cluster" / "results/cluster/ensembles/phic/2d-bi_a2_N32_s0-4.nc").exists()
+    assert (tmp_path / "cluster" / "results/cluster/ensembles/phic/ohern/2d-bi_a2_N32_s0-4.nc").exists()

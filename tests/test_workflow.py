@@ -118,9 +118,10 @@ def test_checks(workflow, fig):
             assert c["status"] == "report"
         else:
             assert c["status"] in ("pass", "inconclusive"), (c["key"], c["regime"].get("system"), c)
-    # every figure runs at least one real comparison with a published value: a finite interval
-    real = [c for c in checks if c["kind"] == "published" and None not in c["ci95"]]
-    assert real
+    # every figure runs at least one real comparison with a published value (accuracy_cost: with
+    # the central-limit slope, its diagnostic), with a finite interval
+    kinds = ("diagnostic",) if fig == "accuracy_cost" else ("published",)
+    assert [c for c in checks if c["kind"] in kinds and None not in c["ci95"]]
 
 
 def test_dz_sqrt_dataset_is_browsable(workflow):
@@ -164,6 +165,6 @@ def test_accuracy_cost_uses_benchmark_records(workflow):
     full_at = (ds.check.values == "phic_width_omega") & (ds.knob.values == "packings") & (ds.setting.values == 1.0)
     full_cost = float(ds.cost.values[full_at][0])
     cpu = sum(plan.job_seconds(f)
-              for f in (ROOT / "results" / "quick" / "benchmarks" / "ensemble_phic").glob("phic_2d-bi_a2_N*_s*.tsv")
+              for f in (ROOT / "results" / "quick" / "benchmarks" / "ensemble_phic").glob("phic_ohern_2d-bi_a2_N*_s*.tsv")
               if int(f.stem.split("_N")[1].split("_")[0]) in (16, 32, 64, 128, 256))
     assert full_cost == pytest.approx(cpu, rel=1e-9)

@@ -166,13 +166,16 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
     for f in ph["fractions"]:
         ks = {n: max(4, int(round(f * np.unique(ds.seed.values).size))) for n, ds in by_n.items()}
         draws = {n: _subsets(ds, ks[n], seed=n + int(1000 * f)) for n, ds in by_n.items()}
-        cs = [_pick(phic_width.analyze({ph["system"]: {n: draws[n][r % len(draws[n])] for n in by_n}}, n_boot)[1],
+        n_min = quick["phic_settings"]["n_min"]
+        cs = [_pick(phic_width.analyze({ph["system"]: {n: draws[n][r % len(draws[n])] for n in by_n}}, n_boot,
+                                       n_min=n_min, width_only=True)[1],
                     "phic_width_omega") for r in range(max(len(v) for v in draws.values()))]
         _point(rows, "phic_width_omega", "packings", f, sum(ks[n] * cost[f"phic|{n}"] for n in by_n),
                _mean_check(cs), quick=f == 1.0)
     for n_max in ph["n_max"]:
         subs = {n: ds.load() for n, ds in by_n.items() if n <= n_max}
-        c = _pick(phic_width.analyze({ph["system"]: subs}, n_boot)[1], "phic_width_omega")
+        c = _pick(phic_width.analyze({ph["system"]: subs}, n_boot, n_min=quick["phic_settings"]["n_min"],
+                                     width_only=True)[1], "phic_width_omega")
         _point(rows, "phic_width_omega", "N", n_max,
                sum(np.unique(s.seed.values).size * cost[f"phic|{n}"] for n, s in subs.items()), c,
                quick=n_max == max(by_n))

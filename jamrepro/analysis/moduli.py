@@ -27,13 +27,14 @@ from .checks import make_check
 from .fits import bootstrap_joint
 from .tables import fit_mask, per_packing_rows, seed_table, slope
 
-QUANTITIES = ("P", "K", "G", "K_affine", "G_affine", "z", "G_negative")
+QUANTITIES = ("P", "K", "G", "K_affine", "G_affine", "z", "dz_iso", "G_negative")
 EXPONENT = {"P": lambda a: a - 1.0, "K": lambda a: a - 2.0, "G": lambda a: a - 1.5,
             "G_affine": lambda a: a - 2.0}
 ATTRS = {"P": ("pressure", "eps d_small^-d"), "K": ("bulk modulus, relaxed", "eps d_small^-d"),
          "G": ("shear modulus, relaxed (mean over simple shears)", "eps d_small^-d"),
          "K_affine": ("bulk modulus, affine", "eps d_small^-d"),
          "G_affine": ("shear modulus, affine", "eps d_small^-d"), "z": ("contact number of non-rattlers", "1"),
+         "dz_iso": ("Delta Z = z - z_iso(N'), excess over the finite-size isostatic count", "1"),
          "G_negative": ("fraction of packings with G < 0 (residual shear stress at fixed box)", "1")}
 
 
@@ -42,7 +43,7 @@ def per_packing(p) -> dict | None:
 
     Args:
         p: a jammed Packing.
-    Returns: {"P", "K", "G", "K_affine", "G_affine" (eps/d_small^d), "z" (1), "G_negative"
+    Returns: {"P", "K", "G", "K_affine", "G_affine" (eps/d_small^d), "z", "dz_iso" (1), "G_negative"
         (1.0 where G < 0, else 0.0)}, or None (the response raised ``SingularResponseError``).
     """
     net = contact_network(p)
@@ -50,7 +51,8 @@ def per_packing(p) -> dict | None:
         m = elastic_moduli(p, net)
     except SingularResponseError:
         return None
-    return dict(m, z=net.z, G_negative=float(m["G"] < 0))
+    return dict(m, z=net.z, dz_iso=2.0 * net.isostatic_excess / max(p.n - net.n_rattlers, 1),
+                G_negative=float(m["G"] < 0))
 
 
 AFFINE_LIKE = ("P", "K", "G_affine")
@@ -92,8 +94,8 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
             for q in EXPONENT:
                 f = (q in AFFINE_LIKE) != swap
                 out.append(slope(targets[affine if f else bulk], m[affine if f else bulk, qi[q]]))
-            f = bulk if not swap else affine & (m[:, qi["z"]] > 2 * d)
-            out.append(slope(m[f, qi["z"]] - 2 * d, m[f, qi["G"]] / m[f, qi["K"]]))
+            f = bulk if not swap else affine & (m[:, qi["dz_iso"]] > 0)
+            out.append(slope(m[f, qi["dz_iso"]], m[f, qi["G"]] / m[f, qi["K"]]))
             return np.array(out)
 
         est, lo, hi, _ = bootstrap_joint(stack, stat, n_boot)
@@ -119,7 +121,7 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
                                      + other_note(k, q)))
         checks.append(make_check(f"moduli_GK_dz_slope_a{alpha:g}", float(est[-1]), float(lo[-1]), float(hi[-1]),
                                  dict(regime, fit_delta_phi=window("G"), fit_rule=rules[False]),
-                                 "log-log slope of <G>/<K> against <z> - 2d" + other_note(-1, "G")))
+                                 "log-log slope of <G>/<K> against Delta Z = <z - z_iso(N')>" + other_note(-1, "G")))
         mean, sem = stack.mean(0), stack.std(0, ddof=1) / np.sqrt(len(seeds))
         vars_ = {q: (("delta_phi",), mean[:, qi[q]], {"long_name": ATTRS[q][0], "units": ATTRS[q][1]})
                  for q in QUANTITIES}

@@ -5,8 +5,11 @@ Per packing and strain (compression; simple shears xy and yx pooled) the backbon
 u_par, u_perp and alpha = atan2(u_perp, u_par) in [0, pi] (:mod:`jamrepro.observables.nonaffine`).
 Typical values are means over contacts of |u_par| and u_perp, per unit strain.  The width of
 the peak at pi/2 is w = median over contacts of |alpha - pi/2| (near J |alpha - pi/2| ~ u_par/u_perp,
-so w ~ Delta z is the review's Eq. (15)).  Fits: slopes against Delta phi (u) or Delta z = z - 2d
-(w) over the bulk window.  The figure shows the Delta phi whose mean z is closest to each of
+so w ~ Delta z is the review's Eq. (15)).  Fits over the bulk window: u against Delta phi (the
+published exponents) and against Delta Z = z - z_iso(N') (the review's own variable; u_par ~
+Delta Z^(1/2), u_perp ~ Delta Z^(-1/2) under shear), w against Delta Z (z - 2d as a note).  Whether
+compression differs from shear is tested on the difference of the two u_perp exponents (the
+review: ~ -0.3 under compression against -1/4 under shear).  The figure shows the Delta phi whose mean z is closest to each of
 ``z_show`` (the review's 6.0, 4.5, 4.1).
 """
 from __future__ import annotations
@@ -24,7 +27,7 @@ from .tables import fit_mask, per_packing_rows, seed_table, slope
 
 ANGLE_BINS = 91          # odd: one bin is centred on pi/2
 EDGES = np.linspace(0.0, np.pi, ANGLE_BINS + 1)
-SCALARS = ("z", "u_par_shear", "u_perp_shear", "w_shear", "u_par_compression", "u_perp_compression",
+SCALARS = ("z", "dz_iso", "u_par_shear", "u_perp_shear", "w_shear", "u_par_compression", "u_perp_compression",
            "w_compression")
 
 
@@ -33,7 +36,7 @@ def per_packing(p) -> dict | None:
 
     Args:
         p: a jammed Packing (2D).
-    Returns: {"z" (1); "u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression":
+    Returns: {"z", "dz_iso" (z - z_iso(N')) (1); "u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression":
         means over backbone contacts of |u_par| and u_perp (d_small per unit strain); "w_shear",
         "w_compression": median over contacts of |alpha - pi/2| (rad); "hs<b>", "hc<b>": counts of
         alpha in bin b of :data:`EDGES` under shear (xy and yx pooled) and compression}, or None
@@ -47,7 +50,7 @@ def per_packing(p) -> dict | None:
     shear = [contact_displacements(p, net, r) for k, r in resp.items() if k.startswith("shear_")]
     comp = contact_displacements(p, net, resp["compression"], sign=-1.0)
     a_s = np.concatenate([c.angle for c in shear])
-    out = {"z": net.z,
+    out = {"z": net.z, "dz_iso": 2.0 * net.isostatic_excess / max(p.n - net.n_rattlers, 1),
            "u_par_shear": float(np.mean(np.abs(np.concatenate([c.u_par for c in shear])))),
            "u_perp_shear": float(np.mean(np.concatenate([c.u_perp for c in shear]))),
            "w_shear": float(np.median(np.abs(a_s - np.pi / 2))),
@@ -94,14 +97,17 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
         flat = np.concatenate([sc.reshape(S, -1), hs[:, peak_t, :]], axis=1)   # rows = packings
         nsc = sc.shape[1] * sc.shape[2]
 
+        U = ("u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression")
+
         def stat(t):
             m = t[:, :nsc].reshape(-1, sc.shape[1], sc.shape[2]).mean(0)
-            dz = m[:, qi["z"]] - 2 * d
+            dz = m[:, qi["dz_iso"]]
             peak = centres[int(np.argmax(t[:, nsc:].sum(0)))]
-            return np.array([slope(dz[fit], m[fit, qi["w_shear"]]), peak]
-                            + [slope(targets[fit], m[fit, qi[k]]) for k in
-                               ("u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression")]
-                            + [slope(dz[fit], m[fit, qi["w_compression"]])])
+            u_dphi = [slope(targets[fit], m[fit, qi[k]]) for k in U]
+            return np.array([slope(dz[fit], m[fit, qi["w_shear"]]), peak] + u_dphi
+                            + [slope(dz[fit], m[fit, qi["w_compression"]]), u_dphi[3] - u_dphi[1],
+                               slope(m[fit, qi["z"]] - 2 * d, m[fit, qi["w_shear"]])]
+                            + [slope(dz[fit], m[fit, qi[k]]) for k in U])
 
         est, lo, hi, _ = bootstrap_joint(flat, stat, n_boot)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": S,
@@ -110,15 +116,20 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                   "fit_rule": f"Delta phi N^2 >= {settings['min_dphi_n2']:g} and Delta phi <= "
                               f"{settings['max_dphi']:g}"}
         checks.append(make_check("p_alpha_width_slope", float(est[0]), float(lo[0]), float(hi[0]), regime,
-                                 "log-log slope of w = <median |alpha - pi/2|> (shear) against <z> - 2d; "
-                                 f"the same slope for compression is {est[6]:.3f} [{lo[6]:.3f}, {hi[6]:.3f}]"))
+                                 "log-log slope of w = <median |alpha - pi/2|> (shear) against Delta Z = "
+                                 f"z - z_iso(N'); against z - 2d {est[8]:.3f}; the compression slope is "
+                                 f"{est[6]:.3f} [{lo[6]:.3f}, {hi[6]:.3f}]"))
         checks.append(make_check("p_alpha_shear_peak", float(est[1]), float(lo[1]), float(hi[1]),
                                  dict(regime, delta_phi=float(targets[peak_t]), z=float(zmean[peak_t])),
                                  f"centre of the highest of {ANGLE_BINS} bins of the pooled shear P(alpha)"))
         for k, key in enumerate(("u_par_shear_exponent", "u_perp_shear_exponent", "u_par_compression_exponent",
                                  "u_perp_compression_exponent")):
             checks.append(make_check(key, float(est[2 + k]), float(lo[2 + k]), float(hi[2 + k]), regime,
-                                     "log-log slope against Delta phi of the mean over contacts, per unit strain"))
+                                     "log-log slope against Delta phi of the mean over contacts, per unit strain; "
+                                     f"against Delta Z: {est[9 + k]:.3f} [{lo[9 + k]:.3f}, {hi[9 + k]:.3f}]"))
+        checks.append(make_check("u_perp_compression_shear_difference", float(est[7]), float(lo[7]), float(hi[7]),
+                                 regime, "u_perp exponent under compression minus under shear, same packings "
+                                 "(bootstrap over packings keeps the pairing)"))
         m = sc.mean(0)
 
         def pdf(h):
@@ -136,7 +147,9 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
         v["in_fit"] = (("delta_phi",), fit.astype(np.int8), {"long_name": "point used in the fits", "units": "1"})
         for k, name in enumerate(("w_slope", "shear_peak", "u_par_shear_exponent", "u_perp_shear_exponent",
                                   "u_par_compression_exponent", "u_perp_compression_exponent",
-                                  "w_compression_slope")):
+                                  "w_compression_slope", "u_perp_compression_shear_difference", "w_slope_z_minus_2d",
+                                  "u_par_shear_dz_exponent", "u_perp_shear_dz_exponent",
+                                  "u_par_compression_dz_exponent", "u_perp_compression_dz_exponent")):
             v[name] = ((), est[k], {"long_name": name.replace("_", " "), "units": "1"})
         v["n_packings"] = ((), S, {"long_name": "packings averaged", "units": "1"})
         v["N"] = ((), n, {"long_name": "number of particles", "units": "1"})

@@ -191,8 +191,13 @@ TABLE["u_par_compression_exponent"] = Published(
 TABLE["u_perp_compression_exponent"] = Published(
     "u_perp_compression_exponent", "exponent of the typical u_perp under compression (review: close to -0.3)",
     -0.3, None, "2D Hertzian discs", ELLENBROEK_2009 + "; review Sec. 3.5.4", 0.10,
-    "the review gives no error, only 'close to Delta phi^-0.3' and 'no simple scaling'; 0.1 is the gap "
-    "between -0.3 and the shear value -0.25 doubled", "V-q")
+    "reported: the review gives no error, only 'close to Delta phi^-0.3' and 'no simple scaling'; whether "
+    "compression differs from shear is tested by u_perp_compression_shear_difference", "V-q", "report")
+TABLE["u_perp_compression_shear_difference"] = Published(
+    "u_perp_compression_shear_difference", "u_perp exponent under compression minus under shear",
+    -0.05, None, "2D Hertzian discs, the same packings", ELLENBROEK_2009 + "; review Sec. 3.5.4 (-0.3 against -1/4)",
+    0.025, "half the review's difference: the band [-0.075, -0.025] excludes 0, so a pass says compression "
+    "differs from shear as the review states and a fail that it does not (or differs more)", "V-q")
 TABLE["ci_cost_slope"] = Published(
     "ci_cost_slope", "slope of log(95 % half-width) against log(CPU s) as packings are added", -0.5, None,
     "any ensemble average with independent packings", "central limit theorem (standard error ~ n^(-1/2))",

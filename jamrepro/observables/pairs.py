@@ -34,3 +34,32 @@ def pair_distances(p: Packing, xi_max: float = 2.2, among: np.ndarray | None = N
     xi = r / (p.radii[pi] + p.radii[pj])
     keep = xi < xi_max
     return r[keep], xi[keep]
+
+
+def bond_order_q6(p: Packing, xi_bond: float = 1.2) -> float:
+    """Global bond-orientational order Q6 (Steinhardt, Nelson, Ronchetti, PRB 28, 784 (1983)), 3D.
+
+        Q6 = sqrt(4 pi / 13 sum_m |<Y_6m(u_b)>_bonds|^2) = sqrt(<P_6(u_b . u_b')>_{b, b'})
+
+    (the addition theorem), over the bonds b of pairs with xi = r/(R_i + R_j) < xi_bond (1.2:
+    the first minimum of g(r) in dense sphere packings).  Random packings give Q6 ~ 1/sqrt(bonds);
+    fcc 0.575, hcp 0.485.
+
+    Args: p, a 3D packing; xi_bond > 1, the bond cutoff in units of the contact distance.
+    Returns: Q6 (1); ValueError for a 2D packing.
+    """
+    if p.dim != 3:
+        raise ValueError(f"bond_order_q6 needs a 3D packing, got dim={p.dim}")
+    if not xi_bond > 1:
+        raise ValueError(f"xi_bond must be > 1, got {xi_bond!r}")
+    rc = xi_bond * 2.0 * p.radii.max()
+    pi, pj = pair_list(p.positions, p.box.lengths, p.box.shear, rc)
+    d = p.box.displacement(p.positions[pi], p.positions[pj])
+    r = np.sqrt(np.sum(d * d, axis=1))
+    u = (d / r[:, None])[r < xi_bond * (p.radii[pi] + p.radii[pj])]
+    if not len(u):
+        return 0.0
+    c = np.clip(u @ u.T, -1.0, 1.0)
+    c2 = c * c
+    p6 = (((231.0 * c2 - 315.0) * c2 + 105.0) * c2 - 5.0) / 16.0      # Legendre P_6
+    return float(np.sqrt(max(np.mean(p6), 0.0)))

@@ -12,7 +12,8 @@ import numpy as np
 from ..analysis import accuracy_cost, dos, dz_sqrt, gr, moduli, p_alpha, phic_protocols, phic_width
 from ..analysis.published import published
 from ..analysis.tables import at_targets
-from ..io.ensemble import packings_by_target
+from ..io.ensemble import packing_from_dataset, packings_by_target
+from ..observables.pairs import bond_order_q6
 from . import plan
 
 
@@ -22,15 +23,20 @@ def phic_width_data(refs, ens, settings, n_boot, context=None):
     Args:
         refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
         ens: label -> the lazily opened ensemble dataset.
-        settings: the ``phic_width`` config block (unused: refs carry system and N).
+        settings: the ``phic_width`` config block: n_min (system -> smallest N in the fits), q6_max
+            (the crystallite screen of 3D packings).
         n_boot: bootstrap replicas.
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.phic_width.analyze`.
     """
-    by_system = {}
+    by_system, q6 = {}, {}
     for label, ref in refs.items():
         by_system.setdefault(ref.system, {})[ref.n] = ens[label]
-    return phic_width.analyze(by_system, n_boot=n_boot)
+        if ref.dim == 3:         # the crystallite screen: global bond order of every packing
+            ds = ens[label]
+            q6.setdefault(ref.system, {})[ref.n] = np.array([bond_order_q6(packing_from_dataset(ds, k))
+                                                             for k in range(ds.sizes["packing"])])
+    return phic_width.analyze(by_system, n_boot=n_boot, n_min=settings["n_min"], q6=q6, q6_max=settings["q6_max"])
 
 
 def phic_protocols_data(refs, ens, settings, n_boot, context=None):
@@ -196,7 +202,7 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
             share[label] = {float(t): float(v / w.sum()) for t, v in zip(w.delta_phi_target.values, w.values)}
     quick = {"dz_settings": cfg["dz_sqrt"], "dz_packings": cfg["dz_sqrt"]["systems"][settings["dz"]["system"]]["packings"],
              "dz_n": cfg["dz_sqrt"]["systems"][settings["dz"]["system"]]["n"], "tol": cfg["tol"],
-             "moduli_settings": cfg["moduli"],
+             "moduli_settings": cfg["moduli"], "phic_settings": cfg["phic_width"],
              "moduli_packings": cfg["moduli"]["systems"][settings["moduli"]["system"]]["packings"]}
     data, checks = accuracy_cost.analyze(ens, cost, share, settings, quick,
                                          lambda ds, t: packings_by_target(ds, [t])[float(t)],

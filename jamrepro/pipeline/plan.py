@@ -479,6 +479,9 @@ def fit_windows(config: dict) -> dict[str, dict]:
     for k, w in enumerate(col["alternative_windows"]):
         out[f"dz_sqrt.collapse.alternative_windows[{k}]"] = {"values": {"max_dphi": w["max_dphi"]},
                                                               "reason": w["reason"]}
+    pw = config["phic_width"]
+    out["phic_width"] = {"values": {"n_min": dict(sorted(pw["n_min"].items())), "q6_max": pw["q6_max"]},
+                         "reason": pw["window_reason"]}
     gr = config["gr_divergence"]
     out["gr_divergence"] = {"values": {s: [v["h_min"], v["h_max"]] for s, v in sorted(gr["systems"].items())},
                             "reason": gr["window_reason"]}
