@@ -126,6 +126,7 @@ rule merge_ensemble:
 
 def figure_data_params(fig):
     return dict(figure=fig, scale=config["scale"], n_boot=config["n_boot"],
+                protocols=json.dumps(config["phi_c_protocols"], sort_keys=True),
                 groups=json.dumps({k: dataclasses.asdict(r) for k, r in GROUPS[fig].items()}, sort_keys=True),
                 settings=json.dumps(config[fig], sort_keys=True),
                 # accuracy_cost re-runs other figures' analyses on subsets: it needs their settings

@@ -21,7 +21,6 @@ import numpy as np
 def trace(n, dim, seed):
     """One search with every minimization recorded: [(phase, E/N, FIRE steps, Newton steps, s)]."""
     import jamrepro.protocols.jamming as J
-    from jamrepro.model import particles
     trials = []
     orig = J.minimize
 
@@ -32,7 +31,7 @@ def trace(n, dim, seed):
 
     J.minimize = traced
     try:
-        start = J.random_packing(n, dim, particles.default_phi_start(dim), seed)
+        start = J.random_packing(n, dim, J.PhiCProtocol().start_phi(dim), seed)   # O'Hern's start, as generate()
         jam = J.find_phi_c(start)
     finally:
         J.minimize = orig
@@ -57,7 +56,7 @@ def main():
     ap.add_argument("--systems", default="2d:256,3d:256", help="dim:N, comma separated")
     a = ap.parse_args()
     import jamrepro.protocols.jamming as J
-    J.find_phi_c(J.random_packing(64, 2, 0.86, 99))      # compile or load the numba cache
+    J.find_phi_c(J.random_packing(64, 2, J.PhiCProtocol().start_phi(2), 99))   # compile or load the numba cache
     for item in a.systems.split(","):
         dim, n = (int(v) for v in item.lower().replace("d", "").split(":"))
         tot = defaultdict(lambda: np.zeros(4))

@@ -10,7 +10,7 @@ phi_c_protocol: ohern
 phi_c_protocols:
   ohern:             {name: ohern}                                  # O'Hern 2003: from phi = 0.80 (2D) / 0.60 (3D) in 1e-3 steps halved at reversals
   quench_decompress: {name: quench_decompress}                      # the protocol before issue 13: quench at 0.86 / 0.66, then decompress
-  quench0.84:        {name: quench_decompress, phi_start: 0.84}     # quenches from other phi above jamming (2D)
+  quench0.84:        {name: quench_decompress, phi_start: 0.84}     # quenches from other phi (2D; 0.84 is near jamming at these N)
   quench0.90:        {name: quench_decompress, phi_start: 0.90}
   ohern_cycle:       {name: ohern, cycle_depth: 0.04}               # one decompress-recompress cycle: band -> phi_band - 0.04 -> O'Hern walk
 systems:
@@ -70,14 +70,14 @@ dos:
   min_dphi_n2: 100.0
   max_dphi: 0.1
 moduli:
-  window_reason: "G, G/K: Delta phi N^2 >= 100 (bulk, Goodrich 2012) to 0.1; P, K, G_affine: smallest Delta phi to 1e-2, where their corrections of relative order Delta phi stay below a few per cent"
+  window_reason: "G, G/K: Delta phi N^2 >= 100 (bulk, Goodrich 2012) to 0.1; P, K, G_affine: smallest Delta phi to 1e-3. They are identities of the contact law tested at +-0.01: a correction K = K_0 (1 + c Delta phi) tilts the log-log slope by about c Delta phi_max, so the window must end where c Delta phi_max << 0.01 (up to 1e-2 the harmonic K picked up 0.017, issue 13)"
   alphas: [2.0, 2.5]
   systems:
     2d-bi: {n: 1024, packings: 100}
   delta_phi: [1.0e-6, 1.0e-5, 1.0e-4, 2.0e-4, 3.0e-4, 5.0e-4, 1.0e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
   min_dphi_n2: 100.0
   max_dphi: 0.1
-  affine_max_dphi: 0.01
+  affine_max_dphi: 0.001  # P, K, G_affine: smallest Delta phi up to here (reason above)
 p_alpha:
   window_reason: "u_par, u_perp and the width: Delta phi N^2 >= 100 (bulk, Goodrich 2012) to 0.1"
   alpha: 2.5

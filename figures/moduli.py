@@ -41,6 +41,6 @@ xx = np.array([1e-2, 2.0])
 ax[-1].plot(xx, 0.1 * xx, "k--", lw=1, label="slope 1")
 ax[-1].set(xscale="log", yscale="log", xlabel=r"$\Delta Z = z - z_{\rm iso}(N')$", ylabel="G/K", title=r"$G/K \sim \Delta Z$")
 ax[-1].legend(fontsize=7)
-fig.suptitle(f"moduli, {ds.attrs.get('scale')} scale (lines: fits; P, K, G_aff from the smallest $\\Delta\\phi$ to 1e-2, G over $\\Delta\\phi N^2 \\geq 100$)")
+fig.suptitle(f"moduli, {ds.attrs.get('scale')} scale (lines: fits; P, K, G_aff on the identity window, G over $\\Delta\\phi N^2 \\geq 100$)")
 for out in (sm.output.pdf, sm.output.png):
     fig.savefig(out, dpi=120)

@@ -57,24 +57,37 @@ def test_published_errors_are_the_tolerances_and_kinds_are_known():
 
 
 class _Ds:
-    def __init__(self, name):
-        self.attrs = {"phi_c_protocol": name}
+    def __init__(self, **fields):
+        import json
+        self.attrs = {"phi_c_protocol_parameters": json.dumps(fields)}
 
 
 class _Ref:
-    path = "x.nc"
+    def __init__(self, protocol):
+        self.path, self.protocol = f"{protocol}.nc", protocol
+
+
+PROTOCOLS = {"ohern": {"name": "ohern"}, "quench_decompress": {"name": "quench_decompress"},
+             "quench0.84": {"name": "quench_decompress", "phi_start": 0.84}}
 
 
 def test_figures_refuse_to_mix_protocols():
     from jamrepro.pipeline.analyses import protocol_of
-    refs = {"a": _Ref(), "b": _Ref()}
-    assert protocol_of("dz_sqrt", refs, {"a": _Ds("ohern"), "b": _Ds("ohern")}) == "ohern"
+    oh = _Ds(name="ohern", phi_start=0.8, step=1e-3, cycle_depth=0.0)
+    qd = _Ds(name="quench_decompress", phi_start=0.86, step=0.01, cycle_depth=0.0)
+    q84 = _Ds(name="quench_decompress", phi_start=0.84, step=0.01, cycle_depth=0.0)
+    two = {"a": _Ref("ohern"), "b": _Ref("ohern")}
+    assert protocol_of("dz_sqrt", two, {"a": oh, "b": oh}, PROTOCOLS) == "ohern"
+    mixed = {"a": _Ref("ohern"), "b": _Ref("quench_decompress")}
     with pytest.raises(ValueError, match="would mix phi_c protocols"):
-        protocol_of("dz_sqrt", refs, {"a": _Ds("ohern"), "b": _Ds("quench_decompress")})
-    assert protocol_of("phic_protocols", refs, {"a": _Ds("ohern"), "b": _Ds("quench_decompress")}) == \
-        "ohern,quench_decompress"
-    with pytest.raises(ValueError, match="no phi_c_protocol"):
-        protocol_of("dz_sqrt", {"a": _Ref()}, {"a": type("D", (), {"attrs": {}})()})
+        protocol_of("dz_sqrt", mixed, {"a": oh, "b": qd}, PROTOCOLS)
+    assert protocol_of("phic_protocols", mixed, {"a": oh, "b": qd}, PROTOCOLS) == "ohern,quench_decompress"
+    # the same protocol name with other parameters is another protocol
+    with pytest.raises(ValueError, match="was made by protocol"):
+        protocol_of("phic_protocols", {"a": _Ref("quench0.84")}, {"a": qd}, PROTOCOLS)
+    assert protocol_of("phic_protocols", {"a": _Ref("quench0.84")}, {"a": q84}, PROTOCOLS) == "quench0.84"
+    with pytest.raises(ValueError, match="no phi_c_protocol_parameters"):
+        protocol_of("dz_sqrt", {"a": _Ref("ohern")}, {"a": type("D", (), {"attrs": {}})()}, PROTOCOLS)
 
 
 def test_merge_refuses_chunks_of_two_protocols(tmp_path):

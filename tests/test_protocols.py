@@ -118,7 +118,7 @@ def test_ohern_walk_compresses_from_below_in_halving_steps(monkeypatch, dim, n, 
     assert np.allclose(ratio[flips], 0.5, rtol=1e-6) and np.allclose(ratio[~flips], 1.0, rtol=1e-6)
     assert jam.in_band and lo < jam.result.energy / n < hi and jam.phi_band == phis[-1]
     assert jam.minimizations == len(seen)
-    assert jam.protocol.name == "ohern" and jam.protocol.phi_start == OHERN_PHI_START[dim]
+    assert jam.protocol.name == "ohern" and jam.protocol.phi_start == pytest.approx(OHERN_PHI_START[dim], abs=1e-12)
     assert jam.protocol.step == 1e-3
 
 

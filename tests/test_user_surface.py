@@ -88,7 +88,7 @@ def test_moduli_dataset_carries_published_values_along_alpha():
             amp = 1 + 0.01 * rng.standard_normal()
             return {"P": amp * t ** (alpha - 1), "K": amp * t ** (alpha - 2), "G": amp * t ** (alpha - 1.5),
                     "K_affine": amp * t ** (alpha - 2), "G_affine": amp * t ** (alpha - 2),
-                    "z": 4 + t ** 0.5, "G_negative": 0.0}
+                    "z": 4 + t ** 0.5, "dz_iso": t ** 0.5, "G_negative": 0.0}
         return obs
 
     parts = []

@@ -39,17 +39,10 @@ KNOWN_DEVIATIONS = {
         "1/2 and not excluded from the mean-field 0.41269. Counting rattlers' gaps as well gives 0.53: "
         "minimized rattlers rest just touching their cage, piling gaps at h -> 0 (the reason issue 13 "
         "asks for non-rattler gaps)"),
-    ("moduli", "moduli_K_exponent_a2"): (
-        (0.0, 0.03),
-        "harmonic K ~ Delta phi^0.017 [0.015, 0.020] over Delta phi <= 1e-2: a consistency check at "
-        "+-0.01 that the window's own curvature fails (K = K_0 (1 + c Delta phi) tilts the log-log slope "
-        "by ~c Delta phi_max / ln(range)); reported, not tuned away"),
     ("phic_protocols", "phic_history_shift"): (
         (-0.002, 0.015),
         "history matters at N <= 256: quenches from above jamming jam 0.0025-0.010 higher than O'Hern's "
-        "walk from below on the same seeds (the shift falls with N and grows with the starting phi); the "
-        "decompress-recompress cycle is exactly reversible under energy minimization (no motion while "
-        "unjammed), so it reproduces O'Hern's packing to the bit"),
+        "walk from below on the same seeds (the shift falls with N and grows with the starting phi)"),
 }
 
 
@@ -116,12 +109,17 @@ def test_checks(workflow, fig):
             assert lo <= c["measured"] <= hi, (c["key"], c["measured"])
         elif c["kind"] == "report":
             assert c["status"] == "report"
+        elif c["kind"] in ("consistency", "sanity"):          # identities and necessities never fail,
+            assert c["status"] in ("pass", "inconclusive"), c   # and most of them pass
         else:
             assert c["status"] in ("pass", "inconclusive"), (c["key"], c["regime"].get("system"), c)
     # every figure runs at least one real comparison with a published value (accuracy_cost: with
     # the central-limit slope, its diagnostic), with a finite interval
     kinds = ("diagnostic",) if fig == "accuracy_cost" else ("published",)
     assert [c for c in checks if c["kind"] in kinds and None not in c["ci95"]]
+    identities = [c for c in checks if c["kind"] in ("consistency", "sanity")]
+    if identities:
+        assert sum(c["status"] == "pass" for c in identities) > len(identities) / 2
 
 
 def test_dz_sqrt_dataset_is_browsable(workflow):

@@ -15,6 +15,8 @@ search ended in the band (and, at fixed Delta phi, jammed and converged packings
 """
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import xarray as xr
 from scipy import stats
@@ -51,7 +53,8 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
         n_boot: bootstrap replicas over seeds.
         system: the system's name, for the checks' regime.
     Returns: (dataset over protocol, N, seed, delta_phi; checks phic_history_shift per protocol
-        other than the reference and per N).
+        other than the reference and per N, phic_cycle_shift (a sanity check) for O'Hern's walk
+        with a decompress-recompress cycle).
     """
     protocols = [reference] + sorted({p for p, _ in phic} - {reference})
     sizes = sorted({n for _, n in phic})
@@ -114,8 +117,14 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
                       "check": f"{proto} vs {reference}, N={n}",
                       "protocol_parameters": phic[proto, n].attrs["phi_c_protocol_parameters"],
                       "reference_parameters": phic[reference, n].attrs["phi_c_protocol_parameters"]}
+            fields = json.loads(phic[proto, n].attrs["phi_c_protocol_parameters"])
+            # a decompress-recompress cycle of O'Hern's walk is the identity by construction (the
+            # affine decompression removes every overlap, so nothing moves until the walk is back
+            # at phi_band): a sanity check of the walk, not a test of history
+            key = "phic_cycle_shift" if fields.get("cycle_depth") and fields["name"] == "ohern" else \
+                "phic_history_shift"
             checks.append(make_check(
-                "phic_history_shift", float(est), float(lo), float(hi), regime,
+                key, float(est), float(lo), float(hi), regime,
                 f"paired over {diff.size} seeds; same packing (|diff| < {SAME_PACKING:g}) for "
                 f"{same[i, j]:.0%}; phi_c sd {stat['sd'][i, j, 0]:.4f} vs {stat['sd'][r, j, 0]:.4f}; "
                 f"two-sample KS D = {ks[i, j, 0]:.3f}, p = {ks[i, j, 1]:.2g}"))

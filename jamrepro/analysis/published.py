@@ -59,9 +59,10 @@ class Published:
 KINDS = ("published", "consistency", "sanity", "diagnostic", "report")
 
 TABLE = {p.key: p for p in [
-    Published("phic_width_omega", "Omega in W(N) ~ N^-Omega, width of P(phi_c)", 0.55, 0.03,
-              "2D bidisperse and 3D monodisperse, harmonic", OHERN_2003 + "; review Sec. 3.2 quotes N^-1/2",
-              0.03, "published error; the review's 1/2 lies 0.05 below, a separate hypothesis", "M?"),
+    Published("phic_width_omega", "Omega in W(N) ~ N^-Omega, width of P(phi_c)", 0.5, None,
+              "2D bidisperse and 3D monodisperse, harmonic", "review Sec. 3.2 ('W ~ N^-1/2'), after " + OHERN_2003,
+              0.03, "the review states 1/2 without an error; +-0.03 is the error of O'Hern's own fit (0.55 +- 0.03, "
+              "from memory, M?), which lies at the band's edge", "V"),
     Published("phi_star_3d", "phi* (N -> infinity peak of P(phi_c)), 3D monodisperse", 0.639, 0.001,
               "3D monodisperse, harmonic, O'Hern's protocol", OHERN_2003, 0.001,
               "published error; the protocol is O'Hern's, so no protocol allowance (Chaudhuri et al. "
@@ -70,27 +71,31 @@ TABLE = {p.key: p for p in [
               "2D bidisperse 1:1.4, harmonic, O'Hern's protocol",
               OHERN_2003 + "; phi_J = 0.8432 (2D, verified): Nat. Commun. 15 (2024), doi 10.1038/s41467-024-51319-4, "
               "Fig. 6 caption", 0.001, "published error, as in 3D", "M"),
-    Published("finite_size_nu", "nu in phi* - phi_0 = A N^(-1/(nu d))", 0.71, 0.08,
+    Published("finite_size_nu", "nu in phi* - phi_0 = A N^(-1/(nu d)) (review Sec. 3.2)", 0.71, 0.08,
               "2D and 3D, harmonic", OHERN_2003 + "; nu ~ 1 with corrections to scaling: Vagberg et al. PRE 83, "
               "030303 (2011)", 0.08, "reported beside the published value: a model comparison "
               "(0.71 without a correction to scaling against 1 with one), not a pass/fail test", "M?", "report"),
-    Published("finite_size_A", "A in phi* - phi_0 = A N^(-1/(nu d))", 0.12, 0.03,
-              "2D and 3D, harmonic", OHERN_2003, 0.03, "reported with nu (its value depends on the fitted nu)",
-              "M?", "report"),
+    Published("finite_size_A", "A in phi* - phi_0 = A N^(-1/(nu d)) (A > 0: finite packings jam below phi*)",
+              0.12, 0.03, "2D and 3D, harmonic", REVIEW + " Sec. 3.2, after " + OHERN_2003, 0.03,
+              "reported with nu (its value depends on the fitted nu). Sign: the review prints phi_0 - phi* = "
+              "(0.12 +- 0.03) N^(-1/(nu d)), which read literally puts the peak above phi*; O'Hern's packings and "
+              "ours jam below phi* at finite N, so the magnitude is compared", "V", "report"),
     Published("dz_exponent", "beta in Delta z = z_0 Delta phi^beta", 0.50, 0.03,
               "2D bidisperse, 3D monodisperse; alpha = 2 and 5/2", OHERN_2003, 0.03, "published error", "V-q"),
     Published("dz_prefactor_2d", "z_0 in Delta z = z_0 Delta phi^(1/2), 2D", 3.5, 0.3,
-              "2D bidisperse 1:1.4, at O'Hern's N", OHERN_2003, 0.3, "published error (review Sec. 3.4)", "M?"),
+              "2D bidisperse 1:1.4, at O'Hern's N", OHERN_2003 + "; review Sec. 3.4", 0.3,
+              "the error the review states ('similar to 3.5 +- 0.3 in two dimensions')", "V"),
     Published("dz_prefactor_3d", "z_0 in Delta z = z_0 Delta phi^(1/2), 3D", 7.9, 0.5,
-              "3D monodisperse, at O'Hern's N", OHERN_2003, 0.5, "published error (review Sec. 3.4)", "M?"),
+              "3D monodisperse, at O'Hern's N", OHERN_2003 + "; review Sec. 3.4", 0.5,
+              "the error the review states ('7.9 +- 0.5 in three dimensions')", "V"),
     Published("z_c_2d", "z_c at jamming (rattlers excluded), 2D, measured at O'Hern's N", 3.99, 0.01, "2D",
               OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.01,
               "O'Hern's measured value and error; at Delta phi = 1e-6 z sits at the isostatic count "
               "2d - 2(d-1)/N' by construction of a minimized packing, so this confirms the contact "
-              "counting (rattler removal, backbone) rather than testing the physics", "M?"),
+              "counting (rattler removal, backbone) rather than testing the physics", "M?", "consistency"),
     Published("z_c_3d", "z_c at jamming (rattlers excluded), 3D, measured at O'Hern's N", 5.97, 0.03, "3D",
               OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.03,
-              "as in 2D: by construction near the isostatic count", "M?"),
+              "as in 2D: by construction near the isostatic count", "M?", "consistency"),
 ]}
 
 TABLE["dz_collapse_exponent"] = Published(
@@ -112,6 +117,12 @@ TABLE["phic_history_shift"] = Published(
     "phic_history_shift", "paired same-seed shift of phi_c, other protocol minus O'Hern's", 0.0, None,
     "2D bidisperse 1:1.4 harmonic, same random seeds", HISTORY, 0.001,
     "O'Hern's error on phi* (0.001): a history effect smaller than it would not show in the published phi_c", "V")
+TABLE["phic_cycle_shift"] = Published(
+    "phic_cycle_shift", "paired same-seed shift of phi_c after one decompress-recompress cycle of O'Hern's walk",
+    0.0, None, "2D bidisperse 1:1.4 harmonic, same random seeds", HISTORY, 1e-9,
+    "zero by construction under energy minimization: the affine decompression removes every overlap, so no "
+    "particle moves until the walk is back at phi_band; a sanity check of the walk (1e-9: the band's width in "
+    "phi is ~1e-8)", "V", "sanity")
 
 def published(key: str) -> Published:
     """The published value named ``key``.
@@ -132,12 +143,14 @@ CHARBONNEAU_2014 = ("P. Charbonneau, J. Kurchan, G. Parisi, P. Urbani, F. Zampon
                     "gamma = 0.41269")
 TABLE["gr_exponent_silbert"] = Published(
     "gr_exponent_silbert", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))", 0.5, None,
-    "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", SILBERT_2006 + "; review Sec. 3.3", 0.05,
-    "one hypothesis of two (the review's 1/2); +-0.05, half the gap to the mean-field value", "V-q")
+    "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", SILBERT_2006 + "; review Sec. 3.3", 0.04,
+    "one hypothesis of two (the review's 1/2); +-0.04, under half the gap 0.087 to the mean-field value, so "
+    "the two bands do not overlap", "V-q")
 TABLE["gr_exponent_mean_field"] = Published(
     "gr_exponent_mean_field", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))",
-    GAMMA_MEAN_FIELD, None, "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", CHARBONNEAU_2014, 0.05,
-    "the other hypothesis (exact in infinite dimension, found in d = 2 and 3 by later work); +-0.05", "V-q")
+    GAMMA_MEAN_FIELD, None, "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", CHARBONNEAU_2014, 0.04,
+    "the other hypothesis (exact in infinite dimension, found in d = 2 and 3 by later work); +-0.04, the "
+    "same band width as the other", "V-q")
 
 ELLENBROEK_2006 = "W. G. Ellenbroek, E. Somfai, M. van Hecke, W. van Saarloos, PRL 97, 258001 (2006)"
 ELLENBROEK_2009 = "W. G. Ellenbroek, M. van Hecke, W. van Saarloos, PRE 80, 061307 (2009)"

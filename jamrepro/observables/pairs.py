@@ -59,7 +59,8 @@ def bond_order_q6(p: Packing, xi_bond: float = 1.2) -> float:
     u = (d / r[:, None])[r < xi_bond * (p.radii[pi] + p.radii[pj])]
     if not len(u):
         return 0.0
-    c = np.clip(u @ u.T, -1.0, 1.0)
-    c2 = c * c
-    p6 = (((231.0 * c2 - 315.0) * c2 + 105.0) * c2 - 5.0) / 16.0      # Legendre P_6
-    return float(np.sqrt(max(np.mean(p6), 0.0)))
+    total = 0.0
+    for a in range(0, len(u), 1024):              # row blocks: memory O(1024 bonds), not O(bonds^2)
+        c2 = np.clip(u[a:a + 1024] @ u.T, -1.0, 1.0) ** 2
+        total += float(np.sum((((231.0 * c2 - 315.0) * c2 + 105.0) * c2 - 5.0) / 16.0))   # Legendre P_6
+    return float(np.sqrt(max(total / len(u) ** 2, 0.0)))

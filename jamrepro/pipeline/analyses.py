@@ -61,19 +61,30 @@ def phic_protocols_data(refs, ens, settings, n_boot, context=None):
 MIXES_PROTOCOLS = ("phic_protocols",)
 
 
-def protocol_of(fig: str, refs, ens) -> str:
+def protocol_of(fig: str, refs, ens, protocols: dict) -> str:
     """The one phi_c protocol of a figure's ensembles; ValueError when they mix protocols.
 
-    Args: fig, the figure; refs, label -> EnsembleRef; ens, label -> opened ensemble (its
-    ``phi_c_protocol`` attribute is what counts, the ref's name must agree with it).
-    Returns: the protocol name, or the sorted names joined by "," for :data:`MIXES_PROTOCOLS`.
+    Args: fig, the figure; refs, label -> EnsembleRef (its ``protocol``, a config key); ens, label
+    -> opened ensemble; protocols, the config's ``phi_c_protocols``.  Every ensemble's recorded
+    ``phi_c_protocol_parameters`` must carry the fields its config entry sets (so "quench0.84"
+    and "quench_decompress", both named quench_decompress, are told apart), and a figure outside
+    :data:`MIXES_PROTOCOLS` must read one config protocol only.
+    Returns: the config protocol name, or the sorted names joined by "," for :data:`MIXES_PROTOCOLS`.
     """
+    import json
     names = set()
     for label, ds in ens.items():
-        recorded = ds.attrs.get("phi_c_protocol")
+        ref = refs[label]
+        recorded = ds.attrs.get("phi_c_protocol_parameters")
         if recorded is None:
-            raise ValueError(f"{refs[label].path}: no phi_c_protocol attribute (made before issue 13); rebuild it")
-        names.add(str(recorded))
+            raise ValueError(f"{ref.path}: no phi_c_protocol_parameters attribute (made before issue 13); rebuild it")
+        fields = json.loads(recorded) or {}
+        wanted = protocols[ref.protocol]
+        wrong = {k: (fields.get(k), v) for k, v in wanted.items() if fields.get(k) != v}
+        if wrong:
+            raise ValueError(f"{ref.path} was made by protocol {fields} but the config's {ref.protocol!r} is "
+                             f"{wanted} (recorded, wanted): {wrong}")
+        names.add(ref.protocol)
     if len(names) > 1 and fig not in MIXES_PROTOCOLS:
         raise ValueError(f"figure {fig} would mix phi_c protocols {sorted(names)}: one figure's "
                          "ensembles must come from one protocol")

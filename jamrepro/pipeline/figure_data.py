@@ -19,7 +19,7 @@ refs = {label: EnsembleRef.from_dict(d) for label, d in json.loads(p.groups).ite
 settings = json.loads(p.settings)      # the figure's block of the config
 context = dict(json.loads(p.context), benchmarks=list(sm.input.benchmarks))
 ens = {label: open_lazily(ref.path) for label, ref in refs.items()}
-protocol = protocol_of(p.figure, refs, ens)         # a figure never mixes phi_c protocols silently
+protocol = protocol_of(p.figure, refs, ens, json.loads(p.protocols))   # a figure never mixes protocols
 data, checks = ANALYSES[p.figure](refs, ens, settings, int(p.n_boot), context)
 annotate(data, p.figure, refs)
 for c in checks:

@@ -182,7 +182,7 @@ class JammingResult:
         fire_steps, newton_steps: FIRE and Newton steps, summed over them.
         wall_time: their wall time, s.
         in_band: False if the bracket closed without landing in the band.
-        protocol: the :class:`PhiCProtocol` that made it (start phi and step filled in).
+        protocol: the :class:`PhiCProtocol` that made it (the start's phi and the step filled in).
     """
 
     result: MinimizeResult
@@ -276,12 +276,15 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
         mk = dict(mk_trial, energy_zero=lo_e * 1e-2)
         res = search.add(start) if isinstance(start, MinimizeResult) else search.run(start, **mk)
         hi, in_band = _quench_decompress(res, proto, band, search, mk, mk_trial)
-        if proto.cycle_depth > 0:
+        if proto.cycle_depth > 0:           # the way back is O'Hern's walk, with O'Hern's step
             down = search.run(hi.packing.scaled_to(hi.packing.phi - proto.cycle_depth), **mk_trial)
-            hi, in_band = _ohern_walk(down, proto, band, search, mk_trial)
+            hi, in_band = _ohern_walk(down, replace(proto, step=DEFAULT_STEP["ohern"]), band, search, mk_trial)
     phi_band = hi.packing.phi
+    # the record names the start actually walked from (a caller may start elsewhere than the default)
+    used = replace(proto, phi_start=proto.phi_start if proto.phi_start is not None else float(first.phi),
+                   step=proto.first_step)
     return JammingResult(hi, phi_band - delta_phi_estimate(hi), phi_band, search.count, search.fire, search.newton,
-                         search.wall, in_band, proto.resolved(first.dim))
+                         search.wall, in_band, used)
 
 
 def _ohern_walk(res: MinimizeResult, proto: PhiCProtocol, band, search: _Search, mk: dict):
