@@ -112,8 +112,8 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
         alternatives: the alternative windows, [{"max_dphi": ..., "reason": ...}, ...] (their
             results give the measured systematic).
         n_boot: bootstrap replicas (each size resampled over its packings).
-    Returns: (dataset over collapse_N, delta_phi: n_delta_z, scaled_delta_phi at beta = 1/2;
-        beta_collapse; the check).
+    Returns: (dataset over collapse_N, collapse_delta_phi: collapse_n_delta_z (N' Delta Z averaged
+        over packings) and beta_collapse; the dz_collapse_exponent check).
     """
     sizes = sorted(ensembles)
     tabs, groups = {}, []          # N -> Delta phi targets; per size (S, T) of N' Delta Z

@@ -28,7 +28,7 @@ its own Delta phi estimate (a correction of ~1e-8); ``phi_band`` is O'Hern's def
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -109,10 +109,6 @@ class PhiCProtocol:
     def resolved(self, dim: int, size_distribution: str | None = None) -> "PhiCProtocol":
         """The protocol with its start and step filled in (what a dataset records)."""
         return replace(self, phi_start=self.start_phi(dim, size_distribution), step=self.first_step)
-
-    def parameters(self) -> dict:
-        """The fields as a JSON-ready dict."""
-        return asdict(self)
 
 
 def as_protocol(protocol) -> PhiCProtocol:
