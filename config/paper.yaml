@@ -27,6 +27,9 @@ phic_width:
   n_min: {2d-bi: 32, 3d-mono: 64}   # fits use N >= n_min (reason below)
   q6_max: 0.2             # 3D packings with global Q6 above it are crystallites, screened out and counted
   window_reason: "2D: bidisperse 1:1.4 discs do not crystallize at N >= 32, and an N = 16 box is under five large diameters wide; 3D: N < 64 monodisperse boxes crystallize often. Q6 > 0.2: between random packings and fcc (0.575) / hcp (0.485). Measured after it was set: random packings give a median Q6 of 0.13 at N = 64 and 0.10 at N = 128, so at N = 64 the cut also takes the tail of the random distribution (kept, not tuned)"
+  alternative_windows:    # the measured systematic of Omega and phi*: the largest shift over these
+    - {n_min: {2d-bi: 64, 3d-mono: 128}, reason: "the smallest fitted size left out (corrections to scaling fall with N)"}
+    - {n_max: {2d-bi: 512, 3d-mono: 512}, reason: "the largest size left out (the fewest packings)"}
   alpha: 2.0
   packings:
     2d-bi:   {16: 1000, 32: 800, 64: 600, 128: 400, 256: 300, 512: 200, 1024: 100}
@@ -56,12 +59,21 @@ dz_sqrt:
       - {max_dphi: 3.0e-2, reason: "half a decade more"}
 gr_divergence:
   window_reason: "h from 1e-6 (100 times the smallest Delta phi: below it the gaps are set by the compression) to 1e-2 (above it the tail merges into the first-shell background)"
+  alternative_windows:    # the measured systematic of gamma: the largest shift over these (every system)
+    - {h_min: 3.0e-7, h_max: 1.0e-2, reason: "lower end half a decade lower, 30 times the smallest Delta phi"}
+    - {h_min: 3.0e-6, h_max: 1.0e-2, reason: "lower end half a decade higher, further from the compression scale"}
+    - {h_min: 1.0e-6, h_max: 3.0e-3, reason: "upper end half a decade lower, further from the first shell"}
+    - {h_min: 1.0e-6, h_max: 3.0e-2, reason: "upper end half a decade higher, into the first shell"}
   systems:
     3d-mono: {n: 1024, packings: 100, h_min: 1.0e-6, h_max: 1.0e-2}
     2d-bi:   {n: 1024, packings: 16, h_min: 1.0e-6, h_max: 1.0e-2}
   delta_phi: [1.0e-4, 1.0e-6, 1.0e-8]
 dos:
   window_reason: "Delta phi N^2 >= 100: bulk scaling of omega* needs Delta phi N^2 >> 1 (Goodrich 2012); Delta phi <= 0.1: the ladder's end"
+  alternative_windows:    # the measured systematic of the published-kind slopes: the largest shift over these
+    - {min_dphi_n2: 30.0, max_dphi: 0.1, reason: "a factor ~3 lower, into the finite-size crossover"}
+    - {min_dphi_n2: 300.0, max_dphi: 0.1, reason: "a factor ~3 deeper into the bulk"}
+    - {min_dphi_n2: 100.0, max_dphi: 3.0e-2, reason: "half a decade less at the upper end"}
   systems:
     3d-mono: {n: 1024, packings: 50}
   delta_phi: [1.0e-8, 1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
@@ -71,6 +83,10 @@ dos:
   max_dphi: 0.1
 moduli:
   window_reason: "G, G/K: Delta phi N^2 >= 100 (bulk, Goodrich 2012) to 0.1; P, K, G_affine: smallest Delta phi to 1e-3. They are identities of the contact law tested at +-0.01: a correction K = K_0 (1 + c Delta phi) tilts the log-log slope by about c Delta phi_max, so the window must end where c Delta phi_max << 0.01 (up to 1e-2 the harmonic K picked up 0.017, issue 13)"
+  alternative_windows:    # the measured systematic of the published-kind slopes: the largest shift over these
+    - {min_dphi_n2: 30.0, max_dphi: 0.1, reason: "a factor ~3 lower, into the finite-size crossover"}
+    - {min_dphi_n2: 300.0, max_dphi: 0.1, reason: "a factor ~3 deeper into the bulk"}
+    - {min_dphi_n2: 100.0, max_dphi: 3.0e-2, reason: "half a decade less at the upper end"}
   alphas: [2.0, 2.5]
   systems:
     2d-bi: {n: 1024, packings: 100}
@@ -80,6 +96,10 @@ moduli:
   affine_max_dphi: 0.001  # P, K, G_affine: smallest Delta phi up to here (reason above)
 p_alpha:
   window_reason: "u_par, u_perp and the width: Delta phi N^2 >= 100 (bulk, Goodrich 2012) to 0.1"
+  alternative_windows:    # the measured systematic of the published-kind slopes: the largest shift over these
+    - {min_dphi_n2: 30.0, max_dphi: 0.1, reason: "a factor ~3 lower, into the finite-size crossover"}
+    - {min_dphi_n2: 300.0, max_dphi: 0.1, reason: "a factor ~3 deeper into the bulk"}
+    - {min_dphi_n2: 100.0, max_dphi: 3.0e-2, reason: "half a decade less at the upper end"}
   alpha: 2.5
   systems:
     2d-bi: {n: 1024, packings: 100}

@@ -51,7 +51,7 @@ properties:
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
   gr_divergence:
     type: object
-    required: [systems, delta_phi, window_reason]
+    required: [systems, delta_phi, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       window_reason: {type: string, minLength: 20}
@@ -67,15 +67,36 @@ properties:
             h_min: {type: number, exclusiveMinimum: 0}
             h_max: {type: number, exclusiveMinimum: 0}
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      alternative_windows:
+        type: array
+        items:
+          type: object
+          required: [h_min, h_max, reason]
+          additionalProperties: false
+          properties:
+            h_min: {type: number, exclusiveMinimum: 0}
+            h_max: {type: number, exclusiveMinimum: 0}
+            reason: {type: string, minLength: 10}
   phic_width:
     type: object
-    required: [alpha, packings, n_min, q6_max, window_reason]
+    required: [alpha, packings, n_min, q6_max, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       alpha: {type: number, exclusiveMinimum: 1}
       n_min: {type: object, additionalProperties: {type: integer, minimum: 2}}
       q6_max: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       window_reason: {type: string, minLength: 20}
+      alternative_windows:
+        type: array
+        items:
+          type: object
+          required: [reason]
+          minProperties: 2
+          additionalProperties: false
+          properties:
+            n_min: {type: object, additionalProperties: {type: integer, minimum: 2}}
+            n_max: {type: object, additionalProperties: {type: integer, minimum: 2}}
+            reason: {type: string, minLength: 10}
       packings:
         type: object
         additionalProperties:
@@ -137,7 +158,7 @@ properties:
                 reason: {type: string, minLength: 10}
   dos:
     type: object
-    required: [systems, delta_phi, omega_range, bins_per_decade, min_dphi_n2, max_dphi, window_reason]
+    required: [systems, delta_phi, omega_range, bins_per_decade, min_dphi_n2, max_dphi, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       window_reason: {type: string, minLength: 20}
@@ -147,9 +168,10 @@ properties:
       bins_per_decade: {type: integer, minimum: 2}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
+      alternative_windows: {$ref: "#/$defs/bulk_windows"}
   moduli:
     type: object
-    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, affine_max_dphi, window_reason]
+    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, affine_max_dphi, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       window_reason: {type: string, minLength: 20}
@@ -158,10 +180,11 @@ properties:
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
+      alternative_windows: {$ref: "#/$defs/bulk_windows"}
       affine_max_dphi: {type: number, exclusiveMinimum: 0}
   p_alpha:
     type: object
-    required: [alpha, systems, delta_phi, z_show, min_dphi_n2, max_dphi, window_reason]
+    required: [alpha, systems, delta_phi, z_show, min_dphi_n2, max_dphi, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       window_reason: {type: string, minLength: 20}
@@ -171,6 +194,7 @@ properties:
       z_show: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
+      alternative_windows: {$ref: "#/$defs/bulk_windows"}
   accuracy_cost:
     type: object
     required: [n_boot, dz, phic, moduli]
@@ -215,3 +239,13 @@ $defs:
     properties:
       n: {type: integer, minimum: 16}
       packings: {type: integer, minimum: 4}
+  bulk_windows:           # alternative Delta phi windows (the measured systematic of a slope)
+    type: array
+    items:
+      type: object
+      required: [min_dphi_n2, max_dphi, reason]
+      additionalProperties: false
+      properties:
+        min_dphi_n2: {type: number, minimum: 0}
+        max_dphi: {type: number, exclusiveMinimum: 0}
+        reason: {type: string, minLength: 10}

@@ -32,6 +32,9 @@ for j, chk in enumerate(checks):
     if "check_name" in ds.coords and chk in ds.check_name.values:
         pc, ph = float(ds.paper_cost.sel(check_name=chk)), float(ds.paper_halfwidth.sel(check_name=chk))
         ax[0, j].plot(pc, ph, "*", ms=14, mfc="w", mec="C3", label="paper (extrapolated)")
+        if "paper_total" in ds:
+            pt = float(ds.paper_total.sel(check_name=chk))
+            ax[0, j].plot(pc, pt, "P", ms=9, mfc="w", mec="C3", label="paper, with the window systematic")
         ax[0, j].axvline(pc, color="C3", lw=0.6, ls=":")
     tol = {"dz_exponent": 0.02}.get(chk)
     if tol:

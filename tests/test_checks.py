@@ -1,6 +1,7 @@
 """The pass rule of every check (issue 13) and the refusal to mix phi_c protocols."""
 import math
 
+import numpy as np
 import pytest
 
 from jamrepro.analysis.checks import band_status, make_check
@@ -97,3 +98,28 @@ def test_merge_refuses_chunks_of_two_protocols(tmp_path):
     write_ensemble(make_ensemble(16, 2, [1], "phi_c", phi_c_protocol="quench_decompress"), b)
     with pytest.raises(ValueError, match="phi_c_protocol"):
         merge_chunks([a, b], tmp_path / "m.nc")
+
+
+def test_the_window_systematic_is_the_largest_shift_over_the_windows_that_count():
+    from jamrepro.analysis import windows
+    x = np.logspace(-4, -1, 7)
+
+    def slope_on(y):
+        return lambda m: {"beta": np.polyfit(np.log(x[m]), np.log(y[m]), 1)[0]}
+    alts = [{"max_dphi": 1e-1, "reason": "wider"}, {"max_dphi": 1e-3, "reason": "narrower"},
+            {"max_dphi": 5e-4, "reason": "two points"}]
+    mask = lambda w: x <= w["max_dphi"] * (1 + 1e-9)    # noqa: E731
+    # a pure power law: every window gives the same exponent, no systematic
+    pure = windows.evaluate(alts, mask, x, slope_on(x ** 0.5))
+    assert [r.used for r in pure] == [True, True, False] and [r.points for r in pure] == [7, 3, 2]
+    assert windows.systematic(pure, "beta", 0.5) == pytest.approx(0.0, abs=1e-12)
+    # a correction to scaling tilts the wider window most; the two-point window does not count
+    y = x ** 0.5 * (1 + 3 * x)
+    central = slope_on(y)(x <= 1e-2)["beta"]
+    res = windows.evaluate(alts, mask, x, slope_on(y))
+    shifts = [abs(slope_on(y)(x <= m)["beta"] - central) for m in (1e-1 * (1 + 1e-9), 1e-3 * (1 + 1e-9))]
+    terms = windows.check_terms(res, "beta", central)
+    assert terms["tol_systematic"] == pytest.approx(max(shifts), rel=1e-12) and terms["tol_systematic"] > 0.01
+    assert [w["used"] for w in terms["windows"]] == [True, True, False]
+    assert terms["windows"][0]["reason"] == "wider" and terms["windows"][2]["points"] == 2
+    assert windows.systematic(res, "beta", float("nan")) == 0.0

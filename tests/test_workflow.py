@@ -122,6 +122,33 @@ def test_checks(workflow, fig):
         assert sum(c["status"] == "pass" for c in identities) > len(identities) / 2
 
 
+#: published checks fitted over a window: each carries the shift over its alternative windows
+FITTED = {"phic_width": ("phic_width_omega", "phi_star_2d", "phi_star_3d"),
+          "dz_sqrt": ("dz_exponent", "dz_pressure_exponent_a2", "dz_pressure_exponent_a2.5", "dz_collapse_exponent"),
+          "gr_divergence": ("gr_exponent_silbert", "gr_exponent_mean_field"),
+          "dos": ("dos_omega_star_slope",),
+          "moduli": ("moduli_G_exponent_a2", "moduli_G_exponent_a2.5", "moduli_GK_dz_slope_a2",
+                     "moduli_GK_dz_slope_a2.5"),
+          "p_alpha": ("p_alpha_width_slope", "u_par_shear_exponent", "u_perp_shear_exponent",
+                      "u_perp_compression_shear_difference")}
+WINDOW_FIELDS = {"reason", "points", "used", "min_dphi_n2", "max_dphi", "h_min", "h_max", "n_min", "n_max"}
+
+
+@pytest.mark.parametrize("fig", sorted(FITTED))
+def test_fitted_checks_carry_the_systematic_of_their_alternative_windows(workflow, fig):
+    seen = set()
+    for c in workflow[fig]["checks"]:
+        if c["key"] not in FITTED[fig]:
+            continue
+        seen.add(c["key"])
+        used = [w for w in c["windows"] if w["used"]]
+        assert used and all(w["points"] >= 3 and w["reason"] for w in used), c["key"]
+        shifts = [abs(v - c["measured"]) for w in used for k, v in w.items() if k not in WINDOW_FIELDS]
+        assert len(shifts) == len(used)
+        assert c["tol_systematic"] == pytest.approx(max(shifts), rel=1e-9, abs=1e-15), c["key"]
+    assert seen == set(FITTED[fig])
+
+
 def test_dz_sqrt_dataset_is_browsable(workflow):
     ds = xr.open_dataset(ROOT / "results" / "quick" / "dz_sqrt.nc")
     assert set(ds.coords) >= {"system", "alpha", "delta_phi"}

@@ -8,6 +8,12 @@ published value and the CPU seconds its packings cost, taken from the workflow's
 records (chunk CPU time per packing; a Delta phi ladder's CPU is split over its targets in
 proportion to the per-packing wall times stored in the ensemble).  With more packings the
 half-width should fall as cost^(-1/2); the check below fits that slope.
+
+The paper-scale marks extrapolate the statistical half-width along that line and add the
+systematic measured at the quick configuration (the largest shift over the config's alternative
+windows, :mod:`.windows`), which does not fall with more packings:
+total = sqrt(halfwidth_paper^2 + systematic^2).  Measured at quick N, where the windows hold
+fewer points and sit nearer the finite-size crossover, it is an upper estimate at paper N.
 """
 from __future__ import annotations
 
@@ -44,7 +50,8 @@ def _mean_check(checks: list[dict]) -> dict:
     with np.errstate(all="ignore"):
         return dict(checks[0], measured=float(np.nanmean([c["measured"] for c in checks])),
                     deviation=float(np.nanmean([c["deviation"] for c in checks])),
-                    ci_halfwidth=float(np.nanmean(hw)) if hw else None)
+                    ci_halfwidth=float(np.nanmean(hw)) if hw else None,
+                    tol_systematic=float(np.nanmean([c["tol_systematic"] for c in checks])))
 
 
 def _pick(checks, key, system=None):
@@ -58,7 +65,7 @@ def _point(rows, check, knob, setting, cost, c, quick=False):
     hw = c["ci_halfwidth"] if c["ci_halfwidth"] is not None else np.nan
     rows.append(dict(check=check, knob=knob, setting=float(setting), cost=float(cost), halfwidth=float(hw),
                      deviation=float(c["deviation"]), measured=float(c["measured"]),
-                     published=float(c["published"]), quick=int(quick)))
+                     published=float(c["published"]), systematic=float(c["tol_systematic"]), quick=int(quick)))
 
 
 def _power(ns, costs):
@@ -77,14 +84,16 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
 
     Args:
         rows: the points of :func:`analyze`, dicts with check, knob, setting, cost (CPU s),
-            halfwidth, deviation, measured, published and quick (1 at the quick configuration).
+            halfwidth, deviation, measured, published, systematic (the window systematic) and quick
+            (1 at the quick configuration).
         cost: ensemble label -> CPU s per packing, phi_c search included ("dz|N<n>", "phic|<n>",
             "moduli", ...; see ``pipeline.plan.groups``).
         paper: the paper-scale workflow config (``config/paper.yaml``): N and packings per system
             of its dz_sqrt, phic_width and moduli blocks.
         settings: the ``accuracy_cost`` config block (knobs of "dz", "phic", "moduli").
         phic_sizes: the N of the phi_c ensembles.
-    Returns: {check key: (paper-scale CPU s of its packings, expected 95 % half-width)}, plus
+    Returns: {check key: (paper-scale CPU s of its packings, expected statistical 95 % half-width,
+        systematic measured at the quick configuration, their quadrature sum)}, plus
         "_exponents": {"dz_cost_vs_N": x, "phic_cost_vs_N": x} of the fits CPU s per packing ~ N^x.
     """
     dzs = settings["dz"]
@@ -100,7 +109,8 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
     marks = {}
     for chk, c_p in out.items():
         q = [r for r in rows if r["check"] == chk and r["quick"] and r["knob"] == "packings"][0]
-        marks[chk] = (c_p, q["halfwidth"] * (c_p / q["cost"]) ** -0.5)
+        hw = q["halfwidth"] * (c_p / q["cost"]) ** -0.5
+        marks[chk] = (c_p, hw, q["systematic"], float(np.hypot(hw, q["systematic"])))
     marks["_exponents"] = {"dz_cost_vs_N": x_dz, "phic_cost_vs_N": x_ph}
     return marks
 
@@ -133,7 +143,8 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
 
     def dz_check(ds, min_dphi_n2=dz_set["min_dphi_n2"]):
         ds = ds.isel(packing=np.flatnonzero(at_targets(ds, dz_set["delta_phi"])))
-        _, cs = dz_sqrt.analyze({(system, alpha): ds}, float(min_dphi_n2), float(dz_set["max_dphi"]), n_boot)
+        _, cs = dz_sqrt.analyze({(system, alpha): ds}, float(min_dphi_n2), float(dz_set["max_dphi"]), n_boot,
+                                dz_set["alternative_windows"])
         return _pick(cs, "dz_exponent")
 
     base = ens[f"dz|N{dzs['n']}"]
@@ -168,14 +179,16 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
         draws = {n: _subsets(ds, ks[n], seed=n + int(1000 * f)) for n, ds in by_n.items()}
         n_min = quick["phic_settings"]["n_min"]
         cs = [_pick(phic_width.analyze({ph["system"]: {n: draws[n][r % len(draws[n])] for n in by_n}}, n_boot,
-                                       n_min=n_min, width_only=True)[1],
+                                       n_min=n_min, width_only=True,
+                                       alternatives=quick["phic_settings"]["alternative_windows"])[1],
                     "phic_width_omega") for r in range(max(len(v) for v in draws.values()))]
         _point(rows, "phic_width_omega", "packings", f, sum(ks[n] * cost[f"phic|{n}"] for n in by_n),
                _mean_check(cs), quick=f == 1.0)
     for n_max in ph["n_max"]:
         subs = {n: ds.load() for n, ds in by_n.items() if n <= n_max}
         c = _pick(phic_width.analyze({ph["system"]: subs}, n_boot, n_min=quick["phic_settings"]["n_min"],
-                                     width_only=True)[1], "phic_width_omega")
+                                     width_only=True, alternatives=quick["phic_settings"]["alternative_windows"])[1],
+                  "phic_width_omega")
         _point(rows, "phic_width_omega", "N", n_max,
                sum(np.unique(s.seed.values).size * cost[f"phic|{n}"] for n, s in subs.items()), c,
                quick=n_max == max(by_n))
@@ -200,7 +213,8 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
             packs = {(ms["system"], float(ms["alpha"])): {t: [(s, p) for s, p in lst if s in keep]
                                                           for t, lst in pool.items()}}
             cs.append(_pick(moduli.analyze(packs, float(mod_set["min_dphi_n2"]), float(mod_set["max_dphi"]),
-                                           float(mod_set["affine_max_dphi"]), n_boot, observable=cached)[1], key))
+                                           float(mod_set["affine_max_dphi"]), n_boot, observable=cached,
+                                           alternatives=mod_set["alternative_windows"])[1], key))
         _point(rows, key, "packings", k, k * cost["moduli"], _mean_check(cs), quick=k == quick["moduli_packings"])
 
     data = xr.Dataset(
@@ -211,6 +225,8 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
                        {"long_name": "measured minus published", "units": "1"}),
          "measured": (("point",), [r["measured"] for r in rows], {"long_name": "measured value", "units": "1"}),
          "published": (("point",), [r["published"] for r in rows], {"long_name": "published value", "units": "1"}),
+         "systematic": (("point",), [r["systematic"] for r in rows],
+                        {"long_name": "largest shift over the alternative fit windows", "units": "1"}),
          "setting": (("point",), [r["setting"] for r in rows], {"long_name": "knob setting", "units": "1"}),
          "quick": (("point",), [r["quick"] for r in rows],
                    {"long_name": "1 where the knob sits at the quick configuration", "units": "1"})},
@@ -224,6 +240,12 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
         data["paper_halfwidth"] = (("check_name",), [marks[k][1] for k in names],
                                    {"long_name": "half-width expected at paper scale (statistical line from quick)",
                                     "units": "1"})
+        data["paper_systematic"] = (("check_name",), [marks[k][2] for k in names],
+                                    {"long_name": "window systematic measured at the quick configuration",
+                                     "units": "1"})
+        data["paper_total"] = (("check_name",), [marks[k][3] for k in names],
+                               {"long_name": "paper-scale half-width with the systematic, in quadrature",
+                                "units": "1"})
         data.attrs["paper_cost_exponents"] = str(marks["_exponents"])
     # statistics: half-width against cost along each check's packings knob
     checks = []

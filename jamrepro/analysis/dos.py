@@ -16,6 +16,7 @@ import xarray as xr
 
 from ..observables.contacts import contact_network
 from ..observables.modes import log_bins, omega_star, vibrational_modes
+from . import windows
 from .checks import make_check
 from .fits import bootstrap_joint
 from .tables import fit_mask, slope
@@ -79,12 +80,15 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
             ws = np.array([omega_star(edges, D[ti]) for ti in range(T)])
             return D, ws, zz - 2 * d
 
-        def stat(tab):
+        def stat(tab, fit=fit):
             D, ws, dz = summaries(tab)
             flat = D[0, low_bins].mean() / D[0, mid_bins].mean()
             return np.array([slope(dz[fit], ws[fit]), flat])
 
         est, lo, hi, _ = bootstrap_joint(table, stat, n_boot)
+        alt = windows.evaluate(settings.get("alternative_windows", ()),
+                               lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])),
+                               targets, lambda f: {"slope": stat(table, f)[0]})
         D, ws, dz = summaries(table)
         with np.errstate(invalid="ignore", divide="ignore"):
             pr = pr_sum.sum(0) / counts.sum(0)
@@ -95,7 +99,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                   "omega_star_rule": "D falls to half of its maximum, scanning down from the maximum",
                   "packings_with_extra_zero_modes": extra_zero}
         checks.append(make_check("dos_omega_star_slope", float(est[0]), float(lo[0]), float(hi[0]), regime,
-                                 "log-log slope of omega* against <z> - 2d; bootstrap over packings"))
+                                 "log-log slope of omega* against <z> - 2d; bootstrap over packings",
+                                 **windows.check_terms(alt, "slope", float(est[0]))))
         checks.append(make_check("dos_plateau_flatness", float(est[1]), float(lo[1]), float(hi[1]),
                                  dict(regime, delta_phi=float(targets[0])),
                                  f"D over {LOW} / D over {MID} at Delta phi = {targets[0]:g}; the same ratio at "

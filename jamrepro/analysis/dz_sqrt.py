@@ -25,15 +25,13 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import minimize_scalar
 
+from . import windows
 from .checks import make_check
 from .fits import bootstrap, bootstrap_joint, power_law
 from .tables import seed_table, usable
 
 #: search interval of the collapse exponent
 BETA_RANGE = (0.2, 1.2)
-#: an alternative window enters the systematic only with this many points spanning this ratio in
-#: Delta phi (a two-point slope over a factor 1.5 measures noise, not a systematic)
-MIN_WINDOW_POINTS, MIN_WINDOW_SPAN = 3, 3.0
 
 
 def _table(ds: xr.Dataset, var: str):
@@ -136,9 +134,9 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
         return collapse_exponent(curves)
 
     est, lo, hi, _ = bootstrap(groups, beta_of, n_boot, seed=5)
-    alt = [{"max_dphi": float(w["max_dphi"]), "reason": w["reason"], "value": beta_of(groups, float(w["max_dphi"]))}
-           for w in alternatives]
-    sysdev = max([abs(w["value"] - est) for w in alt if np.isfinite(w["value"])], default=0.0)
+    x_all = np.unique(np.concatenate([tabs[n] for n in sizes]))
+    alt = windows.evaluate(alternatives, lambda w: x_all <= float(w["max_dphi"]) * (1 + 1e-9), x_all,
+                           lambda m: {"beta": beta_of(groups, float(x_all[m].max()))})
     regime = {"dim": d, "alpha": float(first.attrs["alpha"]), "N": sizes,
               "packings": [int(g.shape[0]) for g in groups], "fit_delta_phi_max": max_dphi,
               "window_reason": "Delta phi <= max_dphi: above it the pressure-Delta phi relation curves; every "
@@ -146,8 +144,7 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
               "method": "beta minimizing the scatter between sizes of log(N' Delta Z) vs log(Delta phi N^(1/beta))"}
     check = make_check("dz_collapse_exponent", float(est), float(lo), float(hi), regime,
                        "Goodrich-Liu-Nagel collapse, N' Delta Z against Delta phi N^(1/beta) over sizes",
-                       tol_systematic=float(sysdev), windows=alt)
-    x_all = np.unique(np.concatenate([tabs[n] for n in sizes]))
+                       **windows.check_terms(alt, "beta", float(est)))
     ndz = np.full((len(sizes), len(x_all)), np.nan)
     for k, n in enumerate(sizes):
         ndz[k, np.searchsorted(x_all, tabs[n])] = groups[k].mean(axis=0)
@@ -188,19 +185,11 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         tab = np.stack([dzi, pres], axis=-1)
         est, lo, hi, _ = bootstrap_joint(tab, lambda t: _slopes(t[..., 0], t[..., 1], targets, fit), n_boot)
         beta_2d = _slopes(dz, pres, targets, fit)[0]
-        alt = []
-        for w in alternatives:
-            f = _fit_window(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"]))
+        def at_window(f):
             v = _slopes(dzi, pres, targets, f)
-            span = float(targets[f].max() / targets[f].min()) if f.any() else 0.0
-            alt.append({"min_dphi_n2": float(w["min_dphi_n2"]), "max_dphi": float(w["max_dphi"]),
-                        "reason": w["reason"], "beta": float(v[0]), "beta_pressure": float(v[3]),
-                        "z0_half": float(v[2]), "points": int(f.sum()),
-                        "used": bool(f.sum() >= MIN_WINDOW_POINTS and span >= MIN_WINDOW_SPAN)})
-
-        def systematic(key, central):
-            vals = [a[key] for a in alt if a["used"] and np.isfinite(a[key])]
-            return float(max((abs(v - central) for v in vals), default=0.0)) if np.isfinite(central) else 0.0
+            return {"beta": v[0], "beta_pressure": v[3], "z0_half": v[2]}
+        alt = windows.evaluate(alternatives, lambda w: _fit_window(targets, n, float(w["min_dphi_n2"]),
+                                                                   float(w["max_dphi"])), targets, at_window)
         # correction to scaling: Delta Z = z_0 Delta phi^(1/2) + z_1 Delta phi, linear least squares
         xf, mf = targets[fit], dzi.mean(axis=0)[fit]
         (c0, c1), *_ = np.linalg.lstsq(np.stack([xf ** 0.5, xf], 1), mf, rcond=None) if fit.sum() >= 2 \
@@ -217,17 +206,13 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                   "excess_over": "z_iso(N') = 2d - 2(d-1)/N' per packing"}
         checks.append(make_check("dz_exponent", float(est[0]), float(lo[0]), float(hi[0]), regime,
                                  "log-log fit of <z - z_iso(N')> against Delta phi; bootstrap over packings; "
-                                 + corr_note, tol_systematic=systematic("beta", est[0]),
-                                 windows=[{k: a[k] for k in ("min_dphi_n2", "max_dphi", "reason", "beta", "points", "used")}
-                                          for a in alt]))
+                                 + corr_note, **windows.check_terms(alt, "beta", est[0])))
         checks.append(make_check(f"dz_pressure_exponent_a{alpha:g}", float(est[3]), float(lo[3]), float(hi[3]),
                                  regime, "log-log fit of <z - z_iso(N')> against the mean pressure",
-                                 tol_systematic=systematic("beta_pressure", est[3]),
-                                 windows=[{k: a[k] for k in ("min_dphi_n2", "max_dphi", "reason", "beta_pressure",
-                                                             "points", "used")} for a in alt]))
+                                 **windows.check_terms(alt, "beta_pressure", est[3])))
         checks.append(make_check(f"dz_prefactor_{d}d", float(est[2]), float(lo[2]), float(hi[2]), regime,
                                  "z_0 = <Delta Z / Delta phi^(1/2)> (geometric mean) over the fit window",
-                                 tol_systematic=systematic("z0_half", est[2])))
+                                 **windows.check_terms(alt, "z0_half", est[2])))
         zc_note = (f"<z> at the smallest Delta phi = {targets[0]:g}; the finite-size isostatic value "
                    f"2d - 2(d-1)/N' is {2 * d - 2 * (d - 1) / (n - float(ds.n_rattlers.mean())):.4f} here")
         checks.append(make_check(f"z_c_{d}d", float(zc_est), float(zc_lo), float(zc_hi),

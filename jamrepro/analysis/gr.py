@@ -19,6 +19,7 @@ import xarray as xr
 
 from ..observables.contacts import contact_network
 from ..observables.pairs import pair_distances
+from . import windows
 from .checks import make_check
 from .fits import bootstrap, power_law
 from .published import CHARBONNEAU_2014, GAMMA_MEAN_FIELD
@@ -51,7 +52,7 @@ def cumulative_excess(packs, h):
     return np.mean([2.0 * np.searchsorted(pk["h"], h) / pk["n_backbone"] for pk in packs], axis=0)
 
 
-def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float = 2.2):
+def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float = 2.2, alternatives=()):
     """g(h), g(xi), the contact weight and the fitted gamma per system (module docstring).
 
     The exponent is fitted at each system's smallest Delta phi; only 3D systems get a
@@ -64,6 +65,8 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
         n_boot: bootstrap replicas over packings.
         xi_max: largest rescaled distance r/(R_i+R_j) considered (1); g(xi) is binned on
             0.8 <= xi < xi_max.  xi_max times the largest diameter must not exceed half the box.
+        alternatives: alternative h windows [{"h_min", "h_max", "reason"}, ...]; the largest shift
+            of gamma over them is its measured systematic (:mod:`.windows`).
     Returns: (dataset over system, delta_phi, h, xi: z_excess_cumulative, g_h, g_xi,
         contact_weight, gamma, fit_h_min, fit_h_max, n_packings (all 1); checks).
     """
@@ -94,12 +97,14 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                 h_lo, h_hi = fit_range[system]
                 fit = (hc >= h_lo) & (hc <= h_hi)
 
-                def gamma_of(groups):
+                def gamma_of(groups, fit=fit):
                     c = cumulative_excess(groups[0], hc)[fit]
                     return 1.0 - power_law(hc[fit], c)[0]
 
                 wrapped = [np.array(packs, dtype=object)]
                 g_est, g_lo, g_hi, _ = bootstrap(wrapped, lambda gs: gamma_of([list(gs[0])]), n_boot)
+                alt = windows.evaluate(alternatives, lambda w: (hc >= w["h_min"]) & (hc <= w["h_max"]), hc,
+                                       lambda m: {"gamma": gamma_of([packs], m)})
                 regime = {"system": system, "dim": d, "alpha": float(first.alpha),
                           "N": int(first.n), "packings": len(packs), "delta_phi": target,
                           "fit_h": [h_lo, h_hi],
@@ -113,7 +118,8 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                     checks.append(make_check(
                         key, float(g_est), float(g_lo), float(g_hi), regime,
                         "fit of Z(h) - Z(0) ~ h^(1-gamma) over non-rattler gaps; the two hypotheses 1/2 and "
-                        f"{GAMMA_MEAN_FIELD} ({CHARBONNEAU_2014}) are judged separately"))
+                        f"{GAMMA_MEAN_FIELD} ({CHARBONNEAU_2014}) are judged separately",
+                        **windows.check_terms(alt, "gamma", float(g_est))))
         parts.append(xr.Dataset(
             {"z_excess_cumulative": (("delta_phi", "h"), np.array(cum),
                                      {"long_name": "Z(h) - Z(0): pairs per particle with 0 <= xi-1 < h, times 2",

@@ -23,6 +23,7 @@ import xarray as xr
 from ..observables.contacts import contact_network
 from ..observables.hessian import SingularResponseError
 from ..observables.moduli import elastic_moduli
+from . import windows
 from .checks import make_check
 from .fits import bootstrap_joint
 from .tables import fit_mask, per_packing_rows, seed_table, slope
@@ -59,7 +60,7 @@ AFFINE_LIKE = ("P", "K", "G_affine")
 
 
 def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, affine_max_dphi: float = 0.01,
-            n_boot: int = 1000, observable=per_packing) -> tuple[xr.Dataset, list[dict]]:
+            n_boot: int = 1000, observable=per_packing, alternatives=()) -> tuple[xr.Dataset, list[dict]]:
     """Ensemble means of the moduli against Delta phi, their exponents and G/K against Delta z.
 
     Windows as in the module docstring; each check's note gives the exponent fitted in the other
@@ -73,6 +74,9 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
         n_boot: bootstrap replicas over packings.
         observable: Packing -> dict of :data:`QUANTITIES` or None (default :func:`per_packing`);
             lets a caller reuse per-packing results across calls.
+        alternatives: alternative bulk windows [{"min_dphi_n2", "max_dphi", "reason"}, ...]; the
+            largest shift of the G and G/K slopes over them is their measured systematic
+            (:mod:`.windows`).  P, K and G_affine are identities on a fixed window: no alternatives.
     Returns: (dataset over system, alpha, delta_phi (delta_phi_mid for the local slopes): means and
         standard errors of :data:`QUANTITIES` (units in :data:`ATTRS`), fitted exponents (1),
         in_fit, in_affine_fit; checks moduli_<q>_exponent_a<alpha> and moduli_GK_dz_slope_a<alpha>).
@@ -88,7 +92,7 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
         stack = np.stack([tab[q] for q in QUANTITIES], axis=-1)          # (seeds, targets, quantities)
         qi = {q: k for k, q in enumerate(QUANTITIES)}
 
-        def stat(t, swap=False):
+        def stat(t, swap=False, bulk=bulk):
             m = t.mean(axis=0)
             out = []
             for q in EXPONENT:
@@ -100,6 +104,11 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
 
         est, lo, hi, _ = bootstrap_joint(stack, stat, n_boot)
         w_est, w_lo, w_hi, _ = bootstrap_joint(stack, lambda t: stat(t, True), n_boot)
+        names = [f"{q}_exponent" for q in EXPONENT] + ["GK_dz_slope"]
+        alt = windows.evaluate(
+            alternatives, lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])), targets,
+            lambda f: {k: v for k, v, q in zip(names, stat(stack, bulk=f), list(EXPONENT) + ["GK"])
+                       if q not in AFFINE_LIKE})
 
         def window(q):
             f = affine if q in AFFINE_LIKE else bulk
@@ -116,12 +125,14 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
                  False: f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g} (bulk window)"}
         for k, q in enumerate(EXPONENT):
             r = dict(regime, fit_delta_phi=window(q), fit_rule=rules[q in AFFINE_LIKE])
+            terms = {} if q in AFFINE_LIKE else windows.check_terms(alt, names[k], float(est[k]))
             checks.append(make_check(f"moduli_{q}_exponent_a{alpha:g}", float(est[k]), float(lo[k]), float(hi[k]),
                                      r, f"log-log slope of <{q}> against Delta phi; bootstrap over packings"
-                                     + other_note(k, q)))
+                                     + other_note(k, q), **terms))
         checks.append(make_check(f"moduli_GK_dz_slope_a{alpha:g}", float(est[-1]), float(lo[-1]), float(hi[-1]),
                                  dict(regime, fit_delta_phi=window("G"), fit_rule=rules[False]),
-                                 "log-log slope of <G>/<K> against Delta Z = <z - z_iso(N')>" + other_note(-1, "G")))
+                                 "log-log slope of <G>/<K> against Delta Z = <z - z_iso(N')>" + other_note(-1, "G"),
+                                 **windows.check_terms(alt, "GK_dz_slope", float(est[-1]))))
         mean, sem = stack.mean(0), stack.std(0, ddof=1) / np.sqrt(len(seeds))
         vars_ = {q: (("delta_phi",), mean[:, qi[q]], {"long_name": ATTRS[q][0], "units": ATTRS[q][1]})
                  for q in QUANTITIES}

@@ -21,6 +21,7 @@ from ..observables.contacts import contact_network
 from ..observables.hessian import SingularResponseError
 from ..observables.moduli import strain_responses
 from ..observables.nonaffine import contact_displacements
+from . import windows
 from .checks import make_check
 from .fits import bootstrap_joint
 from .tables import fit_mask, per_packing_rows, seed_table, slope
@@ -99,7 +100,7 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
 
         U = ("u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression")
 
-        def stat(t):
+        def stat(t, fit=fit):
             m = t[:, :nsc].reshape(-1, sc.shape[1], sc.shape[2]).mean(0)
             dz = m[:, qi["dz_iso"]]
             peak = centres[int(np.argmax(t[:, nsc:].sum(0)))]
@@ -110,6 +111,11 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                             + [slope(dz[fit], m[fit, qi[k]]) for k in U])
 
         est, lo, hi, _ = bootstrap_joint(flat, stat, n_boot)
+        names = ["width_slope", "peak", "u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression",
+                 "width_slope_compression", "u_perp_difference"]
+        alt = windows.evaluate(settings.get("alternative_windows", ()),
+                               lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])),
+                               targets, lambda f: dict(zip(names, stat(flat, f))))
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": S,
                   "packings_dropped": dropped + singular,
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())],
@@ -118,7 +124,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
         checks.append(make_check("p_alpha_width_slope", float(est[0]), float(lo[0]), float(hi[0]), regime,
                                  "log-log slope of w = <median |alpha - pi/2|> (shear) against Delta Z = "
                                  f"z - z_iso(N'); against z - 2d {est[8]:.3f}; the compression slope is "
-                                 f"{est[6]:.3f} [{lo[6]:.3f}, {hi[6]:.3f}]"))
+                                 f"{est[6]:.3f} [{lo[6]:.3f}, {hi[6]:.3f}]",
+                                 **windows.check_terms(alt, "width_slope", float(est[0]))))
         checks.append(make_check("p_alpha_shear_peak", float(est[1]), float(lo[1]), float(hi[1]),
                                  dict(regime, delta_phi=float(targets[peak_t]), z=float(zmean[peak_t])),
                                  f"centre of the highest of {ANGLE_BINS} bins of the pooled shear P(alpha)"))
@@ -126,10 +133,12 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                                  "u_perp_compression_exponent")):
             checks.append(make_check(key, float(est[2 + k]), float(lo[2 + k]), float(hi[2 + k]), regime,
                                      "log-log slope against Delta phi of the mean over contacts, per unit strain; "
-                                     f"against Delta Z: {est[9 + k]:.3f} [{lo[9 + k]:.3f}, {hi[9 + k]:.3f}]"))
+                                     f"against Delta Z: {est[9 + k]:.3f} [{lo[9 + k]:.3f}, {hi[9 + k]:.3f}]",
+                                     **windows.check_terms(alt, names[2 + k], float(est[2 + k]))))
         checks.append(make_check("u_perp_compression_shear_difference", float(est[7]), float(lo[7]), float(hi[7]),
                                  regime, "u_perp exponent under compression minus under shear, same packings "
-                                 "(bootstrap over packings keeps the pairing)"))
+                                 "(bootstrap over packings keeps the pairing)",
+                                 **windows.check_terms(alt, "u_perp_difference", float(est[7]))))
         m = sc.mean(0)
 
         def pdf(h):

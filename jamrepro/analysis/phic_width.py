@@ -22,6 +22,7 @@ import xarray as xr
 from scipy.optimize import curve_fit
 from scipy.stats import gaussian_kde
 
+from . import windows
 from .checks import make_check
 from .fits import bootstrap, power_law
 from .published import published
@@ -74,7 +75,7 @@ def _free_fit(groups, sizes, d):
 
 
 def analyze(ensembles: dict, n_boot: int = 1000, bins: int = 40, n_min: dict | None = None,
-            q6: dict | None = None, q6_max: float = 0.2, width_only: bool = False):
+            q6: dict | None = None, q6_max: float = 0.2, width_only: bool = False, alternatives=()):
     """Width and peak of P(phi_c) against N and their finite-size fits (module docstring).
 
     Args:
@@ -86,6 +87,9 @@ def analyze(ensembles: dict, n_boot: int = 1000, bins: int = 40, n_min: dict | N
         q6: system -> {N: (packings,) global Q6} for the crystallite screen (3D); None: no screen.
         q6_max: packings with Q6 above it are screened out (crystallites).
         width_only: fit the width exponent only (accuracy_cost's repeated subsets).
+        alternatives: alternative size windows [{"n_min": {system: N}, "n_max": {system: N},
+            "reason"}, ...] (either bound optional; n_min defaults to the central one); the largest
+            shift of Omega and phi* over them is their measured systematic (:mod:`.windows`).
     Returns: (dataset over system, N, bin: p_phi_c, phi_bin, width, phi_0 (KDE peak), phi_mean,
         phi_median and 95 % CIs, n_packings, n_crystallites, in_fit, omega, phi_star (nu fixed),
         phi_star_corrected (nu = 1 with a correction), A, nu_free (all 1); checks
@@ -123,11 +127,25 @@ def analyze(ensembles: dict, n_boot: int = 1000, bins: int = 40, n_min: dict | N
                                "note": "failed searches leave no packing; out-of-band ones keep the phi_c of "
                                        "their last jammed state"}
         om, om_lo, om_hi, _ = bootstrap(groups, lambda gs: _width_slope(gs, sizes), n_boot, seed=1)
+
+        def size_window(w):
+            lo_w = (w.get("n_min") or {}).get(system, lowest)
+            hi_w = (w.get("n_max") or {}).get(system, np.inf)
+            return np.array([lo_w <= n <= hi_w for n in sizes_all])
+
+        def at_sizes(m):
+            gs, ns = [g for g, k in zip(groups_all, m) if k], [n for n, k in zip(sizes_all, m) if k]
+            out = {"omega": _width_slope(gs, ns)}
+            if not width_only:
+                out["phi_star"] = _phi_star_fixed_nu(gs, ns, d)[0]
+            return out
+        alt = windows.evaluate(alternatives, size_window, sizes_all, at_sizes)
         om_sens = _width_slope(sens_groups, sizes)
         checks.append(make_check("phic_width_omega", float(om), float(om_lo), float(om_hi),
                                  dict(regime, omega_with_out_of_band=om_sens, selection_shift=om_sens - om),
                                  f"fit of log W against log N over N >= {lowest}; with the {out_of_band} "
-                                 f"out-of-band packings kept: {om_sens:.4f} ({om_sens - om:+.4f})"))
+                                 f"out-of-band packings kept: {om_sens:.4f} ({om_sens - om:+.4f})",
+                                 **windows.check_terms(alt, "omega", float(om))))
         if width_only:
             continue
         w_est, w_lo, w_hi, _ = bootstrap(groups_all, lambda gs: np.array([width(g) for g in gs]), n_boot)
@@ -143,7 +161,7 @@ def analyze(ensembles: dict, n_boot: int = 1000, bins: int = 40, n_min: dict | N
                                       selection_shift=ps_sens - float(ps[0])),
                                  "KDE peaks phi_0(N) linear in N^(-1/(nu d)) with O'Hern's nu fixed; intercept phi*. "
                                  f"Vagberg's nu = 1 with a correction to scaling gives phi* = {pc[0]:.4f} "
-                                 f"[{pc_lo[0]:.4f}, {pc_hi[0]:.4f}]"))
+                                 f"[{pc_lo[0]:.4f}, {pc_hi[0]:.4f}]", **windows.check_terms(alt, "phi_star", float(ps[0]))))
         checks.append(make_check("finite_size_A", float(ps[1]), float(ps_lo[1]), float(ps_hi[1]),
                                  dict(regime, nu_fixed=NU), "slope A of the same fit"))
         try:

@@ -24,7 +24,7 @@ def phic_width_data(refs, ens, settings, n_boot, context=None):
         refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
         ens: label -> the lazily opened ensemble dataset.
         settings: the ``phic_width`` config block: n_min (system -> smallest N in the fits), q6_max
-            (the crystallite screen of 3D packings).
+            (the crystallite screen of 3D packings), alternative_windows (other size windows).
         n_boot: bootstrap replicas.
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.phic_width.analyze`.
@@ -36,7 +36,8 @@ def phic_width_data(refs, ens, settings, n_boot, context=None):
             ds = ens[label]
             q6.setdefault(ref.system, {})[ref.n] = np.array([bond_order_q6(packing_from_dataset(ds, k))
                                                              for k in range(ds.sizes["packing"])])
-    return phic_width.analyze(by_system, n_boot=n_boot, n_min=settings["n_min"], q6=q6, q6_max=settings["q6_max"])
+    return phic_width.analyze(by_system, n_boot=n_boot, n_min=settings["n_min"], q6=q6, q6_max=settings["q6_max"],
+                              alternatives=settings["alternative_windows"])
 
 
 def phic_protocols_data(refs, ens, settings, n_boot, context=None):
@@ -98,7 +99,7 @@ def gr_divergence_data(refs, ens, settings, n_boot, context=None):
         refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
         ens: label -> the lazily opened ensemble dataset.
         settings: the ``gr_divergence`` config block: delta_phi, and per system h_min, h_max
-            (the fit window in h = xi - 1).
+            (the fit window in h = xi - 1), alternative_windows (other h windows).
         n_boot: bootstrap replicas.
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.gr.analyze`.
@@ -106,7 +107,7 @@ def gr_divergence_data(refs, ens, settings, n_boot, context=None):
     fit = {s: (v["h_min"], v["h_max"]) for s, v in settings["systems"].items()}
     packs = {ref.system: {t: [p for _, p in ps] for t, ps in packings_by_target(ens[label], settings["delta_phi"]).items()}
              for label, ref in refs.items()}
-    return gr.analyze(packs, fit, n_boot=n_boot)
+    return gr.analyze(packs, fit, n_boot=n_boot, alternatives=settings["alternative_windows"])
 
 
 def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
@@ -156,7 +157,8 @@ def moduli_data(refs, ens, settings, n_boot, context=None):
     Args:
         refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
         ens: label -> the lazily opened ensemble dataset.
-        settings: the ``moduli`` config block: delta_phi, min_dphi_n2, max_dphi, affine_max_dphi.
+        settings: the ``moduli`` config block: delta_phi, min_dphi_n2, max_dphi, affine_max_dphi,
+            alternative_windows (other bulk windows of G and G/K).
         n_boot: bootstrap replicas.
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.moduli.analyze`.
@@ -164,7 +166,7 @@ def moduli_data(refs, ens, settings, n_boot, context=None):
     packs = {(ref.system, ref.alpha): packings_by_target(ens[label], settings["delta_phi"])
              for label, ref in refs.items()}
     return moduli.analyze(packs, float(settings["min_dphi_n2"]), float(settings["max_dphi"]),
-                          float(settings["affine_max_dphi"]), n_boot)
+                          float(settings["affine_max_dphi"]), n_boot, alternatives=settings["alternative_windows"])
 
 
 def p_alpha_data(refs, ens, settings, n_boot, context=None):

@@ -468,24 +468,28 @@ def fit_windows(config: dict) -> dict[str, dict]:
         change only together with its reason.
     """
     out = {}
+
+    def alternatives(path, block):
+        for k, w in enumerate(block.get("alternative_windows", ())):
+            out[f"{path}.alternative_windows[{k}]"] = {"values": {key: v for key, v in sorted(w.items())
+                                                                   if key != "reason"}, "reason": w["reason"]}
     dz = config["dz_sqrt"]
     out["dz_sqrt"] = {"values": {"min_dphi_n2": dz["min_dphi_n2"], "max_dphi": dz["max_dphi"]},
                       "reason": dz["window_reason"]}
-    for k, w in enumerate(dz["alternative_windows"]):
-        out[f"dz_sqrt.alternative_windows[{k}]"] = {"values": {"min_dphi_n2": w["min_dphi_n2"],
-                                                                "max_dphi": w["max_dphi"]}, "reason": w["reason"]}
+    alternatives("dz_sqrt", dz)
     col = dz["collapse"]
     out["dz_sqrt.collapse"] = {"values": {"max_dphi": col["max_dphi"]}, "reason": col["window_reason"]}
-    for k, w in enumerate(col["alternative_windows"]):
-        out[f"dz_sqrt.collapse.alternative_windows[{k}]"] = {"values": {"max_dphi": w["max_dphi"]},
-                                                              "reason": w["reason"]}
+    alternatives("dz_sqrt.collapse", col)
     pw = config["phic_width"]
     out["phic_width"] = {"values": {"n_min": dict(sorted(pw["n_min"].items())), "q6_max": pw["q6_max"]},
                          "reason": pw["window_reason"]}
+    alternatives("phic_width", pw)
     gr = config["gr_divergence"]
     out["gr_divergence"] = {"values": {s: [v["h_min"], v["h_max"]] for s, v in sorted(gr["systems"].items())},
                             "reason": gr["window_reason"]}
+    alternatives("gr_divergence", gr)
     for fig, keys in (("dos", ("min_dphi_n2", "max_dphi")), ("moduli", ("min_dphi_n2", "max_dphi", "affine_max_dphi")),
                       ("p_alpha", ("min_dphi_n2", "max_dphi"))):
         out[fig] = {"values": {k: config[fig][k] for k in keys}, "reason": config[fig]["window_reason"]}
+        alternatives(fig, config[fig])
     return out

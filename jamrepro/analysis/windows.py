@@ -1,0 +1,80 @@
+"""Alternative fit windows and the measured systematic of a check (issue 13).
+
+Each fit window is fixed in the config with its reason, and so are its alternatives
+(``alternative_windows``: one end moved by about half a decade, or one size more or less).  A
+check's systematic is the largest shift of its estimate over the alternatives that count:
+
+    tol_systematic = max_w |estimate(w) - estimate(central)|,
+
+over windows w holding at least :data:`MIN_POINTS` points that span at least a factor
+:data:`MIN_SPAN` in the fitted variable (Delta phi, N or h); a thinner window is recorded with
+``used`` False and no weight.  The estimates over the alternatives are point estimates (no
+bootstrap): the systematic is a shift of the central value, the statistics stay in the interval.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+MIN_POINTS = 3       # a power law through two points has no residual to judge it by
+MIN_SPAN = 3.0       # half a decade of the fitted variable
+
+
+@dataclass(frozen=True)
+class WindowResult:
+    """One alternative window: its config entry, the estimates it gives, and whether it counts.
+
+    Attributes:
+        window: the config entry (bounds and ``reason``).
+        values: estimate name -> value on this window (units of the estimate).
+        points: points (Delta phi, sizes or h bins) inside it.
+        span: largest over smallest fitted variable inside it (0 when empty).
+        used: whether it counts toward the systematic (``points >= MIN_POINTS`` and ``span >= MIN_SPAN``).
+    """
+
+    window: dict
+    values: dict = field(default_factory=dict)
+    points: int = 0
+    span: float = 0.0
+    used: bool = False
+
+    def record(self, key: str) -> dict:
+        """The entry of a check JSON's ``windows`` list for the estimate ``key``."""
+        return {**self.window, key: float(self.values.get(key, np.nan)), "points": self.points, "used": self.used}
+
+
+def evaluate(alternatives, mask_of, x, estimates) -> list[WindowResult]:
+    """Each alternative window's estimates.
+
+    Args:
+        alternatives: the config's ``alternative_windows`` entries (dicts with bounds and ``reason``).
+        mask_of: ``mask_of(window) -> (P,) bool`` the points of ``x`` inside a window.
+        x: (P,) the fitted variable at each point (Delta phi, N or h), > 0.
+        estimates: ``estimates(mask) -> {name: value}`` on the points of a mask (called when the
+            window holds at least two points).
+    Returns: one :class:`WindowResult` per alternative, in config order.
+    """
+    x = np.asarray(x, float)
+    out = []
+    for w in alternatives:
+        m = np.asarray(mask_of(w), bool)
+        pts = int(m.sum())
+        span = float(x[m].max() / x[m].min()) if pts else 0.0
+        values = {k: float(v) for k, v in estimates(m).items()} if pts >= 2 else {}
+        out.append(WindowResult(dict(w), values, pts, span, bool(pts >= MIN_POINTS and span >= MIN_SPAN)))
+    return out
+
+
+def systematic(results: list[WindowResult], key: str, central: float) -> float:
+    """Largest |estimate - central| of ``key`` over the windows that count (0 when none does or
+    the central estimate is not finite)."""
+    if not np.isfinite(central):
+        return 0.0
+    vals = [r.values[key] for r in results if r.used and np.isfinite(r.values.get(key, np.nan))]
+    return float(max((abs(v - central) for v in vals), default=0.0))
+
+
+def check_terms(results: list[WindowResult], key: str, central: float) -> dict:
+    """The ``tol_systematic`` and ``windows`` arguments of :func:`~.checks.make_check` for ``key``."""
+    return {"tol_systematic": systematic(results, key, central), "windows": [r.record(key) for r in results]}
