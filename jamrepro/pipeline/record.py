@@ -1,0 +1,152 @@
+"""A run's check summaries on the record, and the quick/paper table of the README.
+
+    python -m jamrepro.pipeline.record save --run /work/paper-run --scale paper --out paper phic_width dz_sqrt
+    python -m jamrepro.pipeline.record table --quick results/quick --paper paper
+
+``save`` copies each figure's check JSON of a finished run (``<run>/results/<scale>/<fig>.check.json``)
+into ``<out>/<fig>.check.json`` with where it came from: the date, the commit of the analysis
+and the commits of the ensembles it read (their ``git_hash`` attributes), the config block, and
+the seconds of every job the figure depends on (its benchmark records).  No ensemble is copied.
+``table`` prints, check by check, the quick- and paper-scale values side by side (markdown).
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import math
+from pathlib import Path
+
+import xarray as xr
+
+from ..io.atomic import write_text
+from . import plan
+
+
+def _commits(run: Path, figure_nc: Path) -> tuple[str, list[str]]:
+    """(commit of the figure's analysis, sorted distinct commits of the merged ensembles it read)."""
+    with xr.open_dataset(figure_nc) as ds:
+        attrs = dict(ds.attrs)
+    groups = json.loads(attrs.get("parameters", "{}")).get("groups", {})
+    ens = set()
+    for g in groups.values():
+        path = run / g["path"]
+        if path.exists():
+            with xr.open_dataset(path) as e:
+                ens.add(str(e.attrs.get("git_hash", "unknown")))
+    return str(attrs.get("git_hash", "unknown")), sorted(ens)
+
+
+def figure_record(run: Path, config: dict, fig: str) -> dict:
+    """The record of one figure of a finished run (module docstring).
+
+    Args:
+        run: the run's working directory (holds ``results/<scale>/``).
+        config: the run's workflow config (its scale names the results folder).
+        fig: a figure of :data:`plan.FIGURES`.
+    Returns: {"figure", "scale", "recorded" (UTC date), "analysis_commit", "ensemble_commits",
+        "config" (the figure's config block), "job_seconds", "jobs", "jobs_missing", "checks"}.
+    """
+    if fig not in plan.FIGURES:
+        raise ValueError(f"figure must be one of {plan.FIGURES}, got {fig!r}")
+    res = run / plan.root(config)
+    check = json.loads((res / f"{fig}.check.json").read_text())
+    analysis, ensembles = _commits(run, res / f"{fig}.nc")
+    seconds, missing = 0.0, 0
+    jobs = plan.figure_jobs(config, fig)
+    for rule, job in jobs:
+        rec = run / plan.benchmark_path(config, rule, job)
+        if rec.exists():
+            seconds += plan.job_seconds(rec)
+        else:
+            missing += 1
+    return {"figure": fig, "scale": config["scale"],
+            "recorded": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d"),
+            "analysis_commit": analysis, "ensemble_commits": ensembles, "config": config.get(fig, {}),
+            "job_seconds": round(seconds, 1), "jobs": len(jobs), "jobs_missing": missing,
+            "checks": check["checks"]}
+
+
+def save(run: Path, config: dict, figures, out: Path) -> list[Path]:
+    """Write ``<out>/<fig>.check.json`` for each figure (atomic writes); returns the paths."""
+    paths = []
+    for fig in figures:
+        path = out / f"{fig}.check.json"
+        write_text(json.dumps(figure_record(run, config, fig), indent=1, sort_keys=True) + "\n", path)
+        paths.append(path)
+    return paths
+
+
+def _num(v) -> str:
+    if v is None:
+        return "∞"
+    return "∞" if math.isinf(v) else f"{v:.4g}"
+
+
+def _cell(c: dict | None) -> str:
+    """'value [lo, hi] ± tol (systematic) status' of one check, or '—'."""
+    if c is None:
+        return "—"
+    lo, hi = c["ci95"]
+    lo = "-∞" if lo is None else _num(lo)
+    sys_ = f" (sys {c['tol_systematic']:.2g})" if c.get("tol_systematic") else ""
+    return f"{_num(c['measured'])} [{lo}, {_num(hi)}], ±{c['tolerance']:.2g}{sys_}: {c['status']}"
+
+
+def _key(fig: str, c: dict) -> tuple:
+    reg = c["regime"]
+    return fig, c["key"], str(reg.get("check", "")), str(reg.get("system", "")), str(reg.get("alpha", ""))
+
+
+def table(quick: Path, paper: Path) -> str:
+    """Markdown table of every quick-scale check with its paper-scale record beside it.
+
+    Args:
+        quick: a results folder with ``<fig>.check.json`` (e.g. results/quick).
+        paper: the folder of saved records (``paper/``).
+    Returns: the table text; a check without a paper record shows "not yet run".
+    """
+    rows = ["| figure | check | system | kind | published | quick scale | paper scale |",
+            "|---|---|---|---|---|---|---|"]
+    for fig in plan.FIGURES:
+        qf = quick / f"{fig}.check.json"
+        if not qf.exists():
+            continue
+        pf = paper / f"{fig}.check.json"
+        pc = {_key(fig, c): c for c in json.loads(pf.read_text())["checks"]} if pf.exists() else {}
+        for c in json.loads(qf.read_text())["checks"]:
+            k = _key(fig, c)
+            reg = c["regime"]
+            name = c["key"] + (f" ({reg['check']})" if reg.get("check") else "")
+            system = str(reg.get("system", "")) + (f" α={reg['alpha']:g}" if isinstance(reg.get("alpha"), float)
+                                                   and fig in ("dz_sqrt", "moduli") else "")
+            pub = f"{c['published']:.4g}" + (f" ± {c['published_error']:.2g}" if c["published_error"] else "")
+            paper_cell = _cell(pc.get(k)) if pf.exists() else "not yet run"
+            rows.append(f"| {fig} | {name} | {system} | {c['kind']} | {pub} | {_cell(c)} | {paper_cell} |")
+    return "\n".join(rows)
+
+
+def main(argv=None) -> int:
+    import yaml
+    ap = argparse.ArgumentParser(prog="python -m jamrepro.pipeline.record", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("save", help="record a finished run's check summaries")
+    s.add_argument("--run", type=Path, required=True, help="the run's working directory")
+    s.add_argument("--scale", default="paper", help="config/<scale>.yaml of the run")
+    s.add_argument("--out", type=Path, default=Path("paper"))
+    s.add_argument("figures", nargs="+", choices=plan.FIGURES)
+    t = sub.add_parser("table", help="the quick/paper check table (markdown)")
+    t.add_argument("--quick", type=Path, default=Path("results/quick"))
+    t.add_argument("--paper", type=Path, default=Path("paper"))
+    a = ap.parse_args(argv)
+    if a.cmd == "save":
+        config = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / f"{a.scale}.yaml").read_text())
+        for p in save(a.run, config, a.figures, a.out):
+            print(f"wrote {p}")
+    else:
+        print(table(a.quick, a.paper))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
