@@ -173,7 +173,7 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
     Returns: (dataset over system, alpha, delta_phi: z, delta_z (z - 2d), delta_z_iso, its
         standard error, pressure, in_fit, beta, beta_pressure, beta_2d (diagnostic), z0, z0_half,
         z0_corrected, z1_corrected (all 1); checks dz_exponent, dz_pressure_exponent_a<alpha>,
-        dz_prefactor_<d>d and z_c_<d>d per (system, alpha)).
+        dz_prefactor_<d>d, z_c_<d>d and isostatic_deficit_fraction per (system, alpha)).
     """
     checks, parts = [], []
     for (system, alpha), ds in ensembles.items():
@@ -217,6 +217,16 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                    f"2d - 2(d-1)/N' is {2 * d - 2 * (d - 1) / (n - float(ds.n_rattlers.mean())):.4f} here")
         checks.append(make_check(f"z_c_{d}d", float(zc_est), float(zc_lo), float(zc_hi),
                                  dict(regime, delta_phi=float(targets[0])), zc_note))
+        # what can fail at the smallest Delta phi: the isostatic excess N_c - [d(N'-1)+1] per packing
+        _, excess, _ = _table(ds, "isostatic_excess")
+        excess = np.rint(excess[:, 0]).astype(int)
+        dist = {str(k): int(np.sum(excess == k)) for k in range(min(excess.min(), 0), 4)}
+        dist[">=4"] = int(np.sum(excess >= 4))
+        deficit = (excess < 0).astype(float)[:, None]
+        df_est, df_lo, df_hi, _ = bootstrap_joint(deficit, lambda t: t.mean(axis=0)[0], n_boot)
+        checks.append(make_check("isostatic_deficit_fraction", float(df_est), float(df_lo), float(df_hi),
+                                 dict(regime, delta_phi=float(targets[0]), excess_distribution=dist),
+                                 f"packings by N_c - [d(N'-1)+1] at Delta phi = {targets[0]:g}: {dist}"))
         parts.append(xr.Dataset(
             {"z": (("delta_phi",), z.mean(0), {"long_name": "mean contact number of non-rattlers", "units": "1"}),
              "delta_z": (("delta_phi",), dz.mean(0), {"long_name": "z - 2d", "units": "1"}),

@@ -96,6 +96,11 @@ TABLE = {p.key: p for p in [
     Published("z_c_3d", "z_c at jamming (rattlers excluded), 3D, measured at O'Hern's N", 5.97, 0.03, "3D",
               OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.03,
               "as in 2D: by construction near the isostatic count", "M?", "consistency"),
+    Published("isostatic_deficit_fraction", "fraction of jammed packings at the smallest Delta phi with fewer "
+              "contacts than d(N'-1)+1 (hypostatic)", 0.0, None, "2D and 3D, periodic boxes", GOODRICH_2012, 1e-9,
+              "a rigid packing under periodic boundaries needs N_c >= d(N'-1)+1; a minimized state with positive "
+              "energy and fewer contacts means a contact or rattler miscount, so any such packing fails it", "V",
+              "sanity"),
 ]}
 
 TABLE["dz_collapse_exponent"] = Published(
