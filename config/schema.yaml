@@ -135,7 +135,7 @@ properties:
             reason: {type: string, minLength: 10}
       collapse:
         type: object
-        required: [system, alpha, packings, max_dphi, window_reason, alternative_windows]
+        required: [system, alpha, packings, max_dphi, fit_min_dphi_n2, window_reason, alternative_windows]
         additionalProperties: false
         properties:
           system: {type: string}
@@ -146,6 +146,7 @@ properties:
             propertyNames: {pattern: "^[0-9]+$"}
             additionalProperties: {type: integer, minimum: 4}
           max_dphi: {type: number, exclusiveMinimum: 0}
+          fit_min_dphi_n2: {type: number, exclusiveMinimum: 0}
           window_reason: {type: string, minLength: 20}
           alternative_windows:
             type: array
@@ -155,6 +156,7 @@ properties:
               additionalProperties: false
               properties:
                 max_dphi: {type: number, exclusiveMinimum: 0}
+                fit_min_dphi_n2: {type: number, exclusiveMinimum: 0}
                 reason: {type: string, minLength: 10}
   dos:
     type: object

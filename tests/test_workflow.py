@@ -124,7 +124,8 @@ def test_checks(workflow, fig):
 
 #: published checks fitted over a window: each carries the shift over its alternative windows
 FITTED = {"phic_width": ("phic_width_omega", "phi_star_2d", "phi_star_3d"),
-          "dz_sqrt": ("dz_exponent", "dz_pressure_exponent_a2", "dz_pressure_exponent_a2.5", "dz_collapse_exponent"),
+          "dz_sqrt": ("dz_exponent", "dz_pressure_exponent_a2", "dz_pressure_exponent_a2.5", "dz_collapse_exponent",
+                      "dz_collapse_fit_exponent"),
           "gr_divergence": ("gr_exponent_silbert", "gr_exponent_mean_field"),
           "dos": ("dos_omega_star_slope",),
           "moduli": ("moduli_G_exponent_a2", "moduli_G_exponent_a2.5", "moduli_GK_dz_slope_a2",

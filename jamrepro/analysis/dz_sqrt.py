@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import minimize_scalar
+from scipy.optimize import curve_fit, minimize_scalar
 
 from . import windows
 from .checks import make_check
@@ -101,17 +101,48 @@ def collapse_exponent(curves) -> float:
     return float(res.x)
 
 
-def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: int = 1000):
-    """The Goodrich collapse over sizes (module docstring) and its dz_collapse_exponent check.
+def collapse_fit(curves) -> np.ndarray:
+    """(A, beta, B) of N' Delta Z = A N Delta phi^beta + B fitted over every size at once.
+
+    With beta free, the bulk law Delta Z = A Delta phi^beta in the collapse variable reads
+    N' Delta Z = A (Delta phi N^(1/beta))^beta (N'/N ~ 1 absorbed in A); B is the leading finite-size
+    correction, the excess left as Delta phi N^2 -> 0.  Least squares in log(N' Delta Z).
+
+    Args: curves, as :func:`collapse_scatter`.  Returns: (3,) A, beta, B (1); NaN when the fit fails.
+    """
+    n = np.concatenate([np.full(len(x), float(sz)) for sz, x, _ in curves])
+    x = np.concatenate([c[1] for c in curves])
+    y = np.concatenate([c[2] for c in curves])
+    if y.size < 4:
+        return np.full(3, np.nan)
+    # B of either sign (a crossover above or below the bulk law); the model is kept positive in the log
+    model = lambda nx, a, beta, b: np.log(np.maximum(a * nx[0] * nx[1] ** beta + b, 1e-300))  # noqa: E731
+    try:
+        p, _ = curve_fit(model, (n, x), np.log(y), p0=(1.0, 0.5, 0.0),
+                         bounds=([1e-6, BETA_RANGE[0], -1e2], [1e3, BETA_RANGE[1], 1e2]), maxfev=5000)
+    except RuntimeError:
+        return np.full(3, np.nan)
+    return p
+
+
+def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: int = 1000,
+                     fit_min_dphi_n2: float = 10.0):
+    """The Goodrich collapse over sizes (module docstring): its dz_collapse_exponent check (the
+    beta minimizing the scatter) and dz_collapse_fit_exponent (beta free with the leading
+    finite-size correction, :func:`collapse_fit`).
 
     Args:
         ensembles: N -> Delta phi ensemble dataset (one system, one alpha).
         max_dphi: upper end of the collapse window (1).
-        alternatives: the alternative windows, [{"max_dphi": ..., "reason": ...}, ...] (their
-            results give the measured systematic).
+        alternatives: the alternative windows, [{"max_dphi": ..., "reason": ...}, ...], optionally
+            with "fit_min_dphi_n2" (their results give the measured systematic).
         n_boot: bootstrap replicas (each size resampled over its packings).
+        fit_min_dphi_n2: lower end of the :func:`collapse_fit` window in Delta phi N^2 (1): the form
+            is the bulk law and its first correction, an expansion valid above the crossover.
     Returns: (dataset over collapse_N, collapse_delta_phi: collapse_n_delta_z (N' Delta Z averaged
-        over packings) and beta_collapse; the dz_collapse_exponent check).
+        over packings), beta_collapse, beta_collapse_fit, collapse_fit_A, collapse_fit_B and its window's
+        collapse_fit_min_dphi_n2; the checks
+        dz_collapse_exponent and dz_collapse_fit_exponent).
     """
     sizes = sorted(ensembles)
     tabs, groups = {}, []          # N -> Delta phi targets; per size (S, T) of N' Delta Z
@@ -124,38 +155,60 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
         tabs[n] = targets
         groups.append(n_dz)
 
-    def beta_of(resampled, window=max_dphi):
-        curves = []
+    def beta_of(resampled, window=max_dphi, fit_min=fit_min_dphi_n2):
+        curves, bulk = [], []
         for n, g in zip(sizes, resampled):
             targets = tabs[n]
             y = g.mean(axis=0)
             keep = (targets <= window * (1 + 1e-9)) & (y > 0)
             curves.append((n, targets[keep], y[keep]))
-        return collapse_exponent(curves)
+            k = keep & (targets * n ** 2 >= fit_min * (1 - 1e-9))
+            bulk.append((n, targets[k], y[k]))
+        return np.concatenate([[collapse_exponent(curves)], collapse_fit(bulk)])
 
-    est, lo, hi, _ = bootstrap(groups, beta_of, n_boot, seed=5)
+    est_all, lo_all, hi_all, _ = bootstrap(groups, beta_of, n_boot, seed=5)
+    est, lo, hi = est_all[0], lo_all[0], hi_all[0]
     x_all = np.unique(np.concatenate([tabs[n] for n in sizes]))
-    alt = windows.evaluate(alternatives, lambda w: x_all <= float(w["max_dphi"]) * (1 + 1e-9), x_all,
-                           lambda m: {"beta": beta_of(groups, float(x_all[m].max()))})
+
+    alt = windows.evaluate(
+        alternatives, lambda w: x_all <= float(w.get("max_dphi", max_dphi)) * (1 + 1e-9), x_all,
+        lambda m: dict(zip(("beta", "beta_fit"), beta_of(groups, float(x_all[m].max()), fit_min_dphi_n2)[[0, 2]])))
+    for w, r in zip(alternatives, alt):      # a window moving the fit's lower end changes beta_fit only
+        if "fit_min_dphi_n2" in w:
+            r.values["beta_fit"] = float(beta_of(groups, float(w.get("max_dphi", max_dphi)),
+                                                 float(w["fit_min_dphi_n2"]))[2])
     regime = {"dim": d, "alpha": float(first.attrs["alpha"]), "N": sizes,
               "packings": [int(g.shape[0]) for g in groups], "fit_delta_phi_max": max_dphi,
               "window_reason": "Delta phi <= max_dphi: above it the pressure-Delta phi relation curves; every "
                                "Delta phi N^2 below is part of the collapse (the crossover is what it tests)",
               "method": "beta minimizing the scatter between sizes of log(N' Delta Z) vs log(Delta phi N^(1/beta))"}
-    check = make_check("dz_collapse_exponent", float(est), float(lo), float(hi), regime,
-                       "Goodrich-Liu-Nagel collapse, N' Delta Z against Delta phi N^(1/beta) over sizes",
-                       **windows.check_terms(alt, "beta", float(est)))
+    checks = [make_check("dz_collapse_exponent", float(est), float(lo), float(hi), regime,
+                         "Goodrich-Liu-Nagel collapse, N' Delta Z against Delta phi N^(1/beta) over sizes",
+                         **windows.check_terms(alt, "beta", float(est))),
+              make_check("dz_collapse_fit_exponent", float(est_all[2]), float(lo_all[2]), float(hi_all[2]),
+                         dict(regime, fit_min_dphi_n2=fit_min_dphi_n2,
+                              method="N' Delta Z = A N Delta phi^beta + B over every size at Delta phi N^2 >= "
+                                     f"{fit_min_dphi_n2:g}, least squares in log; B the leading finite-size correction"),
+                         f"A = {est_all[1]:.3f} [{lo_all[1]:.3f}, {hi_all[1]:.3f}], B = {est_all[3]:.3f} "
+                         f"[{lo_all[3]:.3f}, {hi_all[3]:.3f}]", **windows.check_terms(alt, "beta_fit", float(est_all[2])))]
     ndz = np.full((len(sizes), len(x_all)), np.nan)
     for k, n in enumerate(sizes):
         ndz[k, np.searchsorted(x_all, tabs[n])] = groups[k].mean(axis=0)
     data = xr.Dataset(
         {"collapse_n_delta_z": (("collapse_N", "collapse_delta_phi"), ndz,
                                 {"long_name": "N' (z - z_iso(N')) averaged over packings", "units": "1"}),
-         "beta_collapse": ((), float(est), {"long_name": "beta minimizing the collapse scatter", "units": "1"})},
+         "beta_collapse": ((), float(est), {"long_name": "beta minimizing the collapse scatter", "units": "1"}),
+         "beta_collapse_fit": ((), float(est_all[2]), {"long_name": "beta of N' Delta Z = A N Delta phi^beta + B",
+                                                      "units": "1"}),
+         "collapse_fit_A": ((), float(est_all[1]), {"long_name": "A of the same fit", "units": "1"}),
+         "collapse_fit_B": ((), float(est_all[3]), {"long_name": "B of the same fit (finite-size excess)",
+                                                   "units": "1"}),
+         "collapse_fit_min_dphi_n2": ((), float(fit_min_dphi_n2),
+                                      {"long_name": "lower end of that fit in Delta phi N^2", "units": "1"})},
         coords={"collapse_N": sizes, "collapse_delta_phi": x_all})
     data["collapse_N"].attrs.update(long_name="number of particles of the collapse ensembles", units="1")
     data["collapse_delta_phi"].attrs.update(long_name="excess packing fraction (collapse ensembles)", units="1")
-    return data, check
+    return data, checks
 
 
 def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,

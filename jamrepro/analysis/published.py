@@ -107,6 +107,10 @@ TABLE["dz_collapse_exponent"] = Published(
     "dz_collapse_exponent", "beta that collapses N' Delta Z against Delta phi N^(1/beta) over sizes", 0.50, 0.03,
     "2D bidisperse harmonic, N = 64 ... 1024", GOODRICH_2012 + " (collapse in Delta phi N^2, i.e. beta = 1/2); "
     "beta = 0.50 +- 0.03: " + OHERN_2003, 0.03, "the published error of beta", "V-q")
+TABLE["dz_collapse_fit_exponent"] = Published(
+    "dz_collapse_fit_exponent", "beta of N' Delta Z = A N Delta phi^beta + B fitted over sizes (B: the leading "
+    "finite-size correction)", 0.50, 0.03, "2D bidisperse harmonic, N = 64 ... 1024",
+    GOODRICH_2012 + "; beta = 0.50 +- 0.03: " + OHERN_2003, 0.03, "the published error of beta", "V-q")
 for _a in (2.0, 2.5):
     TABLE[f"dz_pressure_exponent_a{_a:g}"] = Published(
         f"dz_pressure_exponent_a{_a:g}", f"exponent of Delta Z against pressure, alpha = {_a:g} (beta / (alpha - 1))",

@@ -117,7 +117,7 @@ def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
         refs: label -> EnsembleRef of the figure (``plan.groups(config)[figure]``).
         ens: label -> the lazily opened ensemble dataset.
         settings: the ``dz_sqrt`` config block: delta_phi, min_dphi_n2, max_dphi, alternative_windows,
-            collapse (system, alpha, packings, max_dphi, alternative_windows).
+            collapse (system, alpha, packings, max_dphi, fit_min_dphi_n2, alternative_windows).
         n_boot: bootstrap replicas.
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.dz_sqrt.analyze`.
@@ -129,11 +129,13 @@ def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
                                    settings["alternative_windows"])
     col = settings["collapse"]
     sizes = {ref.n: at(label) for label, ref in refs.items() if label.startswith("collapse|")}
-    cdata, check = dz_sqrt.analyze_collapse(sizes, float(col["max_dphi"]), col["alternative_windows"], n_boot)
-    check["regime"].update(system=col["system"], window_reason=col["window_reason"])
+    cdata, cchecks = dz_sqrt.analyze_collapse(sizes, float(col["max_dphi"]), col["alternative_windows"], n_boot,
+                                              float(col["fit_min_dphi_n2"]))
+    for check in cchecks:
+        check["regime"].update(system=col["system"], window_reason=col["window_reason"])
     for c in checks:
         c["regime"].setdefault("window_reason", settings["window_reason"])
-    return data.merge(cdata), checks + [check]
+    return data.merge(cdata), checks + cchecks
 
 
 def dos_data(refs, ens, settings, n_boot, context=None):

@@ -478,7 +478,8 @@ def fit_windows(config: dict) -> dict[str, dict]:
                       "reason": dz["window_reason"]}
     alternatives("dz_sqrt", dz)
     col = dz["collapse"]
-    out["dz_sqrt.collapse"] = {"values": {"max_dphi": col["max_dphi"]}, "reason": col["window_reason"]}
+    out["dz_sqrt.collapse"] = {"values": {"max_dphi": col["max_dphi"], "fit_min_dphi_n2": col["fit_min_dphi_n2"]},
+                               "reason": col["window_reason"]}
     alternatives("dz_sqrt.collapse", col)
     pw = config["phic_width"]
     out["phic_width"] = {"values": {"n_min": dict(sorted(pw["n_min"].items())), "q6_max": pw["q6_max"]},
