@@ -32,13 +32,10 @@ for j, chk in enumerate(checks):
     if "check_name" in ds.coords and chk in ds.check_name.values:
         pc, ph = float(ds.paper_cost.sel(check_name=chk)), float(ds.paper_halfwidth.sel(check_name=chk))
         ax[0, j].plot(pc, ph, "*", ms=14, mfc="w", mec="C3", label="paper (extrapolated)")
-        if "paper_total" in ds:
-            pt = float(ds.paper_total.sel(check_name=chk))
-            ax[0, j].plot(pc, pt, "P", ms=9, mfc="w", mec="C3", label="paper, with the window systematic")
+        if "paper_band" in ds:
+            band = float(ds.paper_band.sel(check_name=chk))
+            ax[0, j].axhline(band, color="C3", lw=0.8, ls="--", label="band: published ⊕ window systematic")
         ax[0, j].axvline(pc, color="C3", lw=0.6, ls=":")
-    tol = {"dz_exponent": 0.02}.get(chk)
-    if tol:
-        ax[0, j].axhline(tol, color="gray", lw=0.8, ls="--", label="±0.02")
     ax[0, j].set(xscale="log", yscale="log", xlabel="CPU s", ylabel="95 % half-width", title=chk)
     ax[1, j].set(xscale="log", yscale="log", xlabel="CPU s", ylabel="|measured − published|")
     ax[0, j].legend(fontsize=7)

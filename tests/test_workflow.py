@@ -125,14 +125,15 @@ def test_checks(workflow, fig):
 #: published checks fitted over a window: each carries the shift over its alternative windows
 FITTED = {"phic_width": ("phic_width_omega", "phi_star_2d", "phi_star_3d"),
           "dz_sqrt": ("dz_exponent", "dz_pressure_exponent_a2", "dz_pressure_exponent_a2.5", "dz_collapse_exponent",
-                      "dz_collapse_fit_exponent"),
+                      "dz_collapse_fit_exponent", "dz_collapse_pressure_exponent_a2"),
           "gr_divergence": ("gr_exponent_silbert", "gr_exponent_mean_field"),
           "dos": ("dos_omega_star_slope",),
           "moduli": ("moduli_G_exponent_a2", "moduli_G_exponent_a2.5", "moduli_GK_dz_slope_a2",
                      "moduli_GK_dz_slope_a2.5"),
           "p_alpha": ("p_alpha_width_slope", "u_par_shear_exponent", "u_perp_shear_exponent",
                       "u_perp_compression_shear_difference")}
-WINDOW_FIELDS = {"reason", "points", "used", "min_dphi_n2", "max_dphi", "h_min", "h_max", "n_min", "n_max"}
+WINDOW_FIELDS = {"reason", "points", "used", "same_as_central", "min_dphi_n2", "max_dphi", "fit_min_dphi_n2",
+                 "h_min", "h_max", "n_min", "n_max"}
 
 
 @pytest.mark.parametrize("fig", sorted(FITTED))

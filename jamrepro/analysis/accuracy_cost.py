@@ -9,11 +9,13 @@ records (chunk CPU time per packing; a Delta phi ladder's CPU is split over its 
 proportion to the per-packing wall times stored in the ensemble).  With more packings the
 half-width should fall as cost^(-1/2); the check below fits that slope.
 
-The paper-scale marks extrapolate the statistical half-width along that line and add the
-systematic measured at the quick configuration (the largest shift over the config's alternative
-windows, :mod:`.windows`), which does not fall with more packings:
-total = sqrt(halfwidth_paper^2 + systematic^2).  Measured at quick N, where the windows hold
-fewer points and sit nearer the finite-size crossover, it is an upper estimate at paper N.
+The paper-scale marks extrapolate the statistical half-width along that line and set it against
+the band it has to fit in: the published tolerance combined with the systematic measured at the
+quick configuration (the largest shift over the config's alternative windows, :mod:`.windows`),
+band = sqrt(tol_published^2 + systematic^2), which does not shrink with more packings.  A check
+can pass only once its half-width plus |deviation| is below the band.  Measured at quick N, where
+the windows hold fewer points and sit nearer the finite-size crossover, the systematic is an
+upper estimate at paper N.
 """
 from __future__ import annotations
 
@@ -65,7 +67,8 @@ def _point(rows, check, knob, setting, cost, c, quick=False):
     hw = c["ci_halfwidth"] if c["ci_halfwidth"] is not None else np.nan
     rows.append(dict(check=check, knob=knob, setting=float(setting), cost=float(cost), halfwidth=float(hw),
                      deviation=float(c["deviation"]), measured=float(c["measured"]),
-                     published=float(c["published"]), systematic=float(c["tol_systematic"]), quick=int(quick)))
+                     published=float(c["published"]), systematic=float(c["tol_systematic"]),
+                     tol_published=float(c["tol_published"]), quick=int(quick)))
 
 
 def _power(ns, costs):
@@ -84,8 +87,8 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
 
     Args:
         rows: the points of :func:`analyze`, dicts with check, knob, setting, cost (CPU s),
-            halfwidth, deviation, measured, published, systematic (the window systematic) and quick
-            (1 at the quick configuration).
+            halfwidth, deviation, measured, published, systematic (the window systematic),
+            tol_published and quick (1 at the quick configuration).
         cost: ensemble label -> CPU s per packing, phi_c search included ("dz|N<n>", "phic|<n>",
             "moduli", ...; see ``pipeline.plan.groups``).
         paper: the paper-scale workflow config (``config/paper.yaml``): N and packings per system
@@ -93,7 +96,7 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
         settings: the ``accuracy_cost`` config block (knobs of "dz", "phic", "moduli").
         phic_sizes: the N of the phi_c ensembles.
     Returns: {check key: (paper-scale CPU s of its packings, expected statistical 95 % half-width,
-        systematic measured at the quick configuration, their quadrature sum)}, plus
+        systematic measured at the quick configuration, band = hypot(tol_published, systematic))}, plus
         "_exponents": {"dz_cost_vs_N": x, "phic_cost_vs_N": x} of the fits CPU s per packing ~ N^x.
     """
     dzs = settings["dz"]
@@ -110,7 +113,7 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
     for chk, c_p in out.items():
         q = [r for r in rows if r["check"] == chk and r["quick"] and r["knob"] == "packings"][0]
         hw = q["halfwidth"] * (c_p / q["cost"]) ** -0.5
-        marks[chk] = (c_p, hw, q["systematic"], float(np.hypot(hw, q["systematic"])))
+        marks[chk] = (c_p, hw, q["systematic"], float(np.hypot(q["tol_published"], q["systematic"])))
     marks["_exponents"] = {"dz_cost_vs_N": x_dz, "phic_cost_vs_N": x_ph}
     return marks
 
@@ -243,9 +246,9 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
         data["paper_systematic"] = (("check_name",), [marks[k][2] for k in names],
                                     {"long_name": "window systematic measured at the quick configuration",
                                      "units": "1"})
-        data["paper_total"] = (("check_name",), [marks[k][3] for k in names],
-                               {"long_name": "paper-scale half-width with the systematic, in quadrature",
-                                "units": "1"})
+        data["paper_band"] = (("check_name",), [marks[k][3] for k in names],
+                              {"long_name": "tolerance band at paper scale: published tolerance and the "
+                                            "systematic in quadrature", "units": "1"})
         data.attrs["paper_cost_exponents"] = str(marks["_exponents"])
     # statistics: half-width against cost along each check's packings knob
     checks = []

@@ -54,9 +54,10 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
         windows: the pre-registered alternative windows and their results ([{...}, ...]), or None.
     Returns: dict with key, kind, quantity, measured, ci95 [low, high] (None where not finite),
         ci_halfwidth, published, published_error, citation, status_of_published_value,
-        tol_published, tol_systematic, tolerance, tolerance_reason, windows, deviation (measured -
-        published), deviation_over_error (None without a published error), status, passed,
-        regime and note.
+        tol_published, tol_systematic, tolerance, tolerance_reason, windows, windows_used (how many
+        count toward the systematic: 0 means none did and tol_systematic is 0 for want of a
+        window, not for want of a shift), deviation (measured - published), deviation_over_error
+        (None without a published error), status, passed, regime and note.
     """
     pub = published(key)
     if not (math.isfinite(tol_systematic) and tol_systematic >= 0):
@@ -71,7 +72,8 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
             "ci_halfwidth": half if math.isfinite(half) else None, "published": pub.value, "published_error": pub.error,
             "citation": pub.citation, "status_of_published_value": pub.status,
             "tol_published": tol_pub, "tol_systematic": tol_systematic, "tolerance": tol,
-            "tolerance_reason": pub.why, "windows": windows or [], "deviation": dev,
+            "tolerance_reason": pub.why, "windows": windows or [],
+            "windows_used": sum(bool(w.get("used", False)) for w in windows or []), "deviation": dev,
             "deviation_over_error": dev / pub.error if pub.error else None,
             "status": status, "passed": status == "pass", "regime": regime, "note": note}
 

@@ -88,7 +88,7 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
         est, lo, hi, _ = bootstrap_joint(table, stat, n_boot)
         alt = windows.evaluate(settings.get("alternative_windows", ()),
                                lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])),
-                               targets, lambda f: {"slope": stat(table, f)[0]})
+                               targets, lambda f: {"slope": stat(table, f)[0]}, central=fit)
         D, ws, dz = summaries(table)
         with np.errstate(invalid="ignore", divide="ignore"):
             pr = pr_sum.sum(0) / counts.sum(0)

@@ -17,7 +17,12 @@ count into the exponent).
 The finite-size collapse (Goodrich 2012): N' Delta Z is a function of Delta phi N^2 alone when
 Delta Z ~ Delta phi^(1/2); with a general beta the scaling variable is Delta phi N^(1/beta).
 :func:`collapse_exponent` finds the beta that minimizes the scatter between sizes of
-log(N' Delta Z) against log(Delta phi N^(1/beta)); that is the dz_collapse_exponent check.
+log(N' Delta Z) against log(Delta phi N^(1/beta)); that is the dz_collapse_exponent check, and
+the same against the pressure, dz_collapse_pressure_exponent_a<alpha>.  :func:`collapse_fit`
+fits Delta Z = A Delta phi^beta + B/N' (the bulk law and its leading finite-size correction) over
+every size above the crossover: dz_collapse_fit_exponent.  At the smallest Delta phi,
+isostatic_deficit_count counts jammed packings below the isostatic count (a sanity check that
+can fail; z_c there sits at the isostatic count by construction).
 """
 from __future__ import annotations
 
@@ -28,10 +33,12 @@ from scipy.optimize import curve_fit, minimize_scalar
 from . import windows
 from .checks import make_check
 from .fits import bootstrap, bootstrap_joint, power_law
-from .tables import seed_table, usable
+from .tables import fit_mask, seed_table, usable
 
 #: search interval of the collapse exponent
 BETA_RANGE = (0.2, 1.2)
+#: search bound of |B| in :func:`collapse_fit`
+FIT_B_BOUND = 100.0
 
 
 def _table(ds: xr.Dataset, var: str):
@@ -53,11 +60,6 @@ def excess_table(ds: xr.Dataset):
     _, ziso, _ = _table(ds, "excess_iso")
     _, p, _ = _table(ds, "pressure")
     return targets, ziso, p, z, dropped
-
-
-def _fit_window(targets, n, min_dphi_n2, max_dphi):
-    lo_fit = max(min_dphi_n2 / n ** 2, targets.min())
-    return (targets >= lo_fit * (1 - 1e-9)) & (targets <= max_dphi * (1 + 1e-9))
 
 
 def _slopes(tab_dz, tab_p, targets, fit):
@@ -102,15 +104,16 @@ def collapse_exponent(curves) -> float:
 
 
 def collapse_fit(curves) -> np.ndarray:
-    """(A, beta, B) of N' Delta Z = A N Delta phi^beta + B fitted over every size at once.
+    """(A, beta, B) of Delta Z = A Delta phi^beta + B / N' fitted over every size at once.
 
-    With beta free, the bulk law Delta Z = A Delta phi^beta in the collapse variable reads
-    N' Delta Z = A (Delta phi N^(1/beta))^beta (N'/N ~ 1 absorbed in A); B is the leading finite-size
-    correction, the excess left as Delta phi N^2 -> 0.  Least squares in log(N' Delta Z).
+    The bulk law with its leading finite-size correction; in the collapse variable it reads
+    N' Delta Z = A N' Delta phi^beta + B.  Least squares in log(N' Delta Z), with N' (the mean
+    number of non-rattlers) per point.
 
-    Args: curves, as :func:`collapse_scatter`.  Returns: (3,) A, beta, B (1); NaN when the fit fails.
+    Args: curves, [(N' (T,), Delta phi (T,), N' Delta Z (T,) > 0), ...] over sizes.
+    Returns: (3,) A, beta, B (1); NaN when there are fewer than four points or the fit fails.
     """
-    n = np.concatenate([np.full(len(x), float(sz)) for sz, x, _ in curves])
+    n = np.concatenate([c[0] for c in curves])
     x = np.concatenate([c[1] for c in curves])
     y = np.concatenate([c[2] for c in curves])
     if y.size < 4:
@@ -119,93 +122,131 @@ def collapse_fit(curves) -> np.ndarray:
     model = lambda nx, a, beta, b: np.log(np.maximum(a * nx[0] * nx[1] ** beta + b, 1e-300))  # noqa: E731
     try:
         p, _ = curve_fit(model, (n, x), np.log(y), p0=(1.0, 0.5, 0.0),
-                         bounds=([1e-6, BETA_RANGE[0], -1e2], [1e3, BETA_RANGE[1], 1e2]), maxfev=5000)
-    except RuntimeError:
+                         bounds=([1e-6, BETA_RANGE[0], -FIT_B_BOUND], [1e3, BETA_RANGE[1], FIT_B_BOUND]), maxfev=5000)
+    except (RuntimeError, ValueError):
         return np.full(3, np.nan)
     return p
 
 
+def _bounded(lo, hi, low_bound, high_bound):
+    """An interval reaching a fit's search bounds is unbounded on that side (+-inf)."""
+    return (-np.inf if lo <= low_bound + 1e-6 * abs(low_bound) + 1e-12 else float(lo),
+            np.inf if hi >= high_bound - 1e-6 * abs(high_bound) - 1e-12 else float(hi))
+
+
 def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: int = 1000,
                      fit_min_dphi_n2: float = 10.0):
-    """The Goodrich collapse over sizes (module docstring): its dz_collapse_exponent check (the
-    beta minimizing the scatter) and dz_collapse_fit_exponent (beta free with the leading
-    finite-size correction, :func:`collapse_fit`).
+    """The Goodrich collapse over sizes (module docstring) and its checks.
+
+    dz_collapse_exponent: the beta minimizing the scatter of N' Delta Z against Delta phi N^(1/beta);
+    dz_collapse_pressure_exponent: the same against p N^(1/beta_p) (the mean pressure per point);
+    dz_collapse_fit_exponent: beta of :func:`collapse_fit` on Delta phi N^2 >= fit_min_dphi_n2.
 
     Args:
         ensembles: N -> Delta phi ensemble dataset (one system, one alpha).
         max_dphi: upper end of the collapse window (1).
-        alternatives: the alternative windows, [{"max_dphi": ..., "reason": ...}, ...], optionally
-            with "fit_min_dphi_n2" (their results give the measured systematic).
+        alternatives: the alternative windows, [{"max_dphi", "reason"}, ...], optionally with
+            "fit_min_dphi_n2" (such a window moves the fit's lower end and enters the fit only).
         n_boot: bootstrap replicas (each size resampled over its packings).
-        fit_min_dphi_n2: lower end of the :func:`collapse_fit` window in Delta phi N^2 (1): the form
-            is the bulk law and its first correction, an expansion valid above the crossover.
+        fit_min_dphi_n2: lower end of the :func:`collapse_fit` window in Delta phi N^2 (1): the
+            form is the bulk law and its first correction, an expansion valid above the crossover.
     Returns: (dataset over collapse_N, collapse_delta_phi: collapse_n_delta_z (N' Delta Z averaged
-        over packings), beta_collapse, beta_collapse_fit, collapse_fit_A, collapse_fit_B and its window's
-        collapse_fit_min_dphi_n2; the checks
-        dz_collapse_exponent and dz_collapse_fit_exponent).
+        over packings), collapse_pressure, beta_collapse, beta_collapse_pressure, beta_collapse_fit,
+        collapse_fit_A, collapse_fit_B with their 95 % intervals, collapse_fit_min_dphi_n2; the
+        three checks).
     """
     sizes = sorted(ensembles)
-    tabs, groups = {}, []          # N -> Delta phi targets; per size (S, T) of N' Delta Z
+    tabs, groups, n_prime = {}, [], {}   # N -> Delta phi targets; per size (S, T, 2) of N' Delta Z and p
     first = ensembles[sizes[0]]
     d = int(first.attrs["dimension"])
     for n in sizes:
         ds = ensembles[n]
         # N' Delta Z = 2 (N_c - [d(N'-1)+1]) per packing
         targets, n_dz, _ = _table(ds.assign(n_excess=2.0 * ds.isostatic_excess), "n_excess")
-        tabs[n] = targets
-        groups.append(n_dz)
+        _, pres, _ = _table(ds, "pressure")
+        _, ratt, _ = _table(ds, "n_rattlers")
+        tabs[n], n_prime[n] = targets, n - ratt.mean(axis=0)
+        groups.append(np.stack([n_dz, pres], axis=-1))
 
-    def beta_of(resampled, window=max_dphi, fit_min=fit_min_dphi_n2):
-        curves, bulk = [], []
+    def curves_of(resampled, window, fit_min):
+        scatter, scatter_p, bulk = [], [], []
         for n, g in zip(sizes, resampled):
             targets = tabs[n]
-            y = g.mean(axis=0)
+            y, p = g[..., 0].mean(axis=0), g[..., 1].mean(axis=0)
             keep = (targets <= window * (1 + 1e-9)) & (y > 0)
-            curves.append((n, targets[keep], y[keep]))
-            k = keep & (targets * n ** 2 >= fit_min * (1 - 1e-9))
-            bulk.append((n, targets[k], y[k]))
-        return np.concatenate([[collapse_exponent(curves)], collapse_fit(bulk)])
+            scatter.append((n, targets[keep], y[keep]))
+            scatter_p.append((n, p[keep], y[keep]))
+            k = keep & fit_mask(targets, n, fit_min, window)
+            bulk.append((n_prime[n][k], targets[k], y[k]))
+        return scatter, scatter_p, bulk
 
-    est_all, lo_all, hi_all, _ = bootstrap(groups, beta_of, n_boot, seed=5)
-    est, lo, hi = est_all[0], lo_all[0], hi_all[0]
+    def estimates(resampled, window=max_dphi, fit_min=fit_min_dphi_n2):
+        scatter, scatter_p, bulk = curves_of(resampled, window, fit_min)
+        return np.concatenate([[collapse_exponent(scatter), collapse_exponent(scatter_p)], collapse_fit(bulk)])
+
+    est, lo, hi, _ = bootstrap(groups, estimates, n_boot, seed=5)    # beta, beta_p, A, beta_fit, B
     x_all = np.unique(np.concatenate([tabs[n] for n in sizes]))
+    # the scatter windows move max_dphi only; the fit's windows are masks over every (size, Delta phi)
+    scatter_alt = [w for w in alternatives if "fit_min_dphi_n2" not in w]
+    alt = windows.evaluate(scatter_alt, lambda w: x_all <= float(w["max_dphi"]) * (1 + 1e-9), x_all,
+                           lambda m: dict(zip(("beta", "beta_p"), estimates(groups, float(x_all[m].max()))[:2])),
+                           central=x_all <= max_dphi * (1 + 1e-9))
+    pts_n = np.concatenate([np.full(tabs[n].size, n) for n in sizes])
+    pts_x = np.concatenate([tabs[n] for n in sizes])
 
-    alt = windows.evaluate(
-        alternatives, lambda w: x_all <= float(w.get("max_dphi", max_dphi)) * (1 + 1e-9), x_all,
-        lambda m: dict(zip(("beta", "beta_fit"), beta_of(groups, float(x_all[m].max()), fit_min_dphi_n2)[[0, 2]])))
-    for w, r in zip(alternatives, alt):      # a window moving the fit's lower end changes beta_fit only
-        if "fit_min_dphi_n2" in w:
-            r.values["beta_fit"] = float(beta_of(groups, float(w.get("max_dphi", max_dphi)),
-                                                 float(w["fit_min_dphi_n2"]))[2])
+    def fit_points(w):
+        return (pts_x <= float(w.get("max_dphi", max_dphi)) * (1 + 1e-9)) & \
+            (pts_x * pts_n ** 2 >= float(w.get("fit_min_dphi_n2", fit_min_dphi_n2)) * (1 - 1e-9))
+    fit_alt = windows.evaluate(alternatives, fit_points, pts_x * pts_n ** 2,
+                               lambda m: {"beta_fit": estimates(groups, float(pts_x[m].max()),
+                                                                float((pts_x * pts_n ** 2)[m].min()))[3]},
+                               central=fit_points({}))
     regime = {"dim": d, "alpha": float(first.attrs["alpha"]), "N": sizes,
               "packings": [int(g.shape[0]) for g in groups], "fit_delta_phi_max": max_dphi,
               "window_reason": "Delta phi <= max_dphi: above it the pressure-Delta phi relation curves; every "
                                "Delta phi N^2 below is part of the collapse (the crossover is what it tests)",
               "method": "beta minimizing the scatter between sizes of log(N' Delta Z) vs log(Delta phi N^(1/beta))"}
-    checks = [make_check("dz_collapse_exponent", float(est), float(lo), float(hi), regime,
+    b_lo, b_hi = _bounded(lo[3], hi[3], *BETA_RANGE)
+    checks = [make_check("dz_collapse_exponent", float(est[0]), float(lo[0]), float(hi[0]), regime,
                          "Goodrich-Liu-Nagel collapse, N' Delta Z against Delta phi N^(1/beta) over sizes",
-                         **windows.check_terms(alt, "beta", float(est))),
-              make_check("dz_collapse_fit_exponent", float(est_all[2]), float(lo_all[2]), float(hi_all[2]),
+                         **windows.check_terms(alt, "beta", float(est[0]))),
+              make_check(f"dz_collapse_pressure_exponent_a{regime['alpha']:g}", float(est[1]), float(lo[1]),
+                         float(hi[1]), dict(regime, method="beta_p minimizing the scatter of log(N' Delta Z) vs "
+                                                           "log(p N^(1/beta_p)), p the mean pressure per point"),
+                         "the same collapse against the pressure", **windows.check_terms(alt, "beta_p", float(est[1]))),
+              make_check("dz_collapse_fit_exponent", float(est[3]), b_lo, b_hi,
                          dict(regime, fit_min_dphi_n2=fit_min_dphi_n2,
-                              method="N' Delta Z = A N Delta phi^beta + B over every size at Delta phi N^2 >= "
-                                     f"{fit_min_dphi_n2:g}, least squares in log; B the leading finite-size correction"),
-                         f"A = {est_all[1]:.3f} [{lo_all[1]:.3f}, {hi_all[1]:.3f}], B = {est_all[3]:.3f} "
-                         f"[{lo_all[3]:.3f}, {hi_all[3]:.3f}]", **windows.check_terms(alt, "beta_fit", float(est_all[2])))]
+                              method="Delta Z = A Delta phi^beta + B / N' over every size at Delta phi N^2 >= "
+                                     f"{fit_min_dphi_n2:g} (N' per point), least squares in log(N' Delta Z); B the "
+                                     "leading finite-size correction; an interval reaching the search bounds "
+                                     f"{BETA_RANGE} is unbounded"),
+                         f"A = {est[2]:.3f}, B = {est[4]:.3f} (intervals in the dataset)",
+                         **windows.check_terms(fit_alt, "beta_fit", float(est[3])))]
     ndz = np.full((len(sizes), len(x_all)), np.nan)
+    prs = np.full((len(sizes), len(x_all)), np.nan)
     for k, n in enumerate(sizes):
-        ndz[k, np.searchsorted(x_all, tabs[n])] = groups[k].mean(axis=0)
+        at = np.searchsorted(x_all, tabs[n])
+        ndz[k, at] = groups[k][..., 0].mean(axis=0)
+        prs[k, at] = groups[k][..., 1].mean(axis=0)
+    ci = lambda k: (("bound",), [float(lo[k]), float(hi[k])])  # noqa: E731
     data = xr.Dataset(
         {"collapse_n_delta_z": (("collapse_N", "collapse_delta_phi"), ndz,
                                 {"long_name": "N' (z - z_iso(N')) averaged over packings", "units": "1"}),
-         "beta_collapse": ((), float(est), {"long_name": "beta minimizing the collapse scatter", "units": "1"}),
-         "beta_collapse_fit": ((), float(est_all[2]), {"long_name": "beta of N' Delta Z = A N Delta phi^beta + B",
-                                                      "units": "1"}),
-         "collapse_fit_A": ((), float(est_all[1]), {"long_name": "A of the same fit", "units": "1"}),
-         "collapse_fit_B": ((), float(est_all[3]), {"long_name": "B of the same fit (finite-size excess)",
+         "collapse_pressure": (("collapse_N", "collapse_delta_phi"), prs,
+                               {"long_name": "mean pressure of the collapse ensembles", "units": "eps/d_small^d"}),
+         "beta_collapse": ((), float(est[0]), {"long_name": "beta minimizing the collapse scatter", "units": "1"}),
+         "beta_collapse_pressure": ((), float(est[1]), {"long_name": "beta_p minimizing the scatter against p",
+                                                        "units": "1"}),
+         "beta_collapse_fit": ((), float(est[3]), {"long_name": "beta of Delta Z = A Delta phi^beta + B/N'",
                                                    "units": "1"}),
+         "beta_collapse_fit_ci": ci(3) + ({"long_name": "95 % interval of beta_collapse_fit", "units": "1"},),
+         "collapse_fit_A": ((), float(est[2]), {"long_name": "A of the same fit", "units": "1"}),
+         "collapse_fit_A_ci": ci(2) + ({"long_name": "95 % interval of A", "units": "1"},),
+         "collapse_fit_B": ((), float(est[4]), {"long_name": "B of the same fit (finite-size excess)", "units": "1"}),
+         "collapse_fit_B_ci": ci(4) + ({"long_name": "95 % interval of B", "units": "1"},),
          "collapse_fit_min_dphi_n2": ((), float(fit_min_dphi_n2),
                                       {"long_name": "lower end of that fit in Delta phi N^2", "units": "1"})},
-        coords={"collapse_N": sizes, "collapse_delta_phi": x_all})
+        coords={"collapse_N": sizes, "collapse_delta_phi": x_all, "bound": ["low", "high"]})
     data["collapse_N"].attrs.update(long_name="number of particles of the collapse ensembles", units="1")
     data["collapse_delta_phi"].attrs.update(long_name="excess packing fraction (collapse ensembles)", units="1")
     return data, checks
@@ -226,7 +267,7 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
     Returns: (dataset over system, alpha, delta_phi: z, delta_z (z - 2d), delta_z_iso, its
         standard error, pressure, in_fit, beta, beta_pressure, beta_2d (diagnostic), z0, z0_half,
         z0_corrected, z1_corrected (all 1); checks dz_exponent, dz_pressure_exponent_a<alpha>,
-        dz_prefactor_<d>d, z_c_<d>d and isostatic_deficit_fraction per (system, alpha)).
+        dz_prefactor_<d>d, z_c_<d>d and isostatic_deficit_count per (system, alpha)).
     """
     checks, parts = [], []
     for (system, alpha), ds in ensembles.items():
@@ -234,15 +275,16 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         n = ds.sizes["particle"]
         targets, dzi, pres, z, dropped = excess_table(ds)
         dz = z - 2 * d
-        fit = _fit_window(targets, n, min_dphi_n2, max_dphi)
+        fit = fit_mask(targets, n, min_dphi_n2, max_dphi)
         tab = np.stack([dzi, pres], axis=-1)
         est, lo, hi, _ = bootstrap_joint(tab, lambda t: _slopes(t[..., 0], t[..., 1], targets, fit), n_boot)
         beta_2d = _slopes(dz, pres, targets, fit)[0]
         def at_window(f):
             v = _slopes(dzi, pres, targets, f)
             return {"beta": v[0], "beta_pressure": v[3], "z0_half": v[2]}
-        alt = windows.evaluate(alternatives, lambda w: _fit_window(targets, n, float(w["min_dphi_n2"]),
-                                                                   float(w["max_dphi"])), targets, at_window)
+        alt = windows.evaluate(alternatives, lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]),
+                                                                   float(w["max_dphi"])), targets, at_window,
+                               central=fit)
         # correction to scaling: Delta Z = z_0 Delta phi^(1/2) + z_1 Delta phi, linear least squares
         xf, mf = targets[fit], dzi.mean(axis=0)[fit]
         (c0, c1), *_ = np.linalg.lstsq(np.stack([xf ** 0.5, xf], 1), mf, rcond=None) if fit.sum() >= 2 \
@@ -270,16 +312,17 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                    f"2d - 2(d-1)/N' is {2 * d - 2 * (d - 1) / (n - float(ds.n_rattlers.mean())):.4f} here")
         checks.append(make_check(f"z_c_{d}d", float(zc_est), float(zc_lo), float(zc_hi),
                                  dict(regime, delta_phi=float(targets[0])), zc_note))
-        # what can fail at the smallest Delta phi: the isostatic excess N_c - [d(N'-1)+1] per packing
-        _, excess, _ = _table(ds, "isostatic_excess")
-        excess = np.rint(excess[:, 0]).astype(int)
-        dist = {str(k): int(np.sum(excess == k)) for k in range(min(excess.min(), 0), 4)}
+        # what can fail at the smallest Delta phi: the isostatic excess N_c - [d(N'-1)+1] of every
+        # jammed, converged packing there (an exact count, no sampling interval)
+        at0 = usable(ds, [float(targets[0])])
+        excess = np.rint(ds.isostatic_excess.values[at0]).astype(int)
+        dist = {str(k): int(np.sum(excess == k)) for k in range(min(int(excess.min()), 0), 4)}
         dist[">=4"] = int(np.sum(excess >= 4))
-        deficit = (excess < 0).astype(float)[:, None]
-        df_est, df_lo, df_hi, _ = bootstrap_joint(deficit, lambda t: t.mean(axis=0)[0], n_boot)
-        checks.append(make_check("isostatic_deficit_fraction", float(df_est), float(df_lo), float(df_hi),
-                                 dict(regime, delta_phi=float(targets[0]), excess_distribution=dist),
-                                 f"packings by N_c - [d(N'-1)+1] at Delta phi = {targets[0]:g}: {dist}"))
+        deficit = int(np.sum(excess < 0))
+        checks.append(make_check("isostatic_deficit_count", float(deficit), float(deficit), float(deficit),
+                                 dict(regime, delta_phi=float(targets[0]), packings=int(excess.size),
+                                      excess_distribution=dist),
+                                 f"jammed packings by N_c - [d(N'-1)+1] at Delta phi = {targets[0]:g}: {dist}"))
         parts.append(xr.Dataset(
             {"z": (("delta_phi",), z.mean(0), {"long_name": "mean contact number of non-rattlers", "units": "1"}),
              "delta_z": (("delta_phi",), dz.mean(0), {"long_name": "z - 2d", "units": "1"}),

@@ -104,7 +104,7 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                 wrapped = [np.array(packs, dtype=object)]
                 g_est, g_lo, g_hi, _ = bootstrap(wrapped, lambda gs: gamma_of([list(gs[0])]), n_boot)
                 alt = windows.evaluate(alternatives, lambda w: (hc >= w["h_min"]) & (hc <= w["h_max"]), hc,
-                                       lambda m: {"gamma": gamma_of([packs], m)})
+                                       lambda m: {"gamma": gamma_of([packs], m)}, central=fit)
                 regime = {"system": system, "dim": d, "alpha": float(first.alpha),
                           "N": int(first.n), "packings": len(packs), "delta_phi": target,
                           "fit_h": [h_lo, h_hi],

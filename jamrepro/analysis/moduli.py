@@ -108,7 +108,7 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
         alt = windows.evaluate(
             alternatives, lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])), targets,
             lambda f: {k: v for k, v, q in zip(names, stat(stack, bulk=f), list(EXPONENT) + ["GK"])
-                       if q not in AFFINE_LIKE})
+                       if q not in AFFINE_LIKE}, central=bulk)
 
         def window(q):
             f = affine if q in AFFINE_LIKE else bulk

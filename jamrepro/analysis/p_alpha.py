@@ -115,7 +115,7 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                  "width_slope_compression", "u_perp_difference"]
         alt = windows.evaluate(settings.get("alternative_windows", ()),
                                lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])),
-                               targets, lambda f: dict(zip(names, stat(flat, f))))
+                               targets, lambda f: dict(zip(names, stat(flat, f))), central=fit)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": S,
                   "packings_dropped": dropped + singular,
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())],

@@ -139,7 +139,7 @@ def analyze(ensembles: dict, n_boot: int = 1000, bins: int = 40, n_min: dict | N
             if not width_only:
                 out["phi_star"] = _phi_star_fixed_nu(gs, ns, d)[0]
             return out
-        alt = windows.evaluate(alternatives, size_window, sizes_all, at_sizes)
+        alt = windows.evaluate(alternatives, size_window, sizes_all, at_sizes, central=in_fit)
         om_sens = _width_slope(sens_groups, sizes)
         checks.append(make_check("phic_width_omega", float(om), float(om_lo), float(om_hi),
                                  dict(regime, omega_with_out_of_band=om_sens, selection_shift=om_sens - om),

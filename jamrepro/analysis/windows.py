@@ -7,8 +7,8 @@ check's systematic is the largest shift of its estimate over the alternatives th
     tol_systematic = max_w |estimate(w) - estimate(central)|,
 
 over windows w holding at least :data:`MIN_POINTS` points that span at least a factor
-:data:`MIN_SPAN` in the fitted variable (Delta phi, N or h); a thinner window is recorded with
-``used`` False and no weight.  The estimates over the alternatives are point estimates (no
+:data:`MIN_SPAN` in the fitted variable (Delta phi, N or h); a thinner window, or one that selects
+the same points as the central window, is recorded with ``used`` False and no weight.  The estimates over the alternatives are point estimates (no
 bootstrap): the systematic is a shift of the central value, the statistics stay in the interval.
 """
 from __future__ import annotations
@@ -30,7 +30,9 @@ class WindowResult:
         values: estimate name -> value on this window (units of the estimate).
         points: points (Delta phi, sizes or h bins) inside it.
         span: largest over smallest fitted variable inside it (0 when empty).
-        used: whether it counts toward the systematic (``points >= MIN_POINTS`` and ``span >= MIN_SPAN``).
+        used: whether it counts toward the systematic (``points >= MIN_POINTS``, ``span >= MIN_SPAN``
+            and not ``same_as_central``).
+        same_as_central: it selects exactly the central window's points (no information).
     """
 
     window: dict
@@ -38,13 +40,21 @@ class WindowResult:
     points: int = 0
     span: float = 0.0
     used: bool = False
+    same_as_central: bool = False
 
     def record(self, key: str) -> dict:
-        """The entry of a check JSON's ``windows`` list for the estimate ``key``."""
-        return {**self.window, key: float(self.values.get(key, np.nan)), "points": self.points, "used": self.used}
+        """The entry of a check JSON's ``windows`` list.
+
+        Args: key, the estimate to report (a key of ``values``; NaN when the window had too few points).
+        Returns: the config entry with ``key``, ``points``, ``used`` (and ``same_as_central`` when true).
+        """
+        out = {**self.window, key: float(self.values.get(key, np.nan)), "points": self.points, "used": self.used}
+        if self.same_as_central:
+            out["same_as_central"] = True
+        return out
 
 
-def evaluate(alternatives, mask_of, x, estimates) -> list[WindowResult]:
+def evaluate(alternatives, mask_of, x, estimates, central=None) -> list[WindowResult]:
     """Each alternative window's estimates.
 
     Args:
@@ -53,6 +63,8 @@ def evaluate(alternatives, mask_of, x, estimates) -> list[WindowResult]:
         x: (P,) the fitted variable at each point (Delta phi, N or h), > 0.
         estimates: ``estimates(mask) -> {name: value}`` on the points of a mask (called when the
             window holds at least two points).
+        central: (P,) bool, the central window's points; an alternative selecting the same points
+            is flagged ``same_as_central`` and does not count.
     Returns: one :class:`WindowResult` per alternative, in config order.
     """
     x = np.asarray(x, float)
@@ -61,14 +73,20 @@ def evaluate(alternatives, mask_of, x, estimates) -> list[WindowResult]:
         m = np.asarray(mask_of(w), bool)
         pts = int(m.sum())
         span = float(x[m].max() / x[m].min()) if pts else 0.0
+        same = central is not None and np.array_equal(m, np.asarray(central, bool))
         values = {k: float(v) for k, v in estimates(m).items()} if pts >= 2 else {}
-        out.append(WindowResult(dict(w), values, pts, span, bool(pts >= MIN_POINTS and span >= MIN_SPAN)))
+        out.append(WindowResult(dict(w), values, pts, span, bool(pts >= MIN_POINTS and span >= MIN_SPAN and not same),
+                                bool(same)))
     return out
 
 
 def systematic(results: list[WindowResult], key: str, central: float) -> float:
-    """Largest |estimate - central| of ``key`` over the windows that count (0 when none does or
-    the central estimate is not finite)."""
+    """Largest |estimate - central| over the windows that count.
+
+    Args: results, of :func:`evaluate`; key, the estimate's name; central, its value on the
+    central window.  Returns: the systematic (units of the estimate); 0 when no window counts or
+    ``central`` is not finite.
+    """
     if not np.isfinite(central):
         return 0.0
     vals = [r.values[key] for r in results if r.used and np.isfinite(r.values.get(key, np.nan))]
@@ -76,5 +94,8 @@ def systematic(results: list[WindowResult], key: str, central: float) -> float:
 
 
 def check_terms(results: list[WindowResult], key: str, central: float) -> dict:
-    """The ``tol_systematic`` and ``windows`` arguments of :func:`~.checks.make_check` for ``key``."""
+    """The ``tol_systematic`` and ``windows`` arguments of :func:`~.checks.make_check`.
+
+    Args: as :func:`systematic`.  Returns: {"tol_systematic": float, "windows": [record, ...]}.
+    """
     return {"tol_systematic": systematic(results, key, central), "windows": [r.record(key) for r in results]}

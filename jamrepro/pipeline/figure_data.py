@@ -36,5 +36,6 @@ write_checks(checks, sm.output.check, p.figure,
                    "ensemble_minimization_wall_s": ensemble_wall, "scale": p.scale})
 write_text(checks_html(checks, p.figure), sm.output.html)
 for c in checks:
+    lo, hi = (float("nan") if v is None else v for v in c["ci95"])       # None: unbounded
     log.info("%s %s: measured %.4g [%.4g, %.4g] vs %.4g -> %s", c["key"], c["regime"].get("system"),
-             c["measured"], c["ci95"][0], c["ci95"][1], c["published"], c["status"])
+             c["measured"], lo, hi, c["published"], c["status"])

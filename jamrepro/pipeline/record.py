@@ -4,9 +4,11 @@
     python -m jamrepro.pipeline.record table --quick results/quick --paper paper
 
 ``save`` copies each figure's check JSON of a finished run (``<run>/results/<scale>/<fig>.check.json``)
-into ``<out>/<fig>.check.json`` with where it came from: the date, the commit of the analysis
-and the commits of the ensembles it read (their ``git_hash`` attributes), the config block, and
-the seconds of every job the figure depends on (its benchmark records).  No ensemble is copied.
+into ``<out>/<fig>.check.json`` with where it came from: when the analysis ran and when it was
+saved, the commit of the analysis and the commits of the ensembles it read (their ``git_hash``
+attributes), the settings the analysis ran with (stored in the figure dataset), whether they
+are the current config's, and the seconds of every job the figure depends on (its benchmark
+records).  No ensemble is copied.
 ``table`` prints, check by check, the quick- and paper-scale values side by side (markdown).
 """
 from __future__ import annotations
@@ -23,18 +25,21 @@ from ..io.atomic import write_text
 from . import plan
 
 
-def _commits(run: Path, figure_nc: Path) -> tuple[str, list[str]]:
-    """(commit of the figure's analysis, sorted distinct commits of the merged ensembles it read)."""
+def _provenance(run: Path, figure_nc: Path) -> dict:
+    """Analysis commit and time, the settings it ran with, and the distinct commits of the merged
+    ensembles it read, from the figure dataset's attributes (and those ensembles')."""
     with xr.open_dataset(figure_nc) as ds:
         attrs = dict(ds.attrs)
-    groups = json.loads(attrs.get("parameters", "{}")).get("groups", {})
+    params = json.loads(attrs.get("parameters", "{}"))
     ens = set()
-    for g in groups.values():
+    for g in params.get("groups", {}).values():
         path = run / g["path"]
         if path.exists():
             with xr.open_dataset(path) as e:
                 ens.add(str(e.attrs.get("git_hash", "unknown")))
-    return str(attrs.get("git_hash", "unknown")), sorted(ens)
+    return {"analysis_commit": str(attrs.get("git_hash", "unknown")),
+            "analysis_time": str(attrs.get("creation_time", "unknown")),
+            "settings": params.get("settings"), "ensemble_commits": sorted(ens)}
 
 
 def figure_record(run: Path, config: dict, fig: str) -> dict:
@@ -44,14 +49,18 @@ def figure_record(run: Path, config: dict, fig: str) -> dict:
         run: the run's working directory (holds ``results/<scale>/``).
         config: the run's workflow config (its scale names the results folder).
         fig: a figure of :data:`plan.FIGURES`.
-    Returns: {"figure", "scale", "recorded" (UTC date), "analysis_commit", "ensemble_commits",
-        "config" (the figure's config block), "job_seconds", "jobs", "jobs_missing", "checks"}.
+    Returns: {"figure", "scale", "recorded" (UTC date of the save), "analysis_time",
+        "analysis_commit", "ensemble_commits", "settings" (what the analysis ran with; the current
+        config block when the dataset does not store them), "settings_match_config", "job_seconds",
+        "jobs", "jobs_missing" (jobs of the current config without a benchmark record), "checks"}.
     """
     if fig not in plan.FIGURES:
         raise ValueError(f"figure must be one of {plan.FIGURES}, got {fig!r}")
     res = run / plan.root(config)
     check = json.loads((res / f"{fig}.check.json").read_text())
-    analysis, ensembles = _commits(run, res / f"{fig}.nc")
+    prov = _provenance(run, res / f"{fig}.nc")
+    block = json.loads(json.dumps(config.get(fig, {})))       # as JSON stores it (string keys)
+    settings = prov.pop("settings")
     seconds, missing = 0.0, 0
     jobs = plan.figure_jobs(config, fig)
     for rule, job in jobs:
@@ -61,14 +70,19 @@ def figure_record(run: Path, config: dict, fig: str) -> dict:
         else:
             missing += 1
     return {"figure": fig, "scale": config["scale"],
-            "recorded": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d"),
-            "analysis_commit": analysis, "ensemble_commits": ensembles, "config": config.get(fig, {}),
+            "recorded": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d"), **prov,
+            "settings": settings if settings is not None else block,
+            "settings_match_config": settings is None or settings == block,
             "job_seconds": round(seconds, 1), "jobs": len(jobs), "jobs_missing": missing,
             "checks": check["checks"]}
 
 
 def save(run: Path, config: dict, figures, out: Path) -> list[Path]:
-    """Write ``<out>/<fig>.check.json`` for each figure (atomic writes); returns the paths."""
+    """Write ``<out>/<fig>.check.json`` for each figure (atomic writes).
+
+    Args: run, the run's working directory; config, its workflow config; figures, names of
+    :data:`plan.FIGURES`; out, the folder of records.  Returns: the paths written.
+    """
     paths = []
     for fig in figures:
         path = out / f"{fig}.check.json"
@@ -114,7 +128,10 @@ def table(quick: Path, paper: Path) -> str:
             continue
         pf = paper / f"{fig}.check.json"
         pc = {_key(fig, c): c for c in json.loads(pf.read_text())["checks"]} if pf.exists() else {}
-        for c in json.loads(qf.read_text())["checks"]:
+        quick_checks = json.loads(qf.read_text())["checks"]
+        seen = {_key(fig, c) for c in quick_checks}
+        paper_only = [c for k, c in pc.items() if k not in seen]
+        for c in quick_checks + paper_only:
             k = _key(fig, c)
             reg = c["regime"]
             name = c["key"] + (f" ({reg['check']})" if reg.get("check") else "")
@@ -122,11 +139,13 @@ def table(quick: Path, paper: Path) -> str:
                                                    and fig in ("dz_sqrt", "moduli") else "")
             pub = f"{c['published']:.4g}" + (f" ± {c['published_error']:.2g}" if c["published_error"] else "")
             paper_cell = _cell(pc.get(k)) if pf.exists() else "not yet run"
-            rows.append(f"| {fig} | {name} | {system} | {c['kind']} | {pub} | {_cell(c)} | {paper_cell} |")
+            quick_cell = _cell(c) if k in seen else "—"
+            rows.append(f"| {fig} | {name} | {system} | {c['kind']} | {pub} | {quick_cell} | {paper_cell} |")
     return "\n".join(rows)
 
 
 def main(argv=None) -> int:
+    """The command line (module docstring).  Args: argv, the arguments (default sys.argv).  Returns: 0."""
     import yaml
     ap = argparse.ArgumentParser(prog="python -m jamrepro.pipeline.record", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
