@@ -279,6 +279,7 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         tab = np.stack([dzi, pres], axis=-1)
         est, lo, hi, _ = bootstrap_joint(tab, lambda t: _slopes(t[..., 0], t[..., 1], targets, fit), n_boot)
         beta_2d = _slopes(dz, pres, targets, fit)[0]
+
         def at_window(f):
             v = _slopes(dzi, pres, targets, f)
             return {"beta": v[0], "beta_pressure": v[3], "z0_half": v[2]}
