@@ -32,7 +32,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
             at every Delta phi are used.
         settings: the ``dos`` config block: omega_range (omega_min, omega_max), in
             (eps/(m d_small^2))^1/2, and bins_per_decade of the log bins; min_dphi_n2 and
-            max_dphi, the bulk fit window (:func:`~.tables.fit_mask`).
+            max_dphi, the bulk fit window (:func:`~.tables.fit_mask`); alternative_windows, its
+            alternatives (the systematic of the omega* slope, :mod:`.windows`).
         n_boot: bootstrap replicas over packings.
     Returns: (dataset over system, delta_phi, omega: dos (per mode, (eps/(m d_small^2))^-1/2),
         participation (1), omega_star, delta_z = z - 2d, in_fit, omega_edges, the fitted
@@ -86,7 +87,7 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
             return np.array([slope(dz[fit], ws[fit]), flat])
 
         est, lo, hi, _ = bootstrap_joint(table, stat, n_boot)
-        alt = windows.evaluate(settings.get("alternative_windows", ()),
+        alt = windows.evaluate(settings["alternative_windows"],
                                lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])),
                                targets, lambda f: {"slope": stat(table, f)[0]}, central=fit)
         D, ws, dz = summaries(table)

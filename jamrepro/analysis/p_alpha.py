@@ -70,7 +70,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
 
     Args:
         packings: system -> {Delta phi: [(seed, Packing), ...]} (2D Hertzian).
-        settings: the ``p_alpha`` config block: min_dphi_n2 and max_dphi (bulk fit window);
+        settings: the ``p_alpha`` config block: min_dphi_n2 and max_dphi (bulk fit window) and its
+            alternative_windows (the systematic of every slope, :mod:`.windows`);
             z_show, the mean z whose closest Delta phi are shown (the smallest also picks the
             Delta phi of the shear-peak check).
         n_boot: bootstrap replicas over packings.
@@ -113,7 +114,7 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
         est, lo, hi, _ = bootstrap_joint(flat, stat, n_boot)
         names = ["width_slope", "peak", "u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression",
                  "width_slope_compression", "u_perp_difference"]
-        alt = windows.evaluate(settings.get("alternative_windows", ()),
+        alt = windows.evaluate(settings["alternative_windows"],
                                lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])),
                                targets, lambda f: dict(zip(names, stat(flat, f))), central=fit)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": S,
