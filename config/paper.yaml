@@ -54,7 +54,7 @@ dz_sqrt:
     packings: {64: 100, 128: 100, 256: 100, 512: 100, 1024: 100}
     max_dphi: 1.0e-2
     fit_min_dphi_n2: 10.0   # lower end of the fit with the finite-size correction (dz_collapse_fit_exponent)
-    window_reason: "all Delta phi N^2 (the crossover is what the collapse tests) up to Delta phi = 1e-2, where P(Delta phi) curves; the fit N' Delta Z = A N Delta phi^beta + B is the bulk law with its first finite-size correction, an expansion about large Delta phi N^2, so it starts at Delta phi N^2 = 10, a decade above the crossover at ~1 (set after a fit over every Delta phi N^2 gave beta = 0.77 with B pinned at 0: the expansion does not hold through the crossover)"
+    window_reason: "all Delta phi N^2 (the crossover is what the collapse tests) up to Delta phi = 1e-2, where P(Delta phi) curves; the fit N' Delta Z = A N' Delta phi^beta + B is the bulk law with its first finite-size correction, an expansion about large Delta phi N^2, so it starts at Delta phi N^2 = 10, a decade above the crossover at ~1 (set after a fit over every Delta phi N^2 gave beta = 0.77 with B pinned at 0: the expansion does not hold through the crossover)"
     alternative_windows:
       - {max_dphi: 3.0e-3, reason: "half a decade less at the upper end"}
       - {max_dphi: 3.0e-2, reason: "half a decade more"}

@@ -48,13 +48,16 @@ for n in ds.collapse_N.values:
 xs = np.logspace(0, 4, 20)
 ax[2].plot(xs, xs ** 0.5, "k--", lw=1, label=r"$(\Delta\phi N^2)^{1/2}$")
 a_fit, b_fit, beta_fit = (float(ds[v]) for v in ("collapse_fit_A", "collapse_fit_B", "beta_collapse_fit"))
-for n in ds.collapse_N.values:     # the fit A N dphi^beta + B drawn for each size over its own window
+for n in ds.collapse_N.values:     # the fit A N' dphi^beta + B drawn for each size over its own window
     xc = ds.collapse_delta_phi.values
-    xc = xc[xc * float(n) ** 2 >= float(ds.collapse_fit_min_dphi_n2)]
-    ax[2].plot(xc * float(n) ** 2, a_fit * float(n) * xc ** beta_fit + b_fit, ":", lw=0.8, color="gray")
+    n_prime = ds.collapse_n_prime.sel(collapse_N=n).values
+    keep = (xc * float(n) ** 2 >= float(ds.collapse_fit_min_dphi_n2)) & (xc <= float(ds.collapse_max_dphi) * (1 + 1e-9)) \
+        & np.isfinite(n_prime)
+    xc, n_prime = xc[keep], n_prime[keep]
+    ax[2].plot(xc * float(n) ** 2, a_fit * n_prime * xc ** beta_fit + b_fit, ":", lw=0.8, color="gray")
 ax[2].set(xscale="log", yscale="log", xlabel=r"$\Delta\phi\,N^2$", ylabel=r"$N'\,\Delta Z$",
           title=fr"collapse (Goodrich 2012): $\beta$ = {float(ds.beta_collapse):.3f} (scatter)" "\n"
-                fr"fit $A N \Delta\phi^\beta + B$ (dotted): $\beta$ = {beta_fit:.3f}, $B$ = {b_fit:.2f}")
+                fr"fit $A N' \Delta\phi^\beta + B$ (dotted): $\beta$ = {beta_fit:.3f}, $B$ = {b_fit:.2f}")
 ax[2].legend(fontsize=7)
 fig.suptitle(f"dz_sqrt, {ds.attrs.get('scale')} scale, phi_c protocol {ds.attrs.get('phi_c_protocol')}")
 for out in (sm.output.pdf, sm.output.png):

@@ -21,8 +21,9 @@ log(N' Delta Z) against log(Delta phi N^(1/beta)); that is the dz_collapse_expon
 the same against the pressure, dz_collapse_pressure_exponent_a<alpha>.  :func:`collapse_fit`
 fits Delta Z = A Delta phi^beta + B/N' (the bulk law and its leading finite-size correction) over
 every size above the crossover: dz_collapse_fit_exponent.  At the smallest Delta phi,
-isostatic_deficit_count counts jammed packings below the isostatic count (a sanity check that
-can fail; z_c there sits at the isostatic count by construction).
+isostatic_deficit_count counts jammed packings below the isostatic count at every Delta phi (a
+sanity check that can fail; z_c at the smallest Delta phi sits at the isostatic count by
+construction).
 """
 from __future__ import annotations
 
@@ -152,8 +153,8 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
             form is the bulk law and its first correction, an expansion valid above the crossover.
     Returns: (dataset over collapse_N, collapse_delta_phi: collapse_n_delta_z (N' Delta Z averaged
         over packings), collapse_pressure, beta_collapse, beta_collapse_pressure, beta_collapse_fit,
-        collapse_fit_A, collapse_fit_B with their 95 % intervals, collapse_fit_min_dphi_n2; the
-        three checks).
+        collapse_fit_A, collapse_fit_B with their 95 % intervals, collapse_fit_min_dphi_n2,
+        collapse_max_dphi, collapse_n_prime (mean N' per point); the three checks).
     """
     sizes = sorted(ensembles)
     tabs, groups, n_prime = {}, [], {}   # N -> Delta phi targets; per size (S, T, 2) of N' Delta Z and p
@@ -220,14 +221,18 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
                                      f"{fit_min_dphi_n2:g} (N' per point), least squares in log(N' Delta Z); B the "
                                      "leading finite-size correction; an interval reaching the search bounds "
                                      f"{BETA_RANGE} is unbounded"),
-                         f"A = {est[2]:.3f}, B = {est[4]:.3f} (intervals in the dataset)",
+                         f"A = {est[2]:.3f}, B = {est[4]:.3f} (intervals in the dataset); the lower end "
+                         f"Delta phi N^2 >= {fit_min_dphi_n2:g} was set after a fit over every Delta phi N^2 "
+                         "had failed (see the config's window_reason): chosen after seeing data",
                          **windows.check_terms(fit_alt, "beta_fit", float(est[3])))]
     ndz = np.full((len(sizes), len(x_all)), np.nan)
     prs = np.full((len(sizes), len(x_all)), np.nan)
+    npr = np.full((len(sizes), len(x_all)), np.nan)
     for k, n in enumerate(sizes):
         at = np.searchsorted(x_all, tabs[n])
         ndz[k, at] = groups[k][..., 0].mean(axis=0)
         prs[k, at] = groups[k][..., 1].mean(axis=0)
+        npr[k, at] = n_prime[n]
     ci = lambda k: (("bound",), [float(lo[k]), float(hi[k])])  # noqa: E731
     data = xr.Dataset(
         {"collapse_n_delta_z": (("collapse_N", "collapse_delta_phi"), ndz,
@@ -245,7 +250,10 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
          "collapse_fit_B": ((), float(est[4]), {"long_name": "B of the same fit (finite-size excess)", "units": "1"}),
          "collapse_fit_B_ci": ci(4) + ({"long_name": "95 % interval of B", "units": "1"},),
          "collapse_fit_min_dphi_n2": ((), float(fit_min_dphi_n2),
-                                      {"long_name": "lower end of that fit in Delta phi N^2", "units": "1"})},
+                                      {"long_name": "lower end of that fit in Delta phi N^2", "units": "1"}),
+         "collapse_max_dphi": ((), float(max_dphi), {"long_name": "upper end of the collapse window", "units": "1"}),
+         "collapse_n_prime": (("collapse_N", "collapse_delta_phi"), npr,
+                              {"long_name": "mean number of non-rattlers N'", "units": "1"})},
         coords={"collapse_N": sizes, "collapse_delta_phi": x_all, "bound": ["low", "high"]})
     data["collapse_N"].attrs.update(long_name="number of particles of the collapse ensembles", units="1")
     data["collapse_delta_phi"].attrs.update(long_name="excess packing fraction (collapse ensembles)", units="1")
@@ -313,17 +321,21 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                    f"2d - 2(d-1)/N' is {2 * d - 2 * (d - 1) / (n - float(ds.n_rattlers.mean())):.4f} here")
         checks.append(make_check(f"z_c_{d}d", float(zc_est), float(zc_lo), float(zc_hi),
                                  dict(regime, delta_phi=float(targets[0])), zc_note))
-        # what can fail at the smallest Delta phi: the isostatic excess N_c - [d(N'-1)+1] of every
-        # jammed, converged packing there (an exact count, no sampling interval)
-        at0 = usable(ds, [float(targets[0])])
-        excess = np.rint(ds.isostatic_excess.values[at0]).astype(int)
-        dist = {str(k): int(np.sum(excess == k)) for k in range(min(int(excess.min()), 0), 4)}
+        # what can fail where z_c cannot: the isostatic excess N_c - [d(N'-1)+1] of every jammed,
+        # converged packing at every Delta phi (an exact count, no sampling interval)
+        jam = usable(ds)
+        excess_all = np.rint(ds.isostatic_excess.values).astype(int)
+        t_all = ds.delta_phi_target.values
+        by_target = {f"{t:g}": int(np.sum(jam & (t_all == t) & (excess_all < 0))) for t in np.unique(t_all[jam])}
+        excess = excess_all[jam & (t_all == targets[0])]
+        dist = {str(k): int(np.sum(excess == k)) for k in range(min(int(excess.min(initial=0)), 0), 4)}
         dist[">=4"] = int(np.sum(excess >= 4))
-        deficit = int(np.sum(excess < 0))
+        deficit = int(sum(by_target.values()))
         checks.append(make_check("isostatic_deficit_count", float(deficit), float(deficit), float(deficit),
-                                 dict(regime, delta_phi=float(targets[0]), packings=int(excess.size),
-                                      excess_distribution=dist),
-                                 f"jammed packings by N_c - [d(N'-1)+1] at Delta phi = {targets[0]:g}: {dist}"))
+                                 dict(regime, packings=int(jam.sum()), hypostatic_by_delta_phi=by_target,
+                                      excess_distribution_at_smallest_delta_phi=dist),
+                                 f"hypostatic jammed packings by Delta phi: {by_target}; packings by "
+                                 f"N_c - [d(N'-1)+1] at Delta phi = {targets[0]:g}: {dist}"))
         parts.append(xr.Dataset(
             {"z": (("delta_phi",), z.mean(0), {"long_name": "mean contact number of non-rattlers", "units": "1"}),
              "delta_z": (("delta_phi",), dz.mean(0), {"long_name": "z - 2d", "units": "1"}),

@@ -96,8 +96,8 @@ TABLE = {p.key: p for p in [
     Published("z_c_3d", "z_c at jamming (rattlers excluded), 3D, measured at O'Hern's N", 5.97, 0.03, "3D",
               OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.03,
               "as in 2D: by construction near the isostatic count", "M?", "consistency"),
-    Published("isostatic_deficit_count", "jammed packings at the smallest Delta phi with fewer contacts than "
-              "d(N'-1)+1 (hypostatic), counted exactly", 0.0, None, "2D and 3D, periodic boxes", GOODRICH_2012, 0.5,
+    Published("isostatic_deficit_count", "jammed packings with fewer contacts than d(N'-1)+1 (hypostatic), "
+              "at any Delta phi, counted exactly", 0.0, None, "2D and 3D, periodic boxes", GOODRICH_2012, 0.5,
               "a rigid packing under periodic boundaries needs N_c >= d(N'-1)+1; a minimized state with positive "
               "energy and fewer contacts means a contact or rattler miscount, so one such packing fails it (the "
               "count is exact: 0.5 separates zero from one)", "V", "sanity"),
@@ -112,7 +112,7 @@ TABLE["dz_collapse_pressure_exponent_a2"] = Published(
     0.50, 0.03, "2D bidisperse harmonic, N = 64 ... 1024", GOODRICH_2012 + "; beta / (alpha - 1), beta = 0.50 +- "
     "0.03: " + OHERN_2003, 0.03, "the published error of beta (alpha - 1 = 1)", "V-q")
 TABLE["dz_collapse_fit_exponent"] = Published(
-    "dz_collapse_fit_exponent", "beta of N' Delta Z = A N Delta phi^beta + B fitted over sizes (B: the leading "
+    "dz_collapse_fit_exponent", "beta of N' Delta Z = A N' Delta phi^beta + B fitted over sizes (B: the leading "
     "finite-size correction)", 0.50, 0.03, "2D bidisperse harmonic, N = 64 ... 1024",
     GOODRICH_2012 + "; beta = 0.50 +- 0.03: " + OHERN_2003, 0.03, "the published error of beta", "V-q")
 for _a in (2.0, 2.5):

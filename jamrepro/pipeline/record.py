@@ -51,7 +51,7 @@ def figure_record(run: Path, config: dict, fig: str) -> dict:
         fig: a figure of :data:`plan.FIGURES`.
     Returns: {"figure", "scale", "recorded" (UTC date of the save), "analysis_time",
         "analysis_commit", "ensemble_commits", "settings" (what the analysis ran with; the current
-        config block when the dataset does not store them), "settings_match_config", "job_seconds",
+        config block when the dataset does not store them), "settings_match_config" (None when the dataset does not store them), "job_seconds",
         "jobs", "jobs_missing" (jobs of the current config without a benchmark record), "checks"}.
     """
     if fig not in plan.FIGURES:
@@ -72,7 +72,7 @@ def figure_record(run: Path, config: dict, fig: str) -> dict:
     return {"figure": fig, "scale": config["scale"],
             "recorded": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d"), **prov,
             "settings": settings if settings is not None else block,
-            "settings_match_config": settings is None or settings == block,
+            "settings_match_config": None if settings is None else settings == block,
             "job_seconds": round(seconds, 1), "jobs": len(jobs), "jobs_missing": missing,
             "checks": check["checks"]}
 
