@@ -7,9 +7,10 @@ check's systematic is the largest shift of its estimate over the alternatives th
     tol_systematic = max_w |estimate(w) - estimate(central)|,
 
 over windows w holding at least :data:`MIN_POINTS` points that span at least a factor
-:data:`MIN_SPAN` in the fitted variable (Delta phi, N or h); a thinner window, or one that selects
-the same points as the central window, is recorded with ``used`` False and no weight.  The estimates over the alternatives are point estimates (no
-bootstrap): the systematic is a shift of the central value, the statistics stay in the interval.
+:data:`MIN_SPAN` in the fitted variable (Delta phi, N or h); a thinner window, or one that
+selects the same points as the central window, is recorded with ``used`` False and no weight.
+The estimates over the alternatives are point estimates (no bootstrap): the systematic is a
+shift of the central value, the statistics stay in the interval.
 """
 from __future__ import annotations
 

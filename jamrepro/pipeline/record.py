@@ -1,6 +1,6 @@
 """A run's check summaries on the record, and the quick/paper table of the README.
 
-    python -m jamrepro.pipeline.record save --run /work/paper-run --scale paper --out paper phic_width dz_sqrt
+    python -m jamrepro.pipeline.record save --run <run directory> --scale paper --out paper phic_width dz_sqrt
     python -m jamrepro.pipeline.record table --quick results/quick --paper paper
 
 ``save`` copies each figure's check JSON of a finished run (``<run>/results/<scale>/<fig>.check.json``)
