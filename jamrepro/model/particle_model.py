@@ -194,7 +194,9 @@ class ParticleModel:
         contact_stiffness: ``(state, contacts) -> k`` (m,), normal stiffnesses (eps/d_small^2).
         overlap_length: ``(state, contacts) -> sigma delta`` (m,), overlaps in d_small (they set
             the float64 floor eps_mach L / <sigma delta> of the force residual).
-        contact_blocks: ``(state, contacts) -> ContactBlocks``, the Hessian blocks of each contact.
+        contact_blocks: ``(state, contacts) -> ContactBlocks``, the Hessian blocks of each contact;
+            ``state`` must be the state at the contacts' coordinates (a model with orientations
+            reads them from it; every other field needs only the contact record).
         stress_sum: ``(state, contacts) -> S`` (d, d), virial sum; stress = S / V.
         min_contacts: ``dim -> int``: a particle with fewer contacts is a rattler.
         isostatic_count: ``(n_prime, dim) -> int``: contacts a rigid periodic packing of N'

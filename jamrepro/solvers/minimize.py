@@ -317,6 +317,14 @@ def _scaled_dt(params: fire.FireParameters, model: ParticleModel, p, m: Measures
     return replace(params, dt=float(np.clip(params.dt / np.sqrt(k), 1e-3, 1e3)))
 
 
+def _orientation_scale(layout: DofLayout) -> np.ndarray:
+    """Per-entry factors that turn a step dq into displacements: 1 on translations, l^2 on
+    orientations (``particle_force_norms`` divides those by l), so a turn counts as l dtheta."""
+    scale = np.ones(layout.n_dof)
+    scale[layout.n_translation:] = layout.orientation_length ** 2
+    return scale
+
+
 def _done(m: Measures, criterion, tol, floor_factor) -> bool:
     if criterion == "relative":
         return m.res <= max(tol, floor_factor * m.floor)
@@ -335,7 +343,8 @@ def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, c
 
     Args: model; p, the state; layout, its DofLayout; q (n_dof,) start; pi, pj candidate pairs;
     m, the Measures of q; criterion, tol: as :func:`minimize`; nl, the NeighborList (its skin
-    caps a step at a quarter skin); damped_retry: try Levenberg-Marquardt dampings.
+    caps a step at a quarter skin, a turn counting as l dtheta); damped_retry: try
+    Levenberg-Marquardt dampings.
 
     Plain Newton steps near the minimum; where a step fails to lower the force norm (H
     indefinite or the contact network still changing) it is first shortened (backtracking, which
@@ -360,7 +369,7 @@ def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, c
             dq = newton_step(model, p, layout, m.fs, damping)
             if dq is None or np.sum(dq * m.fs.f) <= 0:   # not a descent direction of the energy
                 continue
-            step = np.sqrt(np.max(np.sum(layout.translations(dq) ** 2, axis=1)))
+            step = float(np.max(layout.particle_force_norms(dq * _orientation_scale(layout))))
             if step > 0.25 * nl.skin:
                 dq *= 0.25 * nl.skin / step
             lam = 1.0

@@ -35,12 +35,15 @@ class ForceState:
         f: generalized forces -dE/dq, flat (n_dof,).
         contacts: the :class:`Contacts` of q.
         rattler: (N,) rattler mask by the model's rule.
+        state: the model state at q (what ``contact_blocks`` reads besides the contacts: the
+            orientations of a model that has them).
     """
 
     energy: float
     f: np.ndarray
     contacts: Contacts
     rattler: np.ndarray
+    state: object = None
 
 
 def force_state(model: ParticleModel, state, q: np.ndarray, pi: np.ndarray, pj: np.ndarray) -> ForceState:
@@ -53,7 +56,8 @@ def force_state(model: ParticleModel, state, q: np.ndarray, pi: np.ndarray, pj: 
     e = model.force_kernel(q, model.kernel_args(state, pi, pj), f)
     c = find_contacts(model, state, q, pi, pj)
     layout = model.layout(state)
-    return ForceState(e, f, c, rattler_mask(c.i, c.j, layout.n_particles, model.min_contacts(layout.dim)))
+    return ForceState(e, f, c, rattler_mask(c.i, c.j, layout.n_particles, model.min_contacts(layout.dim)),
+                      model.with_coordinates(state, q))
 
 
 class PinnedSolve(NamedTuple):
@@ -93,7 +97,8 @@ def newton_matrix(model: ParticleModel, state, layout: DofLayout, fs: ForceState
     shift in units of the mean contact stiffness.
     """
     c, ratt = fs.contacts, fs.rattler
-    H = assemble_hessian(layout, c.i, c.j, model.contact_blocks(state, c))
+    at_q = fs.state if fs.state is not None else state
+    H = assemble_hessian(layout, c.i, c.j, model.contact_blocks(at_q, c))
     if c.size:
         k_mean = float(np.mean(model.contact_stiffness(state, c)))
         t_max = float(np.max(model.contact_force(state, c) / c.r))
