@@ -1,6 +1,7 @@
 """Soft 2D ellipses through the model seam (model/ellipses.py): forces and torques against finite
 differences, the assembled Hessian, the virial, the unchanged minimizer, and the disc limit."""
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -169,3 +170,13 @@ def test_state_validation():
         EllipsePacking(x, np.zeros(3), b, 0.1, Box.cubic(6.0, 2))
     with pytest.raises(ValueError, match="box lengths"):
         EllipsePacking(x, np.zeros(4), b, 2.0, Box.cubic(4.0, 2))
+
+
+def test_fire_alone_reaches_the_combined_force_and_torque_target():
+    """A state from the phi_c walk (N = 64, aspect 1.3) that FIRE once left 1.2e-14 above target forever:
+    FIRE judged forces and torques apart (max |f|, max |tau|/l) while the residual combines them per
+    particle; FIRE now aims sqrt 2 lower, and a minimization that stops moving ends instead of looping."""
+    d = np.load(Path(__file__).parent / "data" / "ellipses_torque_bound.npz")
+    p = EllipsePacking(d["positions"], d["theta"], d["minor"], float(d["aspect_excess"]), Box(d["lengths"]))
+    r = minimize(p, tol=1e-12, energy_zero=1e-16, newton=False)
+    assert r.converged and r.residual <= r.target

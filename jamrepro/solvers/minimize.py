@@ -40,6 +40,7 @@ log = logging.getLogger(__name__)
 DAMPINGS = (0.0, 1e-2)
 UNJAMMED_FLOOR = 1e-2   # a relative float64 floor this large means overlaps of ~100 eps_mach L
 CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
+ORIENTED_BOUND = np.sqrt(2.0)   # per-particle |(f, tau/l)| over FIRE's max(|f|, |tau|/l)
 
 
 class NotConvergedError(RuntimeError):
@@ -214,6 +215,7 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     status_msg = ""
     converged = jammed = False
     status_prev = fire.REBUILD
+    idle = 0
     # convergence target depends on the configuration (floor), re-evaluated at each stop
     while True:
         if criterion == "relative":
@@ -222,7 +224,9 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
         else:
             target = tol
             fire_tol = max(tol, switch * m.fbar) if newton else tol
-        fire_tol = max(fire_tol, 1e-300)
+        # FIRE judges translations and each torque / l apart; the residual combines them per
+        # particle, |F_i| = sqrt(|f_i|^2 + (tau_i / l)^2) <= sqrt 2 max(|f_i|, |tau_i| / l)
+        fire_tol = max(fire_tol / (ORIENTED_BOUND if layout.n_orientation else 1.0), 1e-300)
         pv = _scaled_dt(params, model, p, m).array()
         if layout.n_orientation:
             pv = np.append(pv, 1.0 / layout.orientation_length)
@@ -238,6 +242,10 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
             model.force_kernel, model.kernel_args(p, pi, pj), q, v, state, inv_mass,
             layout.n_translation, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
         fire_steps += steps
+        idle = idle + 1 if (steps == 0 and status == fire.CONVERGED) else 0
+        if idle > 3:          # FIRE has nothing left to do and nothing else moves the state
+            status_msg = "FIRE and Newton stopped moving above the target"
+            break
         status_prev = status
         log.debug("FIRE status %d after %d steps: fmax %.3e (tol %.3e), E/N %.3e", status, fire_steps,
                   fm, fire_tol, e / n)
