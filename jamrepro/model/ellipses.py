@@ -177,6 +177,30 @@ def hessian_blocks(ci, cj, branch, th, prm):
     return ii, ij, jj
 
 
+@nb.njit(cache=True)
+def overlap_gradients(ci, cj, branch, th, prm):
+    """sigma d delta/d(rx, ry, theta_i, theta_j) of every contact, (m, 4) (1 and d_small per radian):
+    d delta = -dF / (2 sqrt F), scaled by the contact distance sigma = r / sqrt F.
+
+    Args: as :func:`hessian_blocks`.
+    """
+    m = ci.shape[0]
+    A, B = prm.A, prm.B
+    out = np.empty((m, 4))
+    for k in range(m):
+        i, j = ci[k], cj[k]
+        rx, ry = branch[k, 0], branch[k, 1]
+        F, gx, gy, g1, g2, _ = pw_contact(rx, ry, A[i], B[i], th[i], A[j], B[j], th[j], -1.0)
+        mu = np.sqrt(F)
+        sig = np.sqrt(rx * rx + ry * ry) / mu
+        c = -sig / (2.0 * mu)
+        out[k, 0] = c * gx
+        out[k, 1] = c * gy
+        out[k, 2] = c * g1
+        out[k, 3] = c * g2
+    return out
+
+
 @dataclass(frozen=True)
 class EllipsePacking:
     """Soft frictionless ellipses in a periodic 2D box: the state of :data:`ELLIPSES`.
@@ -322,6 +346,13 @@ def _contact_blocks(p, c) -> ContactBlocks:
     return ContactBlocks(ii, ij, jj)
 
 
+def _overlap_gradient(p, c):
+    g = overlap_gradients(c.i, c.j, np.ascontiguousarray(c.branch), p.theta, ellipse_params(p))
+    gi = np.stack([-g[:, 0], -g[:, 1], g[:, 2]], axis=1)      # r = c_j - c_i
+    gj = np.stack([g[:, 0], g[:, 1], g[:, 3]], axis=1)
+    return gi, gj
+
+
 def stress_sum(p, c) -> np.ndarray:
     """Virial sum S_ab = sum_c r_a f_b over contacts (branch vector r_ij, force f on j), eps;
     stress = S / V.  Not symmetric contact by contact; its antisymmetric part is the net torque,
@@ -363,6 +394,7 @@ ELLIPSES = ParticleModel(
     energy_zero=energy_zero,
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,
+    overlap_gradient=_overlap_gradient,
 )
 
 

@@ -224,6 +224,11 @@ class ParticleModel:
             (``solvers.enthalpy``; None: the model has no deformable cell).
         with_box: ``(state, box) -> state``, the state in another cell (default: ``replace(state,
             box=box)``).
+        overlap_gradient: ``(state, contacts) -> (g_i, g_j)``, each (m, d + k): sigma times the
+            derivatives of every contact's overlap delta with respect to the degrees of freedom of
+            its two particles (dimensionless on translations, d_small per radian; sigma the contact
+            distance, so spheres give -/+ the normal): the rows of the rigidity matrix
+            (``observables.rigidity``; None: the model has none).
     """
 
     name: str
@@ -251,6 +256,7 @@ class ParticleModel:
     on_rebuild: Callable | None = None
     cell_kernel: Callable | None = None
     with_box: Callable | None = None
+    overlap_gradient: Callable | None = None
 
 
 def assemble_hessian(layout: DofLayout, ci: np.ndarray, cj: np.ndarray, blocks: ContactBlocks):

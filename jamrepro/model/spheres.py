@@ -409,6 +409,11 @@ def _contact_sigma(p, c) -> np.ndarray:
     return p.radii[c.i] + p.radii[c.j]
 
 
+def _overlap_gradient(p, c):
+    """sigma d delta/dx of both particles: +n on i, -n on j (sigma delta = sigma - r)."""
+    return c.normal.copy(), -c.normal
+
+
 def _contact_blocks(p, c) -> ContactBlocks:
     K = hessian_blocks(c.i, c.j, c.delta, c.r, c.normal, sphere_params(p))
     return ContactBlocks(K, -K, K)
@@ -456,6 +461,7 @@ SPHERES = ParticleModel(
     energy_zero=energy_zero,
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,
+    overlap_gradient=_overlap_gradient,
 )
 
 
