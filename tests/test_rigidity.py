@@ -79,3 +79,22 @@ def test_hypostatic_ellipses_count(ellipses_near_jamming):
     k = rc.n_zero                       # trivial + floppy
     assert w[k] / w[k - 1] > 50.0       # the gap above the quartic modes
     assert np.all(np.abs(w[:2]) < 1e-12 * w[-1]) and w[2] > 1e-12 * w[-1]
+
+
+def test_ellipse_modes_and_their_rotational_weight(ellipses_near_jamming):
+    """The 3N' - 2 modes of the mass-weighted dynamical matrix: rotational weights in [0, 1] summing to
+    N' (the orientation entries of a complete orthonormal basis; the two translations carry none);
+    the floppy-mode count from the rigidity matrix is the number of modes below the spectral gap, and
+    those quartic modes are rotation-dominated (Zeravcic et al. EPL 87, 26001 (2009))."""
+    from jamrepro.observables.modes import vibrational_modes
+    p = ellipses_near_jamming
+    net = contact_network(p)
+    m = vibrational_modes(p, net)
+    rc = rigidity_count(p, net)
+    n_prime = p.n - net.n_rattlers
+    assert m.n_zero == 2 and m.omega.size == 3 * n_prime - 2 and m.n_backbone == n_prime
+    assert np.all((m.rotational_weight >= 0) & (m.rotational_weight <= 1 + 1e-12))
+    assert m.rotational_weight.sum() == pytest.approx(n_prime, rel=1e-10)
+    f = rc.n_floppy
+    assert m.omega[f] / m.omega[f - 1] > 7.0
+    assert np.mean(m.rotational_weight[:f]) > 0.5

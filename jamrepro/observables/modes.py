@@ -13,9 +13,9 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
-from ..model.packing import Packing
+from ..model.particle_model import DofLayout
 from .contacts import ContactNetwork, contact_network
-from .hessian import dynamical_matrix, zero_mode_count
+from .hessian import backbone_layout, dynamical_matrix, zero_mode_count
 
 DENSE_MAX_DOF = 6000      # dense eigh up to d N' = 6000 (~0.3 GB for the matrix, ~1 GB with workspace)
 
@@ -26,32 +26,40 @@ class Modes:
 
     Args: omega, non-trivial frequencies ascending, sqrt(eps/(m d_small^2)); participation, the
     participation ratio of each mode; n_zero, zero modes found; n_backbone, N'; complete, all
-    modes (dense) or only the low end (sparse).
+    modes (dense) or only the low end (sparse); rotational_weight, the fraction of each (unit,
+    mass-weighted) mode in the orientations, sum over l theta entries of |v|^2 (0 for spheres).
     """
     omega: np.ndarray               # non-trivial frequencies, ascending
     participation: np.ndarray       # participation ratio of each mode
     n_zero: int                     # zero modes found (d for a stable periodic backbone)
     n_backbone: int                 # N'
     complete: bool                  # all d N' - n_zero modes (dense) or only the low end (sparse)
+    rotational_weight: np.ndarray | None = None
 
 
-def participation_ratio(vectors: np.ndarray, dim: int) -> np.ndarray:
+def participation_ratio(vectors: np.ndarray, dim: int, layout: DofLayout | None = None) -> np.ndarray:
     """P = (1/N') (sum_i |u_i|^2)^2 / sum_i |u_i|^4 of each column (review Sec. 3.5.1, Silbert 2009).
 
-    Args: vectors (d N', modes) eigenvectors, particle-major; dim d.  Returns: (modes,) in [1/N', 1].
+    Args: vectors (n_dof, modes) eigenvectors, translations particle-major; dim d; layout, the
+    backbone's DofLayout when it has orientations (|u_i|^2 then adds particle i's l theta entries).
+    Returns: (modes,) in [1/N', 1].
     """
     v = np.asarray(vectors)
-    w = (v.reshape(-1, dim, v.shape[1]) ** 2).sum(axis=1)        # |u_i|^2, (N', modes)
+    n_t = v.shape[0] if layout is None else layout.n_translation
+    w = (v[:n_t].reshape(-1, dim, v.shape[1]) ** 2).sum(axis=1)        # |u_i|^2, (N', modes)
+    if layout is not None and layout.n_orientation:
+        w = w + (v[n_t:].reshape(-1, layout.n_orientation, v.shape[1]) ** 2).sum(axis=1)
     return (w.sum(axis=0) ** 2 / (w ** 2).sum(axis=0)) / w.shape[0]
 
 
-def vibrational_modes(p: Packing, net: ContactNetwork | None = None, n_low: int | None = None,
+def vibrational_modes(p, net: ContactNetwork | None = None, n_low: int | None = None,
                       rel_tol: float = 1e-10) -> Modes:
     """All modes by dense ``eigh`` when d N' <= DENSE_MAX_DOF and ``n_low`` is None; otherwise
     the ``n_low`` lowest by sparse shift-invert Lanczos (``eigsh`` around a small negative shift,
     which keeps the factorization regular despite the zero modes).
 
-    Args: p, a packing; net, its ContactNetwork; n_low, the number of low modes (None: all);
+    Args: p, a model state (a Packing, EllipsePacking, ...); net, its ContactNetwork; n_low, the
+    number of low modes (None: all);
     rel_tol, the zero-mode threshold relative to the largest eigenvalue.  Returns: :class:`Modes`.
     """
     net = net or contact_network(p)
@@ -76,7 +84,9 @@ def vibrational_modes(p: Packing, net: ContactNetwork | None = None, n_low: int 
     lam, vec = lam[n_zero:], vec[:, n_zero:]
     if lam.size and lam[0] < 0:
         raise ValueError(f"negative eigenvalue {lam[0]:.3g} beyond round-off: packing is not at a minimum")
-    return Modes(np.sqrt(lam), participation_ratio(vec, d), n_zero, n_dof // d, n_low is None)
+    layout = backbone_layout(p, net)
+    rot = (vec[layout.n_translation:] ** 2).sum(axis=0) if layout.n_orientation else np.zeros(lam.size)
+    return Modes(np.sqrt(lam), participation_ratio(vec, d, layout), n_zero, layout.n_particles, n_low is None, rot)
 
 
 def log_bins(omega_min: float, omega_max: float, per_decade: int = 10) -> np.ndarray:
