@@ -11,6 +11,7 @@ from jamrepro.geometry.neighbors import NeighborList
 from jamrepro.model.box import Box
 from jamrepro.model.ellipses import ELLIPSES, EllipsePacking, contacts, ellipse_params, random_ellipses
 from jamrepro.model.particle_model import assemble_hessian
+from jamrepro.model.packing import Packing
 from jamrepro.model.spheres import SPHERES
 from jamrepro.protocols.jamming import random_packing
 from jamrepro.solvers.minimize import minimize
@@ -180,3 +181,18 @@ def test_fire_alone_reaches_the_combined_force_and_torque_target():
     p = EllipsePacking(d["positions"], d["theta"], d["minor"], float(d["aspect_excess"]), Box(d["lengths"]))
     r = minimize(p, tol=1e-12, energy_zero=1e-16, newton=False)
     assert r.converged and r.residual <= r.target
+
+
+def test_phi_c_walk_with_rotations():
+    """O'Hern's walk runs unchanged on ellipses (with the Newton polish, the default for oriented
+    particles): the band packing is hypostatic, z < 6 (Donev et al. Science 303, 990 (2004)), and
+    jams denser than the discs of the same sizes and start (the cusp of phi_J; Delaney 2005)."""
+    from jamrepro.observables.contacts import contact_network
+    from jamrepro.protocols.jamming import find_phi_c
+    start = random_ellipses(32, 0.80, 0.3, seed=1)
+    jam = find_phi_c(start)
+    assert jam.in_band and jam.newton_steps > 0
+    net = contact_network(jam.result.packing)
+    assert 4.0 < net.z < 6.0
+    disc = find_phi_c(Packing(start.positions, start.minor, start.box))
+    assert jam.phi_c > disc.phi_c + 0.02

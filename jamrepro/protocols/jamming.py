@@ -46,13 +46,15 @@ from ..solvers.minimize import MinimizeResult, minimize
 PHI_CEILING = 0.95
 #: O'Hern et al. (2003): 1e-16 < E/N < 2e-16 (units of eps)
 ENERGY_BAND = (1e-16, 2e-16)
-#: Newton polish in the phi_c search's minimizations: None = only for nonlinear contacts (the
-#: default), True = always (the search before issue 12; tests/test_reference.py pins it),
+#: Newton polish in the phi_c search's minimizations: None = only for nonlinear contacts and for
+#: particles with orientations (the default), True = always (the search before issue 12; tests/test_reference.py pins it),
 #: False = never.  For harmonic contacts the FIRE-only search is 11-35 % faster in 2D
 #: (N = 64, 256) and 11-27 % in 3D (N = 256, 512) (benchmarks/phic_search.py): the near-band trials sit on nearly floppy
 #: networks where a Newton step that fails to be accepted still costs a sparse factorization
 #: (3D N = 1000: 90 ms, ~1400 FIRE iterations).  Hertzian searches keep Newton: in 3D they were
 #: 50 % slower without it (FIRE's step shrinks with the stiffness k ~ delta^(1/2) near J).
+#: Ellipse searches keep it too: their soft rotational modes made the FIRE-only walk 2.3-4.7 times
+#: slower (N = 64, aspect 1.3, the same phi_c).
 SEARCH_NEWTON = None
 #: a bracketing trial of the phi_c search stops once E/N < TRIAL_STOP * (the band's lower edge);
 #: 1e-2 was the stop before issue 12 (the same packings, more FIRE steps)
@@ -248,7 +250,7 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
         max_minimizations: limit of the whole search (RuntimeError beyond it).
         **minimize_kw: further arguments of :func:`~jamrepro.solvers.minimize.minimize`
             (``energy_zero`` is set here; ``newton`` defaults to :data:`SEARCH_NEWTON`'s rule:
-            FIRE only for linear contacts).
+            FIRE only for linear central contacts).
     Returns: the :class:`JammingResult` (band packing, phi_c, phi_band, cost of the search);
         RuntimeError when no jammed state exists below phi = 0.95.
     """
@@ -260,7 +262,7 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
     if "newton" not in minimize_kw:
         model = minimize_kw.get("model") or first.model
         minimize_kw = dict(minimize_kw, newton=SEARCH_NEWTON if SEARCH_NEWTON is not None
-                           else model.nonlinear(first))
+                           else model.nonlinear(first) or model.layout(first).n_orientation > 0)
     # a state counts as unjammed once E/N falls under the band (O'Hern's criterion); the
     # quench-decompress start and its compressions relax two decades further (the search before
     # issue 13, kept to the bit)
