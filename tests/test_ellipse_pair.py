@@ -162,7 +162,7 @@ def test_complex_step_hessian(alpha):
                                                  alpha, 1.0, -1.0)[1:5])
         h = 1e-5
         num = np.array([(grad(q + h * e) - grad(q - h * e)) / (2 * h) for e in np.eye(4)])
-        np.testing.assert_allclose(H, num, atol=1e-8 * np.abs(H).max())
+        np.testing.assert_allclose(H, num, atol=1e-9 * np.abs(H).max())   # central differences: ~h^2
         assert np.array_equal(H, H.T)
     R1, R2, r = 0.5, 0.7, np.array([1.0, 0.4])
     H = pair_hessian(*r, R1, R1, 0.0, R2, R2, 0.0, alpha, 1.0, -1.0)
@@ -176,37 +176,49 @@ def test_complex_step_hessian(alpha):
 
 
 def test_near_spherical_ellipses_are_discs():
-    """Aspect ratio 1 + 1e-6: energy and forces within 1e-6 relative of the disc law's, torques ~ 1e-6."""
-    for _ in range(5):
-        e1 = (0.5 * (1 + 1e-6), 0.5, RNG.uniform(0, 2 * np.pi))
-        e2 = (0.7 * (1 + 1e-6), 0.7, RNG.uniform(0, 2 * np.pi))
-        phi = RNG.uniform(0, 2 * np.pi)
+    """Aspect 1 + 1e-6: at fixed centres each overlap exceeds the disc's by at most 1e-6 (the contact
+    distance grows by at most a factor 1 + 1e-6), so V (~ delta^2) is within 2e-6/delta relative and
+    |f| (~ delta / sigma) within 1e-6/delta + 1e-6 of the disc law's; torques ~ 1e-6 |f|.  (1e-6
+    relative is impossible at first order: the shift is 1e-6 in delta, not in V.)"""
+    rng = np.random.default_rng(7)
+    delta = 1.0 - 1.15 / 1.2
+    for _ in range(200):
+        e1 = (0.5 * (1 + 1e-6), 0.5, rng.uniform(0, 2 * np.pi))
+        e2 = (0.7 * (1 + 1e-6), 0.7, rng.uniform(0, 2 * np.pi))
+        phi = rng.uniform(0, 2 * np.pi)
         r = 1.15 * np.array([np.cos(phi), np.sin(phi)])
         v, dx, dy, d1, d2, _ = pair_energy_gradient(*r, *e1, *e2, 2.0, 1.0, -1.0)
-        delta = 1.0 - 1.15 / 1.2
-        assert v == pytest.approx(pair_energy(delta, 2.0, 1.0), rel=1e-6 / delta)
+        v0 = pair_energy(delta, 2.0, 1.0)
+        assert 0.0 <= v - v0 <= 2.01e-6 / delta * v0
         f = pair_force(delta, 1.2, 2.0, 1.0)
-        assert np.hypot(dx, dy) == pytest.approx(f, rel=1e-6 / delta)
+        assert abs(np.hypot(dx, dy) - f) <= 1.01 * (1e-6 / delta + 1e-6) * f
         assert max(abs(d1), abs(d2)) < 1e-6 * f
 
 
 @pytest.mark.parametrize("eps", [1e-8, 3.0])
 def test_lambda_solver_at_extreme_aspect_ratios(eps):
-    """The bracketed Newton finds lam* with f'(lam*) ~ 0 in at most 12 iterations for aspect ratios
-    1 + 1e-8 and 4 (Newton alone is poor when lam* is near 0 or 1: pw85's documentation)."""
-    for _ in range(300):
-        P = shape_matrix((1 + eps) * 0.5, 0.5, RNG.uniform(0, 2 * np.pi))
-        Q = shape_matrix((1 + eps) * 0.7, 0.7, RNG.uniform(0, 2 * np.pi))
-        r = RNG.normal(size=2)
+    """The bracketed Newton finds the maximizer of f at aspect ratios 1 + 1e-8 and 4 in at most 12
+    iterations: f'(lam*) vanishes to rounding (|f'/f''| < 1e-14) and lam* agrees with a bounded
+    scalar maximization of f; also a pair whose lam* sits near the end of the bracket (one ellipse
+    far larger than the other, where Newton alone is poor: pw85's documentation)."""
+    from jamrepro.model.ellipse_pair import _f_derivatives
+    rng = np.random.default_rng(11)
+
+    def check(r, P, Q, max_it):
         lam, it = pw_lambda(r[0], r[1], *P, *Q, disc_lambda(r[0], r[1], *P, *Q))
-        assert it <= 12
-        # f has its maximum there: f(lam* +- 1e-7) below f(lam*)
-        F = pw_contact(r[0], r[1], (1 + eps) * 0.5, 0.5, 0.0, (1 + eps) * 0.7, 0.7, 0.0, lam)[0]
-        assert np.isfinite(F) and 0.0 < lam < 1.0
-    # a pair whose lam* sits near the end of the bracket (one ellipse far larger than the other)
-    P, Q = shape_matrix(50.0, 0.5, 0.3), shape_matrix(0.01, 0.01, 0.0)
-    lam, it = pw_lambda(2.0, 1.0, *P, *Q, disc_lambda(2.0, 1.0, *P, *Q))
-    assert it <= 60 and 0.0 < lam < 1.0
+        assert it <= max_it and 0.0 < lam < 1.0
+        _, f1, f2, _, _ = _f_derivatives(lam, r[0], r[1], *P, *Q)
+        assert abs(f1 / f2) < 1e-14
+        best = minimize_scalar(lambda t: -_f_derivatives(t, r[0], r[1], *P, *Q)[0], bounds=(0, 1),
+                               method="bounded", options={"xatol": 1e-12})
+        assert lam == pytest.approx(best.x, abs=1e-6)        # f is flat at its maximum: x to ~sqrt(eps)
+        assert _f_derivatives(lam, r[0], r[1], *P, *Q)[0] >= -best.fun * (1 - 1e-12)   # f to its rounding
+
+    for _ in range(100):
+        P = shape_matrix((1 + eps) * 0.5, 0.5, rng.uniform(0, 2 * np.pi))
+        Q = shape_matrix((1 + eps) * 0.7, 0.7, rng.uniform(0, 2 * np.pi))
+        check(rng.normal(size=2), P, Q, 12)
+    check(np.array([2.0, 1.0]), shape_matrix(50.0, 0.5, 0.3), shape_matrix(0.01, 0.01, 0.0), 60)
 
 
 def test_rotation_through_tangency():

@@ -111,7 +111,7 @@ def test_virial_is_minus_the_strain_derivative(dense):
 
 def test_minimizer_converges_through_the_seam(minimized):
     """FIRE with rotations and the Newton polish reach the force-and-torque target; the Hessian at the
-    minimum is positive semi-definite with exactly the two translation zero modes on the backbone."""
+    minimum is positive semi-definite, and the backbone's has exactly the two translation zero modes."""
     r = minimized
     assert r.converged and r.jammed and r.residual <= r.target
     assert r.newton_steps > 0
@@ -122,6 +122,10 @@ def test_minimizer_converges_through_the_seam(minimized):
     H = assemble_hessian(ELLIPSES.layout(p), c.i, c.j, ELLIPSES.contact_blocks(p, c)).toarray()
     w = np.linalg.eigvalsh(H)
     assert w.min() > -1e-10 * w.max()
+    from jamrepro.observables.hessian import dynamical_matrix
+    from jamrepro.observables.contacts import contact_network
+    wb = np.linalg.eigvalsh(dynamical_matrix(p, contact_network(p)).toarray())   # the backbone
+    assert np.sum(np.abs(wb) < 1e-10 * wb.max()) == 2
     S = ELLIPSES.stress_sum(p, c)
     assert abs(S[0, 1] - S[1, 0]) < 1e-9 * np.trace(S)        # no net torque at equilibrium
 
@@ -186,7 +190,8 @@ def test_fire_alone_reaches_the_combined_force_and_torque_target():
 def test_phi_c_walk_with_rotations():
     """O'Hern's walk runs unchanged on ellipses (with the Newton polish, the default for oriented
     particles): the band packing is hypostatic, z < 6 (Donev et al. Science 303, 990 (2004)), and
-    jams denser than the discs of the same sizes and start (the cusp of phi_J; Delaney 2005)."""
+    jams denser than the discs of the same sizes and start (the cusp of phi_J; Delaney 2005); the
+    pressure protocol lands on its targets."""
     from jamrepro.observables.contacts import contact_network
     from jamrepro.protocols.jamming import find_phi_c
     start = random_ellipses(32, 0.80, 0.3, seed=1)
@@ -196,3 +201,20 @@ def test_phi_c_walk_with_rotations():
     assert 4.0 < net.z < 6.0
     disc = find_phi_c(Packing(start.positions, start.minor, start.box))
     assert jam.phi_c > disc.phi_c + 0.02
+    from jamrepro.protocols.jamming import at_pressure
+    for target in (1e-5, 1e-3):                       # the pressure protocol on ellipses
+        r = at_pressure(jam, target)
+        assert r.converged and r.pressure == pytest.approx(target, rel=1e-3)
+
+
+def test_a_minimization_that_stops_moving_ends_flagged(monkeypatch):
+    """Without the sqrt 2 margin the same state leaves FIRE converged by its own measure and the
+    residual above target with nothing else to move it: the run must end, flagged not converged."""
+    import jamrepro.solvers.minimize as mz
+    monkeypatch.setattr(mz, "ORIENTED_BOUND", 1.0)
+    d = np.load(Path(__file__).parent / "data" / "ellipses_torque_bound.npz")
+    p = EllipsePacking(d["positions"], d["theta"], d["minor"], float(d["aspect_excess"]), Box(d["lengths"]))
+    r = mz.minimize(p, tol=1e-12, energy_zero=1e-16, newton=False, raise_on_fail=False)
+    assert not r.converged and "stopped moving" in r.message
+    with pytest.raises(mz.NotConvergedError):
+        mz.minimize(p, tol=1e-12, energy_zero=1e-16, newton=False)

@@ -15,7 +15,8 @@ rotations and translations relax at similar rates.  The contact normal is the di
 pair force, grad_r F = 2 lam (1 - lam) G^-1 r, not the centre line: contacts carry both.
 Rattlers: fewer than 3 contacts, removed iteratively, as for discs (Schreck, Xu, O'Hern, Soft
 Matter 6, 2960 (2010) count ellipse contacts so); ellipse packings are hypostatic (z < 6), so
-the isostatic count 3(N' - 1) + 1 is an upper reference, not a requirement.
+the isostatic count 3N' - 2 + 1 (three degrees of freedom per ellipse, two trivial translations,
+one for the pressure, as d(N' - 1) + 1 for discs) is an upper reference, not a requirement.
 """
 from __future__ import annotations
 
@@ -81,6 +82,7 @@ def energy_forces(q, args, g):
         reach = A[i] + A[j]
         if rx * rx + ry * ry >= reach * reach:
             continue
+        # lam* from the disc estimate every call (no warm start: ~4 iterations at aspect 1.2)
         v, dx, dy, d1, d2, _ = pair_energy_gradient(rx, ry, A[i], B[i], th[i], A[j], B[j], th[j],
                                                      prm.alpha, prm.eps, -1.0)
         if v == 0.0:
@@ -390,7 +392,7 @@ ELLIPSES = ParticleModel(
     contact_blocks=_contact_blocks,
     stress_sum=stress_sum,
     min_contacts=lambda dim: 3,
-    isostatic_count=lambda n_prime, dim: 3 * (n_prime - 1) + 1,
+    isostatic_count=lambda n_prime, dim: 3 * n_prime - dim + 1,
     energy_zero=energy_zero,
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,

@@ -268,6 +268,7 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
             log.debug("Newton: %d steps, residual %.3e -> %.3e (target %.3e)", k, m.res, m_new.res,
                       max(tol, floor_factor * m_new.floor))
             if k:
+                idle = 0      # Newton moved the state: FIRE gets another go
                 q[:] = q_new
                 if nl.stale(x, L, shear):
                     pi, pj = rebuild()
