@@ -178,9 +178,10 @@ def test_state_validation():
 
 
 def test_fire_alone_reaches_the_combined_force_and_torque_target():
-    """A state from the phi_c walk (N = 64, aspect 1.3) that FIRE once left 1.2e-14 above target forever:
-    FIRE judged forces and torques apart (max |f|, max |tau|/l) while the residual combines them per
-    particle; FIRE now aims sqrt 2 lower, and a minimization that stops moving ends instead of looping."""
+    """A state of the phi_c walk near the band (N = 64, aspect 1.3), FIRE alone: it once stopped 1.2e-14
+    above target forever, since FIRE judged forces and torques apart (max |f|, max |tau|/l) while the
+    residual combines them per particle.  FIRE now aims sqrt 2 lower (with the lam warm start this
+    state no longer sits on that edge; the exit itself is tested below)."""
     d = np.load(Path(__file__).parent / "data" / "ellipses_torque_bound.npz")
     p = EllipsePacking(d["positions"], d["theta"], d["minor"], float(d["aspect_excess"]), Box(d["lengths"]))
     r = minimize(p, tol=1e-12, energy_zero=1e-16, newton=False)
@@ -208,13 +209,31 @@ def test_phi_c_walk_with_rotations():
 
 
 def test_a_minimization_that_stops_moving_ends_flagged(monkeypatch):
-    """Without the sqrt 2 margin the same state leaves FIRE converged by its own measure and the
-    residual above target with nothing else to move it: the run must end, flagged not converged."""
+    """FIRE converged by its own measure while the residual stays above target and nothing else moves
+    the state (here: the target made unreachable): the run must end, flagged not converged, not loop."""
     import jamrepro.solvers.minimize as mz
-    monkeypatch.setattr(mz, "ORIENTED_BOUND", 1.0)
-    d = np.load(Path(__file__).parent / "data" / "ellipses_torque_bound.npz")
-    p = EllipsePacking(d["positions"], d["theta"], d["minor"], float(d["aspect_excess"]), Box(d["lengths"]))
-    r = mz.minimize(p, tol=1e-12, energy_zero=1e-16, newton=False, raise_on_fail=False)
+    monkeypatch.setattr(mz, "_done", lambda *a, **k: False)
+    p = random_ellipses(16, 0.9, 0.2, seed=2)
+    r = mz.minimize(p, tol=1e-12, newton=False, raise_on_fail=False)
     assert not r.converged and "stopped moving" in r.message
     with pytest.raises(mz.NotConvergedError):
-        mz.minimize(p, tol=1e-12, energy_zero=1e-16, newton=False)
+        mz.minimize(p, tol=1e-12, newton=False)
+
+
+def test_warm_started_lambda_gives_the_cold_start_forces(dense):
+    """The force kernel warm-starts each pair's lam* from its last value: after a move the forces equal
+    a cold start's to rounding, and the stored lam* are the maximizers of the new geometry."""
+    p = dense
+    q = ELLIPSES.coordinates(p)
+    pi, pj = _pairs(p)
+    args = ELLIPSES.kernel_args(p, pi, pj)
+    g = np.zeros_like(q)
+    ELLIPSES.force_kernel(q, args, g)                       # fills lam
+    lam_before = args[3].copy()
+    q2 = q + np.random.default_rng(4).normal(0.0, 1e-3, q.size)
+    e_warm = ELLIPSES.force_kernel(q2, args, g)
+    e_cold, g_cold = _energy(p, q2, pi, pj)
+    assert e_warm == pytest.approx(e_cold, rel=1e-13)
+    np.testing.assert_allclose(g, g_cold, rtol=0, atol=1e-13 * np.abs(g_cold).max())
+    touched = (lam_before > 0) & (lam_before < 1)
+    assert touched.sum() > 10 and np.any(args[3][touched] != lam_before[touched])

@@ -63,10 +63,12 @@ def _separation(x, y, i, j, L, shear):
 def energy_forces(q, args, g):
     """Total energy (eps); writes g = -dE/dq (forces eps/d_small, then torques eps).
 
-    Args: q (3N,) coordinates; args = (EllipseParams, pi, pj) with candidate pairs (m,);
-    g (3N,) output.  Pairs farther apart than a_i + a_j (bounding circles) are skipped.
+    Args: q (3N,) coordinates; args = (EllipseParams, pi, pj, lam) with candidate pairs (m,) and
+    lam (m,) the last maximizer lam* of each pair (its warm start; outside (0, 1): a cold start
+    from the disc estimate), updated in place; g (3N,) output.  Pairs farther apart than a_i + a_j
+    (bounding circles) are skipped.
     """
-    prm, pi, pj = args
+    prm, pi, pj, lam = args
     n = prm.A.shape[0]
     g[:] = 0.0
     xy = q[:2 * n]
@@ -82,9 +84,8 @@ def energy_forces(q, args, g):
         reach = A[i] + A[j]
         if rx * rx + ry * ry >= reach * reach:
             continue
-        # lam* from the disc estimate every call (no warm start: ~4 iterations at aspect 1.2)
-        v, dx, dy, d1, d2, _ = pair_energy_gradient(rx, ry, A[i], B[i], th[i], A[j], B[j], th[j],
-                                                     prm.alpha, prm.eps, -1.0)
+        v, dx, dy, d1, d2, lam[k] = pair_energy_gradient(rx, ry, A[i], B[i], th[i], A[j], B[j], th[j],
+                                                          prm.alpha, prm.eps, lam[k])
         if v == 0.0:
             continue
         e += v
@@ -379,7 +380,7 @@ def energy_zero(p) -> float:
 ELLIPSES = ParticleModel(
     name="soft_ellipses",
     force_kernel=energy_forces,
-    kernel_args=lambda p, pi, pj: (ellipse_params(p), pi, pj),
+    kernel_args=lambda p, pi, pj: (ellipse_params(p), pi, pj, np.full(pi.shape[0], -1.0)),
     layout=lambda p: DofLayout(p.n, 2, 1, p.orientation_length),
     coordinates=_coordinates,
     with_coordinates=_with_coordinates,
