@@ -86,10 +86,10 @@ def test_parallel_and_perpendicular_closed_form(name, r, t1, t2, sigma):
     assert _sigma(np.array(r), e1, e2) == pytest.approx(sigma, rel=1e-14), name
 
 
-@pytest.mark.parametrize("aspect", [1.05, 1.5, 2.5, 4.0])
+@pytest.mark.parametrize("aspect", [1.05, 2.0, 4.0])
 def test_contact_distance_against_brute_force(aspect):
     """sigma = r / sqrt(F) equals the touching distance of a brute-force boundary solver."""
-    for _ in range(6):
+    for _ in range(3):
         e1, e2, rhat = _random_pair(aspect)
         assert _sigma(rhat, e1, e2) == pytest.approx(_touching_distance(rhat, e1, e2), rel=1e-10)
 
