@@ -246,7 +246,7 @@ def test_near_tangent_pairs():
         sig = _sigma(rhat, e1, e2)
         r = (1.0 - 1e-12) * sig * rhat
         F = pw_contact(*r, *e1, *e2, -1.0)[0]
-        assert 1.0 - F == pytest.approx(2e-12, rel=1e-3)
+        assert 1.0 - F == pytest.approx(1.0 - (1.0 - 1e-12) ** 2, rel=1e-3)   # F = (r / sigma)^2
         v = pair_energy_gradient(*r, *e1, *e2, 2.0, 1.0, -1.0)[0]
         assert v == pytest.approx(0.5 * 1e-24, rel=1e-3)
 

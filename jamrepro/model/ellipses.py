@@ -59,6 +59,15 @@ def _separation(x, y, i, j, L, shear):
     return dx, dy
 
 
+@nb.njit(inline="always", cache=True)
+def _pair_vector(x, y, i, j, prm):
+    """(rx, ry, near): the minimum-image r = c_j - c_i and whether the bounding circles (radii a)
+    overlap; pairs that are not near cannot touch."""
+    rx, ry = _separation(x, y, i, j, prm.L, prm.shear)
+    reach = prm.A[i] + prm.A[j]
+    return rx, ry, rx * rx + ry * ry < reach * reach
+
+
 @nb.njit(cache=True, error_model="numpy")
 def energy_forces(q, args, g):
     """Total energy (eps); writes g = -dE/dq (forces eps/d_small, then torques eps).
@@ -80,9 +89,8 @@ def energy_forces(q, args, g):
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
-        rx, ry = _separation(x, y, i, j, prm.L, prm.shear)
-        reach = A[i] + A[j]
-        if rx * rx + ry * ry >= reach * reach:
+        rx, ry, near = _pair_vector(x, y, i, j, prm)
+        if not near:
             continue
         v, dx, dy, d1, d2, lam[k] = pair_energy_gradient(rx, ry, A[i], B[i], th[i], A[j], B[j], th[j],
                                                           prm.alpha, prm.eps, lam[k])
@@ -121,9 +129,8 @@ def contacts(q, prm, pi, pj):
     for k in range(m):
         i = pi[k]
         j = pj[k]
-        rx, ry = _separation(x, y, i, j, prm.L, prm.shear)
-        reach = A[i] + A[j]
-        if rx * rx + ry * ry >= reach * reach:
+        rx, ry, near = _pair_vector(x, y, i, j, prm)
+        if not near:
             continue
         F, gx, gy, _, _, _ = pw_contact(rx, ry, A[i], B[i], th[i], A[j], B[j], th[j], -1.0)
         if not (0.0 < F < 1.0):
