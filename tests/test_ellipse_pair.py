@@ -240,13 +240,18 @@ def test_rotation_through_tangency():
 
 
 def test_near_tangent_pairs():
-    """Pairs with F within 1e-12 of 1: the overlap sigma - r is resolved to rounding, V tiny but positive."""
+    """Pairs with F within 1e-12 of 1: the overlap sigma - r is resolved to rounding (F scales as r^2
+    along a fixed direction), it agrees with the brute-force touching distance, and V is tiny but
+    positive."""
     for aspect in (1.3, 2.5):
         e1, e2, rhat = _random_pair(aspect)
         sig = _sigma(rhat, e1, e2)
         r = (1.0 - 1e-12) * sig * rhat
         F = pw_contact(*r, *e1, *e2, -1.0)[0]
         assert 1.0 - F == pytest.approx(1.0 - (1.0 - 1e-12) ** 2, rel=1e-3)   # F = (r / sigma)^2
+        # independently: the brute-force touching distance t (to ~1e-14 relative, its brentq xtol)
+        t = _touching_distance(rhat, e1, e2)
+        assert 1.0 - F == pytest.approx(1.0 - (np.hypot(*r) / t) ** 2, abs=5e-14)
         v = pair_energy_gradient(*r, *e1, *e2, 2.0, 1.0, -1.0)[0]
         assert v == pytest.approx(0.5 * 1e-24, rel=1e-3)
 
