@@ -7,7 +7,7 @@ import numpy as np
 
 from .box import Box
 from .particles import packing_fraction
-from .potentials import check_alpha, check_eps
+from .potentials import check_alpha, check_dreg, check_eps
 from .spheres import SPHERES
 
 
@@ -20,6 +20,9 @@ class Packing:
         radii: (N,), d_small.
         box: the periodic :class:`~.box.Box`.
         alpha, eps: the pair law V = (eps/alpha) delta^alpha (alpha > 1; eps in energy units).
+        dreg: overlap below which the law is regularized (``model.potentials``): only the
+            minimizer's continuation for alpha < 2 sets it; every packing it returns, and every
+            stored one, has the exact law, dreg = 0.
     """
 
     positions: np.ndarray
@@ -27,6 +30,7 @@ class Packing:
     box: Box
     alpha: float = 2.0
     eps: float = 1.0
+    dreg: float = 0.0
 
     def __post_init__(self):
         x = np.ascontiguousarray(self.positions, dtype=np.float64)
@@ -49,6 +53,7 @@ class Packing:
         object.__setattr__(self, "radii", R)
         object.__setattr__(self, "alpha", check_alpha(self.alpha))
         object.__setattr__(self, "eps", check_eps(self.eps))
+        object.__setattr__(self, "dreg", check_dreg(self.dreg))
 
     @property
     def model(self):

@@ -229,6 +229,13 @@ class ParticleModel:
             its two particles (dimensionless on translations, d_small per radian; sigma the contact
             distance, so spheres give -/+ the normal): the rows of the rigidity matrix
             (``observables.rigidity``; None: the model has none).
+        singular_stiffness: ``state -> bool``: the contact stiffness diverges as the overlap
+            goes to zero (spheres with alpha < 2); the minimizer then relaxes through a
+            continuation in the regularized law and judges the float64 floor by the stiffest
+            contact (``solvers.minimize``).  None: never.
+        regularized: ``(state, dreg) -> state``, the state with its pair law regularized below
+            the overlap ``dreg`` (``model.potentials``; dreg = 0: the exact law).  Needed
+            where ``singular_stiffness`` can be True.
     """
 
     name: str
@@ -257,6 +264,8 @@ class ParticleModel:
     cell_kernel: Callable | None = None
     with_box: Callable | None = None
     overlap_gradient: Callable | None = None
+    singular_stiffness: Callable | None = None
+    regularized: Callable | None = None
 
 
 def assemble_hessian(layout: DofLayout, ci: np.ndarray, cj: np.ndarray, blocks: ContactBlocks):

@@ -30,6 +30,7 @@ class SphereParams(NamedTuple):
         tilt: the cell's tilt strains [g_xy, g_xz, g_yz] (3,) (``model.box``).
         alpha: exponent of V = (eps/alpha) delta^alpha.
         eps: energy scale, eps.
+        dreg: overlap below which the law is regularized (``model.potentials``; 0: exact).
     """
 
     R: np.ndarray
@@ -37,14 +38,15 @@ class SphereParams(NamedTuple):
     tilt: np.ndarray
     alpha: float
     eps: float
+    dreg: float = 0.0
 
 
 def sphere_params(p) -> SphereParams:
     """The :class:`SphereParams` of a :class:`~.packing.Packing`.
 
-    Args: p, the packing.  Returns: SphereParams(radii, box lengths, tilt, alpha, eps).
+    Args: p, the packing.  Returns: SphereParams(radii, box lengths, tilt, alpha, eps, dreg).
     """
-    return SphereParams(p.radii, p.box.lengths, p.box.tilt, p.alpha, p.eps)
+    return SphereParams(p.radii, p.box.lengths, p.box.tilt, p.alpha, p.eps, p.dreg)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -58,8 +60,8 @@ def energy_forces(x, prm, pi, pj, f):
     """
     f[:] = 0.0
     if x.shape[1] == 2:
-        return _energy_forces_2d(x, prm.R, prm.L, prm.tilt[0], pi, pj, prm.alpha, prm.eps, f)
-    return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, prm.alpha, prm.eps, f)
+        return _energy_forces_2d(x, prm.R, prm.L, prm.tilt[0], pi, pj, prm.alpha, prm.eps, prm.dreg, f)
+    return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, prm.alpha, prm.eps, prm.dreg, f)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -68,7 +70,7 @@ def _fold(u, length, inv_length):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, f):
+def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, dreg, f):
     Lx, Ly = L[0], L[1]
     iLx, iLy = 1.0 / Lx, 1.0 / Ly
     gL = shear * Ly
@@ -86,8 +88,8 @@ def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, f):
             continue
         r = np.sqrt(r2)
         delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps)
-        fm = pair_force(delta, sig, alpha, eps) / r
+        e += pair_energy(delta, alpha, eps, dreg)
+        fm = pair_force(delta, sig, alpha, eps, dreg) / r
         f[i, 0] -= fm * dx
         f[i, 1] -= fm * dy
         f[j, 0] += fm * dx
@@ -96,12 +98,12 @@ def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, f):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _energy_forces_3d(x, R, L, tilt, pi, pj, alpha, eps, f):
+def _energy_forces_3d(x, R, L, tilt, pi, pj, alpha, eps, dreg, f):
     Lx, Ly, Lz = L[0], L[1], L[2]
     iLx, iLy, iLz = 1.0 / Lx, 1.0 / Ly, 1.0 / Lz
     gL = tilt[0] * Ly
     if tilt[1] != 0.0 or tilt[2] != 0.0:
-        return _energy_forces_3d_triclinic(x, R, L, tilt, pi, pj, alpha, eps, f)
+        return _energy_forces_3d_triclinic(x, R, L, tilt, pi, pj, alpha, eps, dreg, f)
     e = 0.0
     for k in range(pi.shape[0]):
         i = pi[k]
@@ -117,8 +119,8 @@ def _energy_forces_3d(x, R, L, tilt, pi, pj, alpha, eps, f):
             continue
         r = np.sqrt(r2)
         delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps)
-        fm = pair_force(delta, sig, alpha, eps) / r
+        e += pair_energy(delta, alpha, eps, dreg)
+        fm = pair_force(delta, sig, alpha, eps, dreg) / r
         f[i, 0] -= fm * dx
         f[i, 1] -= fm * dy
         f[i, 2] -= fm * dz
@@ -129,7 +131,7 @@ def _energy_forces_3d(x, R, L, tilt, pi, pj, alpha, eps, f):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _energy_forces_3d_triclinic(x, R, L, tilt, pi, pj, alpha, eps, f):
+def _energy_forces_3d_triclinic(x, R, L, tilt, pi, pj, alpha, eps, dreg, f):
     """The 3D kernel in a cell whose z vector is tilted (g_xz, g_yz != 0): z is folded first."""
     dr = np.empty(3)
     e = 0.0
@@ -142,8 +144,8 @@ def _energy_forces_3d_triclinic(x, R, L, tilt, pi, pj, alpha, eps, f):
             continue
         r = np.sqrt(r2)
         delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps)
-        fm = pair_force(delta, sig, alpha, eps) / r
+        e += pair_energy(delta, alpha, eps, dreg)
+        fm = pair_force(delta, sig, alpha, eps, dreg) / r
         for a in range(3):
             f[i, a] -= fm * dr[a]
             f[j, a] += fm * dr[a]
@@ -163,7 +165,7 @@ def flat_energy_forces(q, args, g):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def energy_forces_virial(x, R, L, tilt, alpha, eps, pi, pj, f, s):
+def energy_forces_virial(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s):
     """Energy (eps), forces F_i = -dE/dx_i into ``f`` (N, d) and the virial sum
     S_ab = sum_contacts |f_ij| r_ij n_a n_b (eps; stress = S / V) into ``s`` (d, d), in the cell
     (L, tilt): the kernel of a deformable cell (``solvers.enthalpy``).
@@ -177,12 +179,12 @@ def energy_forces_virial(x, R, L, tilt, alpha, eps, pi, pj, f, s):
     f[:] = 0.0
     s[:] = 0.0
     if x.shape[1] == 2:
-        return _virial_2d(x, R, L, tilt[0], alpha, eps, pi, pj, f, s)
-    return _virial_3d(x, R, L, tilt, alpha, eps, pi, pj, f, s)
+        return _virial_2d(x, R, L, tilt[0], alpha, eps, dreg, pi, pj, f, s)
+    return _virial_3d(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _virial_2d(x, R, L, shear, alpha, eps, pi, pj, f, s):
+def _virial_2d(x, R, L, shear, alpha, eps, dreg, pi, pj, f, s):
     Lx, Ly = L[0], L[1]
     iLx, iLy = 1.0 / Lx, 1.0 / Ly
     gL = shear * Ly
@@ -201,8 +203,8 @@ def _virial_2d(x, R, L, shear, alpha, eps, pi, pj, f, s):
             continue
         r = np.sqrt(r2)
         delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps)
-        fm = pair_force(delta, sig, alpha, eps) / r
+        e += pair_energy(delta, alpha, eps, dreg)
+        fm = pair_force(delta, sig, alpha, eps, dreg) / r
         f[i, 0] -= fm * dx
         f[i, 1] -= fm * dy
         f[j, 0] += fm * dx
@@ -215,7 +217,7 @@ def _virial_2d(x, R, L, shear, alpha, eps, pi, pj, f, s):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _virial_3d(x, R, L, tilt, alpha, eps, pi, pj, f, s):
+def _virial_3d(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s):
     Lx, Ly, Lz = L[0], L[1], L[2]
     iLx, iLy, iLz = 1.0 / Lx, 1.0 / Ly, 1.0 / Lz
     gxy, gxz, gyz = tilt[0] * Ly, tilt[1] * Lz, tilt[2] * Lz
@@ -237,8 +239,8 @@ def _virial_3d(x, R, L, tilt, alpha, eps, pi, pj, f, s):
             continue
         r = np.sqrt(r2)
         delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps)
-        fm = pair_force(delta, sig, alpha, eps) / r
+        e += pair_energy(delta, alpha, eps, dreg)
+        fm = pair_force(delta, sig, alpha, eps, dreg) / r
         f[i, 0] -= fm * dx
         f[i, 1] -= fm * dy
         f[i, 2] -= fm * dz
@@ -268,7 +270,7 @@ def flat_cell_energy_forces(q, L, tilt, args, g, s):
     prm, pi, pj = args
     d = L.shape[0]
     n = q.shape[0] // d
-    return energy_forces_virial(q.reshape((n, d)), prm.R, L, tilt, prm.alpha, prm.eps, pi, pj,
+    return energy_forces_virial(q.reshape((n, d)), prm.R, L, tilt, prm.alpha, prm.eps, prm.dreg, pi, pj,
                                 g.reshape((n, d)), s)
 
 
@@ -358,12 +360,12 @@ def stress_sum(ci, cj, delta, r, nvec, prm):
     Args: contact indices ci, cj (m,), overlaps delta, distances r (m,), normals nvec (m, d),
     prm the :class:`SphereParams` (radii and pair law).  Returns S (d, d) in eps.
     """
-    R, alpha, eps = prm.R, prm.alpha, prm.eps
+    R, alpha, eps, dreg = prm.R, prm.alpha, prm.eps, prm.dreg
     d = nvec.shape[1]
     s = np.zeros((d, d))
     for k in range(ci.shape[0]):
         sig = R[ci[k]] + R[cj[k]]
-        fr = pair_force(delta[k], sig, alpha, eps) * r[k]
+        fr = pair_force(delta[k], sig, alpha, eps, dreg) * r[k]
         for a in range(d):
             for b in range(d):
                 s[a, b] += fr * nvec[k, a] * nvec[k, b]
@@ -378,14 +380,14 @@ def hessian_blocks(ci, cj, delta, r, nvec, prm):
     the second term is the stress (tension) term of the dynamical matrix.
     Args as :func:`stress_sum`; units eps/d_small^2.
     """
-    R, alpha, eps = prm.R, prm.alpha, prm.eps
+    R, alpha, eps, dreg = prm.R, prm.alpha, prm.eps, prm.dreg
     m = ci.shape[0]
     d = nvec.shape[1]
     K = np.empty((m, d, d))
     for k in range(m):
         sig = R[ci[k]] + R[cj[k]]
-        kr = pair_stiffness(delta[k], sig, alpha, eps)
-        t = -pair_force(delta[k], sig, alpha, eps) / r[k]
+        kr = pair_stiffness(delta[k], sig, alpha, eps, dreg)
+        t = -pair_force(delta[k], sig, alpha, eps, dreg) / r[k]
         for a in range(d):
             for b in range(d):
                 nab = nvec[k, a] * nvec[k, b]
@@ -434,7 +436,7 @@ def typical_stiffness(p, c) -> float:
     Args: p, a Packing; c, its contacts (``geometry.contacts.Contacts``).
     """
     sig = 2.0 * np.mean(p.radii)
-    return pair_stiffness(float(np.mean(c.delta)), sig, p.alpha, p.eps) * sig ** 2
+    return pair_stiffness(float(np.mean(c.delta)), sig, p.alpha, p.eps, p.dreg) * sig ** 2
 
 
 #: Soft frictionless spheres (discs in 2D) through the model seam.  Rattlers have fewer than
@@ -451,8 +453,8 @@ SPHERES = ParticleModel(
     cutoff=lambda p: 2.0 * float(p.radii.max()),
     reach=lambda p: p.radii,
     contact_kernel=_contact_kernel,
-    contact_force=lambda p, c: contact_force_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps),
-    contact_stiffness=lambda p, c: contact_stiffness_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps),
+    contact_force=lambda p, c: contact_force_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps, p.dreg),
+    contact_stiffness=lambda p, c: contact_stiffness_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps, p.dreg),
     overlap_length=lambda p, c: _contact_sigma(p, c) * c.delta,
     contact_blocks=_contact_blocks,
     stress_sum=lambda p, c: stress_sum(c.i, c.j, c.delta, c.r, c.normal, sphere_params(p)),
@@ -462,6 +464,8 @@ SPHERES = ParticleModel(
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,
     overlap_gradient=_overlap_gradient,
+    singular_stiffness=lambda p: p.alpha < 2.0,
+    regularized=lambda p, dreg: replace(p, dreg=dreg),
 )
 
 

@@ -22,6 +22,9 @@ The phi_c protocols (:data:`PHI_C_PROTOCOLS`):
     (0.86 / 0.66) quenched, then decompressed from the smallest-phi jammed state in secant jumps
     inside a bracket [largest unjammed phi, smallest jammed phi].
 
+Pair laws with alpha < 2 (the Hernian 3/2) walk with the harmonic law and switch to their own
+at the band (:func:`_phi_c_law_switched`: O'Hern's band lies at overlaps ~ 1e-11 for them).
+
 The secant estimate.  Near J the energy per particle obeys E/N = c Delta phi^alpha and
 P V = alpha phi E / Delta phi (from P = -dE/dV), so every jammed state gives an estimate of its
 own distance to jamming, Delta phi ~ alpha phi E / (P V), and of the phi where E/N would sit at
@@ -59,6 +62,9 @@ SEARCH_NEWTON = None
 #: a bracketing trial of the phi_c search stops once E/N < TRIAL_STOP * (the band's lower edge);
 #: 1e-2 was the stop before issue 12 (the same packings, more FIRE steps)
 TRIAL_STOP = 1.0
+#: pair laws below this exponent (a stiffness diverging at contact) walk to the band with the
+#: harmonic law and switch at the band (:func:`_phi_c_law_switched`)
+WALK_ALPHA_MIN = 2.0
 #: the phi_c protocols :func:`find_phi_c` knows (module docstring)
 PHI_C_PROTOCOLS = ("ohern", "quench_decompress")
 #: O'Hern's start below jamming, by dimension (2D bidisperse phi_c ~ 0.84, 3D monodisperse ~ 0.64)
@@ -259,6 +265,8 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
     if not (0 < lo_e < hi_e):
         raise ValueError(f"band must satisfy 0 < low < high, got {band}")
     first = start.packing if isinstance(start, MinimizeResult) else start
+    if first.alpha < WALK_ALPHA_MIN:
+        return _phi_c_law_switched(first, proto, band, tol, max_minimizations, minimize_kw)
     if "newton" not in minimize_kw:
         model = minimize_kw.get("model") or first.model
         minimize_kw = dict(minimize_kw, newton=SEARCH_NEWTON if SEARCH_NEWTON is not None
@@ -287,6 +295,24 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
                    step=proto.first_step)
     return JammingResult(hi, phi_band - delta_phi_estimate(hi), phi_band, search.count, search.fire, search.newton,
                          search.wall, in_band, used)
+
+
+def _phi_c_law_switched(first: Packing, proto: PhiCProtocol, band, tol: float, max_minimizations: int,
+                        minimize_kw: dict) -> JammingResult:
+    """:func:`find_phi_c` for alpha < 2: the walk with the harmonic law, the law switched at the band.
+
+    O'Hern's band E/N ~ 1e-16 lies at overlaps ~ 1e-11 for alpha = 3/2, where the stiffest
+    contact's rounding (k ~ delta^(-1/2)) leaves relative force errors ~ 1e-4.  At phi_c the
+    jammed network does not depend on the law (its contacts touch; an isostatic network's
+    forces follow from its geometry alone), so the walk runs with alpha = 2 from the same start
+    and the band packing is re-minimized with the packing's own law at the same phi.  phi_c and
+    phi_band are the harmonic walk's; the cost counts both.
+    """
+    jam = find_phi_c(replace(first, alpha=2.0), proto, band, tol, max_minimizations, **minimize_kw)
+    kw = {k: v for k, v in minimize_kw.items() if k != "newton"}
+    res = minimize(replace(jam.result.packing, alpha=first.alpha), tol=tol, **kw)
+    return replace(jam, result=res, minimizations=jam.minimizations + 1, fire_steps=jam.fire_steps + res.fire_steps,
+                   newton_steps=jam.newton_steps + res.newton_steps, wall_time=jam.wall_time + res.wall_time)
 
 
 def _ohern_walk(res: MinimizeResult, proto: PhiCProtocol, band, search: _Search, mk: dict):

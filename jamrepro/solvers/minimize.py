@@ -15,7 +15,10 @@ the rounding of the overlaps: with coordinates of size L each overlap carries an
 (relative; sigma delta is the model's overlap length).  The minimizer converges to
 ``max(tol, floor_factor*floor)`` and records both; it never loops on an unreachable target.
 The driver knows no pair law: forces, contacts, stiffnesses and Hessian blocks come from the
-model, degrees of freedom from its :class:`~jamrepro.model.particle_model.DofLayout`.
+model, degrees of freedom from its :class:`~jamrepro.model.particle_model.DofLayout`.  A law
+whose stiffness diverges at contact (alpha < 2, ``ParticleModel.singular_stiffness``) is relaxed
+by a continuation in a regularized law (:func:`_minimize_continued`) and its floor is set by the
+stiffest contact (:func:`float64_floor`).
 """
 from __future__ import annotations
 
@@ -25,7 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..geometry.contacts import Contacts, check_no_coincident
+from ..geometry.contacts import Contacts, check_no_coincident, find_contacts
 from ..geometry.neighbors import NeighborList
 from ..model.particle_model import OVERLAP_ZERO, DofLayout, ParticleModel
 from . import fire
@@ -41,6 +44,11 @@ DAMPINGS = (0.0, 1e-2)
 UNJAMMED_FLOOR = 1e-2   # a relative float64 floor this large means overlaps of ~100 eps_mach L
 CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
 ORIENTED_BOUND = np.sqrt(2.0)   # per-particle |(f, tau/l)| over FIRE's max(|f|, |tau|/l)
+# continuation for laws with a singular stiffness (_minimize_continued): dreg falls by this
+# factor per stage, down to this many times the rounding eps_mach L / sigma of an overlap
+DREG_STEP = 10.0
+DREG_START = 0.1     # the first stage's dreg, in units of the median overlap
+DREG_MIN_ROUNDING = 1e3
 
 
 class NotConvergedError(RuntimeError):
@@ -112,12 +120,25 @@ class Measures:
 def float64_floor(model: ParticleModel, state, contacts: Contacts) -> float:
     """eps_mach * L / <sigma delta> over contacts (inf without contacts); L the largest box edge.
 
+    For a law whose stiffness diverges at contact (``model.singular_stiffness``, alpha < 2) the
+    stiffest contact rounds worst: its force carries an error k_max eps_mach L, so the floor is
+    the larger of the above and eps_mach L k_max / <|f|>.
+
     Args: model, a ParticleModel; state, its state; contacts, the state's Contacts.
     """
     if contacts.size == 0:
         return np.inf
     h = np.mean(model.overlap_length(state, contacts))
-    return EPS_MACH * float(state.box.lengths.max()) / h
+    L = float(state.box.lengths.max())
+    floor = EPS_MACH * L / h
+    if model.singular_stiffness is not None and model.singular_stiffness(state):
+        # an overlap is known to its rounding eta = eps_mach L / r_c at best: stiffnesses at
+        # smaller overlaps are not resolved (delta may even round to 0)
+        eta = EPS_MACH * L / model.cutoff(state)
+        resolved = replace(contacts, delta=np.maximum(contacts.delta, eta))
+        k_max = float(np.max(model.contact_stiffness(state, resolved)))
+        floor = max(floor, EPS_MACH * L * k_max / float(np.mean(model.contact_force(state, contacts))))
+    return floor
 
 
 def measures(model: ParticleModel, state, q, pi, pj) -> Measures:
@@ -172,6 +193,71 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     if int(max_steps) < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
     model = model or packing.model
+    kw = dict(tol=tol, criterion=criterion, floor_factor=floor_factor, max_steps=max_steps, newton=newton,
+              newton_switch=newton_switch, skin=skin, energy_zero=energy_zero, params=params,
+              raise_on_fail=raise_on_fail, precondition=precondition, model=model)
+    if model.singular_stiffness is not None and model.singular_stiffness(packing):
+        return _minimize_continued(packing, **kw)
+    return _minimize(packing, **kw)
+
+
+def _minimize_continued(packing, **kw) -> MinimizeResult:
+    """:func:`minimize` for a law whose stiffness diverges at contact (alpha < 2).
+
+    There a contact that forms is infinitely stiff at first, so neither FIRE's step nor
+    Newton's quadratic model survives a change of the contact network.  The state is relaxed
+    instead with the law regularized below an overlap dreg (``model.potentials``: exact force
+    and stiffness above dreg, a bounded stiffness below), starting at dreg = a tenth of the
+    median overlap and dividing it by ``DREG_STEP`` until every contact of the relaxed state
+    overlaps by at least dreg (or dreg reaches ``DREG_MIN_ROUNDING`` times the rounding
+    eps_mach L / sigma of an overlap); that state is a minimum of the exact law up to the
+    contacts still below dreg, and a last minimization with the exact law, started there,
+    polishes it.  Every stage uses the caller's tolerance; the result reports the steps of all
+    of them and, in its message, the stages.
+    """
+    model = kw["model"]
+    raise_on_fail = kw.pop("raise_on_fail")
+    t0 = time.perf_counter()
+    p = model.regularized(packing, 0.0)
+    dreg_min = DREG_MIN_ROUNDING * EPS_MACH * float(p.box.lengths.max()) / model.cutoff(p)
+    fire_steps = newton_steps = builds = stages = 0
+    dreg, last = None, 0.0
+    while True:
+        layout = model.layout(p)
+        x = layout.translations(model.coordinates(p))
+        nl = NeighborList(model.cutoff(p), kw["skin"], None if model.reach is None else model.reach(p))
+        pi, pj = nl.build(x, p.box.lengths, p.box.tilt)
+        c = find_contacts(model, p, model.coordinates(p), pi, pj)
+        if c.size == 0:
+            break
+        dreg = DREG_START * float(np.median(c.delta)) if dreg is None else dreg / DREG_STEP
+        if dreg < dreg_min or (stages and float(np.min(c.delta)) >= DREG_STEP * dreg):
+            break          # every contact above the last stage's dreg, or at the rounding limit
+        res = _minimize(model.regularized(p, dreg), raise_on_fail=False, **kw)
+        stages, last = stages + 1, dreg
+        fire_steps, newton_steps, builds = fire_steps + res.fire_steps, newton_steps + res.newton_steps, \
+            builds + res.list_builds
+        p = model.regularized(res.packing, 0.0)
+        log.debug("continuation stage %d: dreg %.3e, residual %.3e, jammed %s, FIRE %d, Newton %d", stages, dreg,
+                  res.residual, res.jammed, res.fire_steps, res.newton_steps)
+        if not res.jammed:
+            break
+    res = _minimize(p, raise_on_fail=False, **kw)
+    res.fire_steps += fire_steps
+    res.newton_steps += newton_steps
+    res.list_builds += builds
+    res.wall_time = time.perf_counter() - t0
+    res.message = (res.message + "; " if res.message else "") + \
+        f"{stages} regularized stages down to dreg {last:.2e}"
+    if not res.converged and raise_on_fail:
+        raise NotConvergedError(f"minimization did not converge: {res.message}; residual {res.residual:.3g}, "
+                                f"fmax {res.fmax:.3g}, target {res.target:.3g}")
+    return res
+
+
+def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_switch, skin, energy_zero,
+              params, raise_on_fail, precondition, model) -> MinimizeResult:
+    """:func:`minimize` at a fixed pair law (arguments checked there)."""
     params = params or fire.FireParameters()
     nonlinear = model.nonlinear(packing)
     if precondition is None:
