@@ -1,6 +1,13 @@
-"""Bit identity across the model-seam refactor: phi_c packings, Delta phi ladders, the
-double-double polish, moduli and modes equal, to the last bit, the reference files that
-tests/data/make_reference.py wrote at commit fc54a13 (before the refactor).
+"""Bit identity across refactors: phi_c packings, Delta phi ladders, the double-double polish,
+moduli and modes equal, to the last bit, the reference files that tests/data/make_reference.py
+wrote at commit fc54a13 (before the model-seam refactor), regenerated on 2026-12-18 (issue 14)
+with the code of that day: the fresh install of that day (``reference_env.json``) no longer
+reproduced the fc54a13 bits with unchanged code (LAPACK/SuperLU-level results, omega, moduli,
+Newton steps, moved by 1e-29 to 1e-15, and through the phi_c search's Newton steps two packings
+moved), and the Hernian path of ``extra_arrays`` changed by design (the continuation of
+``solvers.minimize``).  Bits are a property of the code *and* the library builds, so the files
+pin both: in another environment (other numpy, scipy, numba or llvmlite versions) the test is
+skipped with the versions named; regenerate the files there to use it.
 
 One count differs, pinned exactly: the FIRE steps of the phi_c search, whose bracketing trials
 stop as soon as their energy is below the band (issue 12) instead of creeping on to two decades
@@ -9,6 +16,7 @@ The phi_c search's minimizations are Newton-polished here as they were then
 (``jamming.SEARCH_NEWTON = True``); the default since issue 12 (FIRE only for harmonic contacts)
 lands some seeds in other basins and is checked statistically in tests/test_protocols.py."""
 import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +28,24 @@ make_reference = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(make_reference)
 
 
-#: the one case whose phi_c search now takes fewer FIRE steps (31980 at fc54a13)
-PHIC_FIRE_STEPS_NOW = {(2, 2.5, 64, 0): 29818}
+def _environment() -> dict:
+    import llvmlite
+    import numba
+    import scipy
+    return {"numpy": np.__version__, "scipy": scipy.__version__, "numba": numba.__version__,
+            "llvmlite": llvmlite.__version__}
+
+
+PINNED = json.loads((DATA / "reference_env.json").read_text())
+pytestmark = pytest.mark.skipif(
+    any(PINNED[k] != v for k, v in _environment().items()),
+    reason=f"reference bits pinned on {PINNED}, this environment is {_environment()}: "
+           "regenerate with python tests/data/make_reference.py")
+
+
+#: the one case whose phi_c search now takes fewer FIRE steps (31980 at fc54a13; 33804 and 30207
+#: on the 2026-12-18 install, reference_env.json)
+PHIC_FIRE_STEPS_NOW = {(2, 2.5, 64, 0): 30207}
 
 
 @pytest.fixture(autouse=True)

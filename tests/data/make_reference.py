@@ -1,6 +1,7 @@
 """Reference packings for the bit-identity test (tests/test_reference.py).
 
-Generated once, at commit fc54a13 (the last commit before the model-seam refactor), with
+Generated at commit fc54a13 (the last commit before the model-seam refactor) and again on
+2026-12-18 (new library builds, the Hernian continuation: tests/test_reference.py), with
 ``python tests/data/make_reference.py``; the test recomputes the same quantities with the
 current code and asserts equality to the last bit.  Not rerun by the tests.  The phi_c
 protocol of that commit is named explicitly (``"quench_decompress"``; O'Hern's walk from below
