@@ -41,12 +41,18 @@ class SphereParams(NamedTuple):
     dreg: float = 0.0
 
 
+def _dreg(p) -> float:
+    """The state's regularization overlap; 0 (the exact law) for a state that has none (a model
+    derived from this one with its own state class)."""
+    return getattr(p, "dreg", 0.0)
+
+
 def sphere_params(p) -> SphereParams:
     """The :class:`SphereParams` of a :class:`~.packing.Packing`.
 
     Args: p, the packing.  Returns: SphereParams(radii, box lengths, tilt, alpha, eps, dreg).
     """
-    return SphereParams(p.radii, p.box.lengths, p.box.tilt, p.alpha, p.eps, p.dreg)
+    return SphereParams(p.radii, p.box.lengths, p.box.tilt, p.alpha, p.eps, _dreg(p))
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -436,7 +442,7 @@ def typical_stiffness(p, c) -> float:
     Args: p, a Packing; c, its contacts (``geometry.contacts.Contacts``).
     """
     sig = 2.0 * np.mean(p.radii)
-    return pair_stiffness(float(np.mean(c.delta)), sig, p.alpha, p.eps, p.dreg) * sig ** 2
+    return pair_stiffness(float(np.mean(c.delta)), sig, p.alpha, p.eps, _dreg(p)) * sig ** 2
 
 
 #: Soft frictionless spheres (discs in 2D) through the model seam.  Rattlers have fewer than
@@ -453,8 +459,8 @@ SPHERES = ParticleModel(
     cutoff=lambda p: 2.0 * float(p.radii.max()),
     reach=lambda p: p.radii,
     contact_kernel=_contact_kernel,
-    contact_force=lambda p, c: contact_force_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps, p.dreg),
-    contact_stiffness=lambda p, c: contact_stiffness_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps, p.dreg),
+    contact_force=lambda p, c: contact_force_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps, _dreg(p)),
+    contact_stiffness=lambda p, c: contact_stiffness_array(c.delta, _contact_sigma(p, c), p.alpha, p.eps, _dreg(p)),
     overlap_length=lambda p, c: _contact_sigma(p, c) * c.delta,
     contact_blocks=_contact_blocks,
     stress_sum=lambda p, c: stress_sum(c.i, c.j, c.delta, c.r, c.normal, sphere_params(p)),
