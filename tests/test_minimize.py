@@ -92,3 +92,25 @@ def test_fire_kernel_is_generic_over_degrees_of_freedom():
                                          q.copy(), 1e9, 1e-12, -1.0, 100_000, params.array())
     assert status == fire.CONVERGED and fm <= 1e-12
     assert np.max(np.abs(q)) < 1e-11 and steps < 5000
+
+
+def test_cached_fire_gives_the_generic_kernels_bits():
+    """fire.run (the kernel as a first-class function type, cached on disk) against fire_run (the
+    kernel as a dispatcher argument, compiled per process): the same steps, to the last bit."""
+    from jamrepro.geometry.neighbors import pair_list
+    from jamrepro.model.spheres import flat_energy_forces, sphere_params
+    p = random_packing(64, 2, 0.86, seed=5, alpha=2.5)
+    pi, pj = pair_list(p.positions, p.box.lengths, 0.0, 2 * p.radii.max() + 0.6)
+    params = fire.FireParameters()
+    out = []
+    for runner in (fire.run, fire.fire_run):
+        q = p.positions.ravel().copy()
+        v, state = fire.new_state(params, q.size)
+        res = runner(flat_energy_forces, (sphere_params(p), pi, pj), q, v, state, np.ones(q.size), q.size, 2,
+                     q.copy(), 1e9, 1e-10, -1.0, 3000, params.array())
+        out.append((res, q, v, state))
+    (r1, q1, v1, s1), (r2, q2, v2, s2) = out
+    assert r1 == r2 and r1[3] > 100
+    assert np.array_equal(q1, q2) and np.array_equal(v1, v2) and np.array_equal(s1, s2)
+    key = next(k for k in fire._COMPILED if k[0] is flat_energy_forces)
+    assert fire._COMPILED[key] is not fire.fire_run          # the typed, cacheable path was taken

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
+from numba import types
 
 CONVERGED, REBUILD, MAX_STEPS, STALLED, ZERO_ENERGY = 0, 1, 2, 3, 4
 
@@ -93,11 +94,8 @@ def _power_and_fmax(f, v, n_pos, d, w):
     return P, m, fn
 
 
-# not cached: numba cannot reliably cache functions that take a jitted function as an
-# argument (the cache index holds a weak reference to the dispatcher type); compiling it costs ~1 s
-@nb.njit(error_model="numpy")
-def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol,
-             e_stop, max_steps, p):
+def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol,
+              e_stop, max_steps, p):
     """Run FIRE 2.0 from (q, v, state) in place.
 
     Args:
@@ -194,3 +192,34 @@ def fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, f
             break
     state[0], state[1], state[2], state[3], state[4], state[5] = dt, a, n_p, n_n, total, restarts
     return status, e, fm, steps
+
+
+#: :func:`_fire_run` with the force kernel typed by the call: a dispatcher argument makes numba
+#: recompile it in every process (a dispatcher type cannot be cached: 3.2 s per process on the
+#: 2-core CI machine, 2026-12-18, paid by each of the workflow's ~120 minimization jobs)
+fire_run = nb.njit(error_model="numpy")(_fire_run)
+_RESULT = types.Tuple((types.int64, types.float64, types.float64, types.int64))
+_COMPILED: dict = {}
+
+
+def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol, e_stop, max_steps, p):
+    """:func:`fire_run` compiled once per (kernel, argument types) and cached on disk.
+
+    The kernel enters as a first-class function type (``numba.types.FunctionType`` of
+    ``(q, args, f) -> E``), called through its address, so the compiled loop depends only on the
+    argument types and numba caches it; a kernel that cannot be typed so (a Python closure, an
+    unusual return type) runs through the generic :func:`fire_run`.  Same arguments and results
+    as :func:`fire_run`; the same bits (tests/test_minimize.py).
+    """
+    argv = (args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol, e_stop, max_steps, p)
+    tys = tuple(nb.typeof(a) for a in argv)
+    key = (force_fn, tys)
+    fn = _COMPILED.get(key)
+    if fn is None:
+        try:
+            kernel = types.FunctionType(types.float64(tys[1], tys[0], tys[1]))
+            fn = nb.njit(_RESULT(kernel, *tys), cache=True, error_model="numpy")(_fire_run)
+        except Exception:           # numba's typing errors are of several classes
+            fn = fire_run
+        _COMPILED[key] = fn
+    return fn(force_fn, *argv)

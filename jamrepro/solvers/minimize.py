@@ -324,7 +324,7 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
         if remaining <= 0:
             status_msg = f"FIRE hit max_steps={max_steps}"
             break
-        status, e, fm, steps = fire.fire_run(
+        status, e, fm, steps = fire.run(
             model.force_kernel, model.kernel_args(p, pi, pj), q, v, state, inv_mass,
             layout.n_translation, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
         fire_steps += steps
