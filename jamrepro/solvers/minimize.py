@@ -328,7 +328,8 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
             model.force_kernel, model.kernel_args(p, pi, pj), q, v, state, inv_mass,
             layout.n_translation, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
         fire_steps += steps
-        idle = idle + 1 if (steps == 0 and status == fire.CONVERGED) else 0
+        # a stalled FIRE keeps its uphill count and stalls again at once: that is idle too
+        idle = idle + 1 if (steps == 0 and status in (fire.CONVERGED, fire.STALLED)) else 0
         if idle > 3:          # FIRE has nothing left to do and nothing else moves the state
             status_msg = "FIRE and Newton stopped moving above the target"
             break
@@ -348,6 +349,9 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
             continue
         if status == fire.STALLED:
             switch = min(switch, 1e-3)
+            if steps == 0:    # stalled again at once: FIRE restarts from rest with a fresh step
+                v[:] = 0.0
+                state[:] = fire.new_state(_scaled_dt(params, model, p, m), q.size)[1]
         if newton and not _done(m, criterion, tol, 1.0):
             q_new, m_new, k = polish(model, p, layout, q, pi, pj, m, criterion, tol, nl, nonlinear)
             newton_steps += k
