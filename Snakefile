@@ -83,8 +83,9 @@ PRIORITY = dict(dphi=10, merge=20, data=30)
 
 
 rule ensemble_dphi:
-    """The phi_c packings of one chunk compressed to every Delta phi of the ladder."""
-    input: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    """The phi_c packings of one chunk compressed to every Delta phi of the ladder (alpha < 2: the
+    harmonic phi_c chunk of the same seeds, the law switched at the band)."""
+    input: lambda w: plan.phic_chunk_path(config, w.proto, w.system, float(w.alpha), w.n, w.seed0, w.seed1)
     output: f"{R}/ensembles/dphi/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n), w.proto), tol=config["tol"]
     threads: 1

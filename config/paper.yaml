@@ -90,7 +90,7 @@ moduli:
     - {min_dphi_n2: 30.0, max_dphi: 0.1, reason: "a factor ~3 lower, into the finite-size crossover"}
     - {min_dphi_n2: 300.0, max_dphi: 0.1, reason: "a factor ~3 deeper into the bulk"}
     - {min_dphi_n2: 100.0, max_dphi: 3.0e-2, reason: "half a decade less at the upper end"}
-  alphas: [2.0, 2.5]
+  alphas: [1.5, 2.0, 2.5]   # 1.5: compressed from the harmonic phi_c packings, the law switched at the band
   systems:
     2d-bi: {n: 1024, packings: 100}
   delta_phi: [1.0e-6, 1.0e-5, 1.0e-4, 2.0e-4, 3.0e-4, 5.0e-4, 1.0e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]

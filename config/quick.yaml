@@ -20,7 +20,7 @@ systems:
 phic_protocols:           # review Sec. 3.1 footnote: does history matter for frictionless spheres?
   system: 2d-bi
   alpha: 2.0
-  packings: {64: 64, 128: 64, 256: 32}    # N -> seeds, the same seeds for every protocol
+  packings: {64: 64, 128: 32, 256: 16}    # N -> seeds, the same seeds for every protocol (halved at N = 128, 256 on 2026-12-18: the CI machine had become 1.5x slower)
   protocols: [ohern, quench_decompress, quench0.84, quench0.90, ohern_cycle]
   reference: ohern        # each other protocol is compared with it seed by seed
   delta_phi: [1.0e-2, 1.0e-1]

@@ -133,3 +133,36 @@ def test_exact_law_alone_does_not_relax_the_same_start(hernian_256):
               skin=0.3, energy_zero=None, params=None, raise_on_fail=False, precondition=None, model=start.model)
     plain = _minimize(start, **kw)
     assert not plain.converged and plain.residual > 100 * res.target
+
+
+def test_hernian_ladder_compresses_the_harmonic_phi_c_ensemble():
+    """compress_ensemble(alpha=1.5) on a harmonic phi_c ensemble: the law switched at the band,
+    recorded in the dataset; a phi_c ensemble of another walk law is refused."""
+    import json
+
+    from jamrepro.io.ensemble import compress_ensemble, make_ensemble
+    phic = make_ensemble(32, 2, [0, 1], "phi_c")
+    ds = compress_ensemble(phic, [1e-3, 1e-2], alpha=1.5)
+    params = json.loads(ds.attrs["parameters"])
+    assert float(ds.attrs["alpha"]) == 1.5 and params["phi_c_walk_alpha"] == 2.0 and params["alpha"] == 1.5
+    assert bool(ds.converged.all())
+    assert np.allclose(ds.phi_c.values.reshape(2, -1)[:, 0], phic.phi_c.values)      # the harmonic walk's phi_c
+    with pytest.raises(ValueError, match="alpha"):
+        compress_ensemble(phic, [1e-3], alpha=2.5)      # its walk would be Hertzian, not harmonic
+
+
+def test_plan_compresses_hernian_ladders_from_the_harmonic_phi_c_chunks():
+    """The paper-scale moduli ladders at alpha = 3/2 read the alpha = 2 phi_c chunks of the same seeds."""
+    from pathlib import Path
+
+    import yaml
+
+    from jamrepro.pipeline import plan
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "paper.yaml").read_text())
+    chunks = [c for c in plan.figure_chunks(cfg, "moduli") if c.alpha == 1.5]
+    assert chunks and all(c.kind == "dphi" for c in chunks)
+    for c in chunks:
+        src = c.phic()
+        assert src.alpha == 2.0 and (src.seed0, src.seed1) == (c.seed0, c.seed1)
+        assert src.path == plan.phic_chunk_path(cfg, c.protocol, c.system, 1.5, c.n, c.seed0, c.seed1)
+        assert "_a2_N" in src.path and src.path.replace("/phic/", "/dphi/").replace("_a2_", "_a1.5_") == c.path

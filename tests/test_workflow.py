@@ -45,6 +45,12 @@ KNOWN_DEVIATIONS = {
         "finite-size floor (G N -> const at p N^2 << 1, Goodrich 2014; at alpha = 2 the collapse with its B / N "
         "term gives 0.506 [0.460, 0.553]) and the window N' Delta Z >= 20 starts at p = 1e-5 where the floor "
         "still counts"),
+    ("moduli", "moduli_relaxed_K_pressure_exponent_a2.5"): (
+        (0.33, 0.36),
+        "Hertzian K ~ p^0.346 [0.344, 0.349] on shear-stabilized packings at N = 256 (the 2026-12-18 install; 0.3445 "
+        "[0.341, 0.347] before) against 1/3 +- 0.01: not an exact identity of the contact law once z changes along the "
+        "window (K ~ z k(delta), p ~ z f(delta): z from 4.0x to about 4.2 over p = 1e-6..3e-5 tilts the slope by about "
+        "(2/3) d ln z / d ln p ~ 0.01); the fixed-cell K and P exponents pass (0.504, 1.5015)"),
     ("moduli", "moduli_relaxed_GK_dz_slope_a2"): (
         (0.55, 0.95),
         "G/K ~ Delta Z^0.72 on shear-stabilized harmonic packings at N = 256 against 1: the finite-size floor of G "

@@ -138,27 +138,34 @@ def jammed_seeds(phic: xr.Dataset) -> list[JammedSeed]:
     return out
 
 
-def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress=None) -> xr.Dataset:
+def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress=None,
+                      alpha: float | None = None) -> xr.Dataset:
     """Compress every phi_c packing of a ``"phi_c"`` ensemble to each Delta phi (protocol (c)).
 
     This is how figures share packings: one phi_c ensemble feeds the phi_c statistics and,
-    compressed, every Delta phi ladder made from the same seeds.
+    compressed, every Delta phi ladder made from the same seeds (and, for alpha < 2, with the
+    law switched at the band: the Hernian ladders start from the harmonic phi_c packings).
 
     Args:
         phic: an ensemble dataset of protocol "phi_c".
         delta_phis: the Delta phi = phi - phi_c to reach (1), non-empty.
         tol: force-residual target of every minimization.
         progress: optional callable(done, total), called after each seed.
-    Returns: a "delta_phi" ensemble dataset (``source_protocol`` "phi_c" in its parameters),
-        one packing per (seed, Delta phi); non-converged compressions are flagged, not dropped.
+        alpha: the pair law to compress with (None: the ensemble's; see
+            ``protocols.ensembles.compress_seeds``).
+    Returns: a "delta_phi" ensemble dataset (``source_protocol`` "phi_c" in its parameters, and
+        ``phi_c_walk_alpha``, the law of the phi_c walk), one packing per (seed, Delta phi);
+        non-converged compressions are flagged, not dropped.
     """
     seeds = jammed_seeds(phic)
     values = [float(v) for v in delta_phis]
     if not values:
         raise ValueError("delta_phis must be a non-empty list")
-    records = compress_seeds(seeds, values, tol, progress)
+    records = compress_seeds(seeds, values, tol, progress, alpha)
     params = json.loads(phic.attrs["parameters"])
-    params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c")
+    walked = float(params["alpha"])
+    params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c",
+                  alpha=walked if alpha is None else float(alpha), phi_c_walk_alpha=walked)
     return _dataset(records, phic.radius.values, params)
 
 

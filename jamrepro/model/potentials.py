@@ -119,7 +119,7 @@ def pair_force(delta, sigma, alpha, eps, dreg=0.0):
     Args: delta, the overlap; sigma = R_i + R_j, d_small; alpha; eps; dreg, the regularization
     overlap (module docstring; 0: the exact law).
     """
-    if delta < dreg:
+    if dreg > 0.0 and delta < dreg:
         x = delta / dreg
         return eps / sigma * power(dreg, alpha - 1.0) * x * ((3.0 - alpha) + (alpha - 2.0) * x)
     return eps / sigma * power(delta, alpha - 1.0)
@@ -132,7 +132,7 @@ def pair_stiffness(delta, sigma, alpha, eps, dreg=0.0):
     Args: delta, the overlap; sigma = R_i + R_j, d_small; alpha; eps; dreg, the regularization
     overlap (0: the exact law).
     """
-    if delta < dreg:
+    if dreg > 0.0 and delta < dreg:
         x = delta / dreg
         return eps / (sigma * sigma) * power(dreg, alpha - 2.0) * ((3.0 - alpha) + 2.0 * (alpha - 2.0) * x)
     return eps / (sigma * sigma) * (alpha - 1.0) * power(delta, alpha - 2.0)

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from ..protocols.jamming import walk_alpha
+
 FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
 
 
@@ -89,8 +91,27 @@ class ChunkRef:
         return f"{self.kind}_{self.protocol}_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
 
     def phic(self) -> "ChunkRef":
-        """The phi_c chunk of the same seeds (what a Delta phi chunk is compressed from)."""
-        return replace(self, kind="phic", path=self.path.replace(f"/{self.kind}/", "/phic/"))
+        """The phi_c chunk of the same seeds (what a Delta phi chunk is compressed from); for
+        alpha < 2 the harmonic one (``jamming.walk_alpha``: the law is switched at the band)."""
+        a = walk_alpha(self.alpha)
+        return replace(self, kind="phic", alpha=a,
+                       path=phic_chunk_path_of(self.path, self.kind, self.alpha, a))
+
+
+def phic_chunk_path_of(path: str, kind: str, alpha: float, walked: float) -> str:
+    """The phi_c chunk path of an ensemble chunk path (its kind's folder -> phic, alpha -> the walk's)."""
+    out = path.replace(f"/{kind}/", "/phic/")
+    return out.replace(f"_a{alpha:g}_N", f"_a{walked:g}_N") if walked != alpha else out
+
+
+def phic_chunk_path(config: dict, protocol: str, system: str, alpha: float, n, seed0, seed1) -> str:
+    """The phi_c chunk a Delta phi chunk of (protocol, system, alpha, N, seeds) is compressed from.
+
+    Args: config; protocol; system; alpha, the ladder's exponent; n, seed0, seed1 (wildcard
+    strings or ints).  Returns: the path (alpha < 2: the harmonic chunk, ``jamming.walk_alpha``).
+    """
+    return (f"{root(config)}/ensembles/phic/{protocol}/{system}_a{walk_alpha(alpha):g}_N{int(n)}"
+            f"_s{int(seed0)}-{int(seed1)}.nc")
 
 
 def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None) -> list[ChunkRef]:

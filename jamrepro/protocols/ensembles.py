@@ -25,7 +25,7 @@ from dataclasses import asdict, dataclass, field, replace
 from ..model import particles
 from ..model.potentials import check_alpha
 from ..solvers.minimize import MinimizeResult, NotConvergedError
-from .jamming import (ENERGY_BAND, PhiCProtocol, as_protocol, at_pressure, at_pressure_relaxed, compress_packing,
+from .jamming import (ENERGY_BAND, PhiCProtocol, as_protocol, at_pressure, at_pressure_relaxed, compress_packing, walk_alpha,
                       find_phi_c, quench, random_packing, relax_at_pressure)
 
 PROTOCOLS = ("phi_c", "delta_phi", "pressure", "pressure_relaxed", "fixed_phi")
@@ -200,7 +200,8 @@ def generate(spec: EnsembleSpec, progress=None) -> tuple[list[PackingRecord], li
     return records, failed
 
 
-def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, progress=None) -> list[PackingRecord]:
+def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, progress=None,
+                   alpha: float | None = None) -> list[PackingRecord]:
     """Protocol (c) for stored phi_c packings: each compressed to every Delta phi (flagged, not fatal
     when a minimization does not converge).
 
@@ -209,12 +210,21 @@ def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, prog
         delta_phis: the Delta phi = phi - phi_c to reach (1).
         tol: force-residual target of every minimization.
         progress: optional callable(done, total), called after each seed.
+        alpha: the pair law to compress with (None: the stored one); another law than the stored
+            one only where the walk of that law is the stored one's
+            (``jamming.walk_alpha``: alpha < 2 from harmonic phi_c packings, the law switched at the band).
     Returns: records, seed-major: every Delta phi of the first seed, then of the next.
     """
     records = []
     for k, s in enumerate(seeds):
+        start = s.packing
+        if alpha is not None and float(alpha) != start.alpha:
+            if walk_alpha(alpha) != start.alpha:
+                raise ValueError(f"alpha: phi_c packings walked with alpha = {start.alpha:g} cannot be compressed "
+                                 f"with alpha = {alpha:g} (its phi_c walk runs with alpha = {walk_alpha(alpha):g})")
+            start = replace(start, alpha=float(alpha))
         for v in delta_phis:
-            res = compress_packing(s.packing, s.phi_c, v, tol=tol, raise_on_fail=False)
+            res = compress_packing(start, s.phi_c, v, tol=tol, raise_on_fail=False)
             records.append(PackingRecord(res, s.phi_c, s.phi_band, s.wall_time_phi_c, s.in_band, v,
                                          float("nan"), s.seed))
         if progress:

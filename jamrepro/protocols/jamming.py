@@ -265,7 +265,7 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
     if not (0 < lo_e < hi_e):
         raise ValueError(f"band must satisfy 0 < low < high, got {band}")
     first = start.packing if isinstance(start, MinimizeResult) else start
-    if first.alpha < WALK_ALPHA_MIN:
+    if walk_alpha(first.alpha) != first.alpha:
         return _phi_c_law_switched(first, proto, band, tol, max_minimizations, minimize_kw)
     if "newton" not in minimize_kw:
         model = minimize_kw.get("model") or first.model
@@ -297,6 +297,15 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
                          search.wall, in_band, used)
 
 
+def walk_alpha(alpha: float) -> float:
+    """The pair-law exponent the phi_c walk of an alpha packing runs with: 2 below
+    :data:`WALK_ALPHA_MIN` (:func:`_phi_c_law_switched`), alpha itself otherwise.
+
+    Args: alpha, the packing's exponent.  Returns: the walk's exponent.
+    """
+    return 2.0 if float(alpha) < WALK_ALPHA_MIN else float(alpha)
+
+
 def _phi_c_law_switched(first: Packing, proto: PhiCProtocol, band, tol: float, max_minimizations: int,
                         minimize_kw: dict) -> JammingResult:
     """:func:`find_phi_c` for alpha < 2: the walk with the harmonic law, the law switched at the band.
@@ -308,7 +317,7 @@ def _phi_c_law_switched(first: Packing, proto: PhiCProtocol, band, tol: float, m
     and the band packing is re-minimized with the packing's own law at the same phi.  phi_c and
     phi_band are the harmonic walk's; the cost counts both.
     """
-    jam = find_phi_c(replace(first, alpha=2.0), proto, band, tol, max_minimizations, **minimize_kw)
+    jam = find_phi_c(replace(first, alpha=walk_alpha(first.alpha)), proto, band, tol, max_minimizations, **minimize_kw)
     kw = {k: v for k, v in minimize_kw.items() if k != "newton"}
     res = minimize(replace(jam.result.packing, alpha=first.alpha), tol=tol, **kw)
     return replace(jam, result=res, minimizations=jam.minimizations + 1, fire_steps=jam.fire_steps + res.fire_steps,
