@@ -100,7 +100,7 @@ rule ensemble_dphi:
 
 rule ensemble_dphi_tol:
     """The same compressions at a looser force tolerance (the accuracy_cost figure's tolerance knob)."""
-    input: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    input: lambda w: plan.phic_chunk_path(config, w.proto, w.system, float(w.alpha), w.n, w.seed0, w.seed1)
     output: f"{R}/ensembles/dphi-tol{{tol}}/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=lambda w: float(w.tol)
     threads: 1
@@ -115,7 +115,7 @@ rule ensemble_dphi_tol:
 
 rule ensemble_prelax:
     """The phi_c packings of one chunk brought to every pressure of the ladder in a relaxed cell (shear-stabilized)."""
-    input: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    input: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"   # alpha < 2: its own law-switched phi_c chunk (relax_ensemble keeps the stored law)
     output: f"{R}/ensembles/prelax/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: pressure=lambda w: plan.pressures(config, w.system, float(w.alpha), int(w.n), w.proto), tol=config["tol"]
     threads: 1

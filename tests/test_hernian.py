@@ -1,5 +1,7 @@
 """Hernian contacts (alpha = 3/2, stiffness ~ delta^(-1/2)): the regularized law of the
 minimizer's continuation and the minimization to the float64 floor (issue 14)."""
+import re
+
 import numpy as np
 import pytest
 
@@ -65,7 +67,9 @@ def test_regularized_kernels_match_finite_differences():
     pi, pj = pair_list(p.positions, p.box.lengths, 0.0, 2 * p.radii.max() + 0.2)
     R, L = p.radii, p.box.lengths
     delta = contacts(p.positions, SphereParams(R, L, tilt_of(0.0), 1.5, 1.0), pi, pj)[2]
-    dreg = float(np.median(delta))
+    d = np.sort(delta)
+    k = d.size // 2
+    dreg = float(np.sqrt(d[k - 1] * d[k]))      # between two overlaps: no contact sits on the branch point
     prm = SphereParams(R, L, tilt_of(0.0), 1.5, 1.0, dreg)
     f = np.empty_like(p.positions)
     energy_forces(p.positions, prm, pi, pj, f)
@@ -100,11 +104,14 @@ def hernian_256():
 
 def test_hernian_packing_converges_to_its_float64_floor_from_a_random_start(hernian_256):
     jam, res = hernian_256
-    assert jam.result.converged and jam.result.packing.alpha == 1.5
+    assert jam.result.converged and jam.result.jammed and jam.result.packing.alpha == 1.5
     assert res.converged and res.jammed
     p = res.packing
     assert p.alpha == 1.5 and p.dreg == 0.0          # the exact law, not the regularized one
-    assert "regularized stages" in res.message
+    stages = re.search(r"(\d+) regularized stages", res.message)
+    assert stages and int(stages.group(1)) >= 1
+    # the floor of the weakest contact's rounding is still a force balance to better than 1e-6
+    assert res.target < 1e-6
     # recomputed from scratch with the exact law: the residual is at the target, and the target is
     # the tolerance or ten times the floor, the floor set by the stiffest contact's rounding
     pi, pj = pair_list(p.positions, p.box.lengths, 0.0, 2 * p.radii.max() + 0.3)
@@ -166,3 +173,15 @@ def test_plan_compresses_hernian_ladders_from_the_harmonic_phi_c_chunks():
         assert src.alpha == 2.0 and (src.seed0, src.seed1) == (c.seed0, c.seed1)
         assert src.path == plan.phic_chunk_path(cfg, c.protocol, c.system, 1.5, c.n, c.seed0, c.seed1)
         assert "_a2_N" in src.path and src.path.replace("/phic/", "/dphi/").replace("_a2_", "_a1.5_") == c.path
+
+
+def test_minimizer_ends_where_fire_stalls_at_once():
+    """A Hernian compression (2D N = 64, seed 2, Delta phi = 1.5e-3) on which the minimizer looped
+    forever: FIRE returned STALLED without a step and Newton took none.  Now a FIRE that stalls
+    again at once restarts from rest, and the compression converges."""
+    from dataclasses import replace
+
+    from jamrepro.protocols.jamming import compress_packing
+    jam = find_phi_c(random_packing(64, 2, 0.80, seed=2, alpha=2.0))
+    res = compress_packing(replace(jam.result.packing, alpha=1.5), jam.phi_c, 1.5e-3, raise_on_fail=False)
+    assert res.converged and res.jammed and res.residual <= res.target

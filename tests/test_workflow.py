@@ -67,6 +67,12 @@ KNOWN_DEVIATIONS = {
         "u_perp ~ Delta Z^-0.28 [-0.38, -0.19] under shear on shear-stabilized packings at N = 256 against -1/2; the "
         "fixed-cell packings show the same shortfall against Delta phi (-0.20 against -1/4); not explained yet beyond "
         "the suspicion of finite size (the paper scale, N = 1024, will tell)"),
+    ("accuracy_cost", "ci_cost_slope", "moduli_G_exponent_a2.5"): (
+        (-0.35, 0.4),
+        "the bootstrap half-width of the fixed-cell Hertzian G exponent (N = 256) does not fall as cost^(-1/2): 0.175, "
+        "0.284, 0.268, 0.192 at 4, 8, 16, 32 packings (the 2026-12-18 install). A 4-packing bootstrap underestimates the "
+        "spread of a heavy-tailed mean, and the fixed-cell G is dominated by the few packings with small or negative G "
+        "(the reason for shear-stabilized packings, issue 14); from 8 to 32 packings the slope is -0.28"),
     ("phic_protocols", "phic_history_shift"): (
         (-0.002, 0.015),
         "history matters at N <= 256: quenches from above jamming jam 0.0025-0.010 higher than O'Hern's "

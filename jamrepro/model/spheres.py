@@ -470,7 +470,7 @@ SPHERES = ParticleModel(
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,
     overlap_gradient=_overlap_gradient,
-    singular_stiffness=lambda p: p.alpha < 2.0,
+    singular_stiffness=lambda p: p.alpha < 2.0 and hasattr(p, "dreg"),   # a derived model's own state: the plain path
     regularized=lambda p, dreg: replace(p, dreg=dreg),
 )
 

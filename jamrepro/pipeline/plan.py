@@ -91,9 +91,11 @@ class ChunkRef:
         return f"{self.kind}_{self.protocol}_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
 
     def phic(self) -> "ChunkRef":
-        """The phi_c chunk of the same seeds (what a Delta phi chunk is compressed from); for
-        alpha < 2 the harmonic one (``jamming.walk_alpha``: the law is switched at the band)."""
-        a = walk_alpha(self.alpha)
+        """The phi_c chunk of the same seeds (what a Delta phi chunk is compressed from); for a
+        Delta phi chunk with alpha < 2 the harmonic one (``jamming.walk_alpha``: the law is
+        switched at the band); a relaxed-cell chunk reads its own alpha's (``relax_ensemble``
+        keeps the stored law)."""
+        a = self.alpha if self.kind == "prelax" else walk_alpha(self.alpha)
         return replace(self, kind="phic", alpha=a,
                        path=phic_chunk_path_of(self.path, self.kind, self.alpha, a))
 
