@@ -20,7 +20,7 @@ import numpy as np
 ANCHORS = Path(__file__).resolve().parents[1].parent / "shared" / "anchors"
 STARTS = ["ic_2d_N1024_phi0.8450", "ic_2d_N1024_phi0.8425", "ic_3d_N1000_phi0.6500", "ic_3d_N1000_phi0.6410"]
 #: part -> the (file, function) whose cumulative time it is; the parts do not overlap
-PARTS = {"FIRE kernel": ("fire.py", "fire_run"), "list builds": ("neighbors.py", "pair_list"),
+PARTS = {"FIRE kernel": ("fire.py", "run"), "list builds": ("neighbors.py", "pair_list"),
          "Newton polish": ("minimize.py", "polish")}
 
 
