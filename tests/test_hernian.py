@@ -185,3 +185,21 @@ def test_minimizer_ends_where_fire_stalls_at_once():
     jam = find_phi_c(random_packing(64, 2, 0.80, seed=2, alpha=2.0))
     res = compress_packing(replace(jam.result.packing, alpha=1.5), jam.phi_c, 1.5e-3, raise_on_fail=False)
     assert res.converged and res.jammed and res.residual <= res.target
+
+
+@pytest.mark.slow
+def test_continuation_stage_that_does_not_converge_hands_on_to_a_smaller_dreg():
+    """A Hernian compression (2D N = 256, the harmonic band packing of seed 0 stored in
+    tests/data, Delta phi = 7e-3) whose second regularized stage (dreg 4e-5) crawls for 1e6 FIRE
+    steps at residual ~1e-7 and never converges; the exact-law stage after it did not either
+    (residual 1e-5 after another 1e6).  Now an unconverged stage hands on to the next dreg
+    (measured: converged after 9 stages, 1.4e6 FIRE steps, 13 s)."""
+    from pathlib import Path
+
+    from jamrepro.model.box import Box
+    from jamrepro.protocols.jamming import compress_packing
+    d = np.load(Path(__file__).parent / "data" / "hernian_stage_stall.npz")
+    band = Packing(d["positions"], d["radii"], Box(d["lengths"]), alpha=1.5)
+    res = compress_packing(band, float(d["phi_c"]), 7e-3, raise_on_fail=False)
+    assert res.converged and res.jammed and res.residual <= res.target < 1e-6
+    assert int(re.search(r"(\d+) regularized stages", res.message).group(1)) >= 3

@@ -240,8 +240,8 @@ def _minimize_continued(packing, **kw) -> MinimizeResult:
         p = model.regularized(res.packing, 0.0)
         log.debug("continuation stage %d: dreg %.3e, residual %.3e, jammed %s, FIRE %d, Newton %d", stages, dreg,
                   res.residual, res.jammed, res.fire_steps, res.newton_steps)
-        if not res.jammed:
-            break
+        if res.converged and not res.jammed:
+            break          # unjammed (a stage that did not converge hands on to a smaller dreg)
     res = _minimize(p, raise_on_fail=False, **kw)
     res.fire_steps += fire_steps
     res.newton_steps += newton_steps
