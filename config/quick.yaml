@@ -5,6 +5,10 @@ n_boot: 1000
 # packings per ensemble job; chunks are canonical (seeds [k*C, (k+1)*C)) so every figure that
 # asks for a (system, alpha, N) ensemble shares the same files; requests round up to whole chunks
 chunk_work: 4096          # C(N) = clip(chunk_work // N, 4, 100)
+ellipse_chunk_work: 256   # ellipse chunks: clip(ellipse_chunk_work // N, 4, 100) (the walk with rotations costs ~10x)
+# Delta phi chunks of these alphas hold C(N) / k packings (alpha -> k), cut from the phi_c chunk of
+# their seeds: a Hernian (alpha = 3/2) ladder costs 20-50 times a harmonic one (2D N = 256: ~35 s)
+dphi_chunk_divisor: {1.5: 2}
 # phi_c protocols (jamrepro.protocols.jamming.PhiCProtocol): every figure's ensembles use
 # phi_c_protocol; phic_protocols compares the named ones on the same seeds.  Names appear in paths.
 phi_c_protocol: ohern
@@ -92,9 +96,9 @@ moduli:
     - {min_dphi_n2: 30.0, max_dphi: 0.1, reason: "a factor ~3 lower, into the finite-size crossover"}
     - {min_dphi_n2: 300.0, max_dphi: 0.1, reason: "a factor ~3 deeper into the bulk"}
     - {min_dphi_n2: 100.0, max_dphi: 3.0e-2, reason: "half a decade less at the upper end"}
-  alphas: [2.0, 2.5]
+  alphas: [1.5, 2.0, 2.5]   # 1.5: compressed from the harmonic phi_c packings, the law switched at the band
   systems:
-    2d-bi: {n: 256, packings: 32}
+    2d-bi: {n: 256, packings: 32, packings_alpha: {1.5: 8}}   # Hernian: 8 (one half chunk, ~300 CPU s)
   # extra points between 1e-3 and 1e-2, where the two fit windows meet at N = 256
   delta_phi: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
   min_dphi_n2: 100.0
@@ -167,3 +171,32 @@ accuracy_cost:            # knobs turned one at a time on the workflow's own ens
     system: 2d-bi
     alpha: 2.5
     packings: [4, 8, 16, 32]
+ellipse_z_phi:            # soft ellipses (issue 15, review Sec. 5, Fig. 20): phi_J and z_J near P -> 0 against a/b - 1
+  system: 2d-bi           # size classes: minor semi-axes = the 2d-bi disc radii (0.5, 0.7), 50:50
+  n: 64                   # quick: the O'Hern walk with rotations costs 2-15 s per packing at N = 64 (soft rotations at small eps)
+  packings: 4
+  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.7, 1.0]
+  onset_min: 0.0          # z_J - z_iso^disc(N') ~ eps^beta over onset_min < eps <= onset_max
+  onset_max: 0.1
+  window_reason: "eps <= 0.1: the square-root onset is the leading term of an expansion about the disc point (Mailman 2009; Schreck, Xu, O'Hern 2010 find it for a/b - 1 << 1; z_J reaches its plateau 5.5-5.8 by eps ~ 0.5); Delta Z over the disc count 2(2N'-1)/N' of the same N' so that eps -> 0 gives 0 at finite N. The phi_J maximum: a parabola through the largest mean phi_J and its two neighbours in eps. Disclosed: three single packings (eps = 0.02, 0.1, 0.5, N = 64 and 128) had been looked at to time the walk before this was written"
+  alternative_windows:    # the measured systematic of beta: the largest shift over these
+    - {onset_min: 0.0, onset_max: 0.05, reason: "the upper end halved, deeper in the expansion"}
+    - {onset_min: 0.0, onset_max: 0.2, reason: "the upper end doubled, toward the plateau"}
+    - {onset_min: 0.015, onset_max: 0.1, reason: "the smallest eps left out (the softest rotations, the slowest walk)"}
+ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands of the DOS, coloured by rotational weight
+  system: 2d-bi
+  n: 64
+  packings: 4             # the first seeds of ellipse_z_phi's phi_c chunks, brought to each pressure
+  aspect_excess: [0.02, 0.05, 0.1, 0.2, 0.45]
+  pressure: [1.0e-5, 1.0e-4, 1.0e-3]
+  gap_ratio: 2.0          # a band edge: consecutive frequencies differ by at least this factor (scale free)
+  omega_range: [1.0e-3, 10.0]
+  bins_per_decade: 8
+  omega_s_pressure: 1.0e-4   # the pressure of the omega_s ~ eps fit (the others: its pressure dependence)
+  omega_s_min: 0.0        # omega_s ~ eps^s over omega_s_min < eps <= omega_s_max
+  omega_s_max: 0.2
+  window_reason: "omega_s ~ eps is the lever-arm argument to first order in eps (the normal misses the centre by ~ eps b; Zeravcic 2009): eps <= 0.2, below the plateau of z_J; omega_s is the frequency of the last rotational-band mode, counted from the quartic band's top by the exact count N_c - 2N' + 1. omega* (the translational band's half-plateau, review Fig. 8 rule) is fitted against Delta Z = z - z_iso^disc(N') over every (eps, pressure); band counts are judged where a gap of gap_ratio separates the band"
+  alternative_windows:
+    - {omega_s_min: 0.0, omega_s_max: 0.1, reason: "the upper end halved"}
+    - {omega_s_min: 0.0, omega_s_max: 0.45, reason: "up to the largest eps, where the bands merge"}
+    - {omega_s_min: 0.03, omega_s_max: 0.2, reason: "the smallest eps left out"}

@@ -1,8 +1,8 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
-required: [scale, tol, n_boot, chunk_work, systems, phi_c_protocol, phi_c_protocols, phic_protocols, phic_width, dz_sqrt, gr_divergence, dos, moduli,
-           p_alpha, accuracy_cost]
+required: [scale, tol, n_boot, chunk_work, ellipse_chunk_work, systems, phi_c_protocol, phi_c_protocols, phic_protocols, phic_width, dz_sqrt, gr_divergence, dos, moduli,
+           p_alpha, accuracy_cost, ellipse_z_phi, ellipse_bands]
 additionalProperties: false     # a misspelt key is an error, not silently ignored
 properties:
   scale: {type: string, pattern: "^[a-z0-9][a-z0-9_-]*$",
@@ -10,6 +10,10 @@ properties:
   tol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
   n_boot: {type: integer, minimum: 100}
   chunk_work: {type: integer, minimum: 16}
+  ellipse_chunk_work: {type: integer, minimum: 16}
+  dphi_chunk_divisor:     # alpha -> k: Delta phi chunks of C(N) / k packings (plan.chunk_size)
+    type: object
+    additionalProperties: {type: integer, minimum: 1}
   systems:
     type: object
     propertyNames: {pattern: "^[a-z0-9]+-[a-z]+$"}      # the Snakefile's system wildcard
@@ -178,13 +182,63 @@ properties:
     properties:
       window_reason: {type: string, minLength: 20}
       alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
-      systems: {type: object, additionalProperties: {$ref: "#/$defs/ensemble"}}
+      systems: {type: object, additionalProperties: {$ref: "#/$defs/moduli_ensemble"}}
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}, minItems: 4}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
       alternative_windows: {$ref: "#/$defs/bulk_windows"}
       affine_max_dphi: {type: number, exclusiveMinimum: 0}
       relaxed: {$ref: "#/$defs/relaxed_moduli"}
+  ellipse_z_phi:
+    type: object
+    required: [system, n, packings, aspect_excess, onset_min, onset_max, window_reason, alternative_windows]
+    additionalProperties: false
+    properties:
+      system: {type: string}
+      n: {type: integer, minimum: 16}
+      packings: {type: integer, minimum: 2}
+      aspect_excess: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 3}
+      window_reason: {type: string, minLength: 20}
+      onset_min: {type: number, minimum: 0}
+      onset_max: {type: number, exclusiveMinimum: 0}
+      alternative_windows:
+        type: array
+        items:
+          type: object
+          required: [onset_min, onset_max, reason]
+          additionalProperties: false
+          properties:
+            onset_min: {type: number, minimum: 0}
+            onset_max: {type: number, exclusiveMinimum: 0}
+            reason: {type: string, minLength: 10}
+  ellipse_bands:
+    type: object
+    required: [system, n, packings, aspect_excess, pressure, gap_ratio, omega_range, bins_per_decade, omega_s_pressure,
+               omega_s_min, omega_s_max, window_reason, alternative_windows]
+    additionalProperties: false
+    properties:
+      system: {type: string}
+      n: {type: integer, minimum: 16}
+      packings: {type: integer, minimum: 2}
+      aspect_excess: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 3}
+      window_reason: {type: string, minLength: 20}
+      pressure: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      gap_ratio: {type: number, exclusiveMinimum: 1}
+      omega_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+      bins_per_decade: {type: integer, minimum: 2}
+      omega_s_pressure: {type: number, exclusiveMinimum: 0}
+      omega_s_min: {type: number, minimum: 0}
+      omega_s_max: {type: number, exclusiveMinimum: 0}
+      alternative_windows:
+        type: array
+        items:
+          type: object
+          required: [omega_s_min, omega_s_max, reason]
+          additionalProperties: false
+          properties:
+            omega_s_min: {type: number, minimum: 0}
+            omega_s_max: {type: number, exclusiveMinimum: 0}
+            reason: {type: string, minLength: 10}
   p_alpha:
     type: object
     required: [alpha, systems, delta_phi, z_show, min_dphi_n2, max_dphi, window_reason, alternative_windows]
@@ -303,6 +357,14 @@ $defs:
     properties:
       n: {type: integer, minimum: 16}
       packings: {type: integer, minimum: 4}
+  moduli_ensemble:        # an ensemble with fewer packings at some alphas (plan.moduli_packings)
+    type: object
+    required: [n, packings]
+    additionalProperties: false
+    properties:
+      n: {type: integer, minimum: 16}
+      packings: {type: integer, minimum: 4}
+      packings_alpha: {type: object, additionalProperties: {type: integer, minimum: 4}}
   bulk_windows:           # alternative Delta phi windows (the measured systematic of a slope)
     type: array
     items:
