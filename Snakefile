@@ -37,7 +37,8 @@ wildcard_constraints:
     seed0="[0-9]+",
     seed1="[0-9]+",
     tol="[0-9.e+-]+",
-    kind="phic|dphi|dphi-tol[0-9.e+-]+|prelax",
+    kind="phic|dphi|dphi-tol[0-9.e+-]+|prelax|ellipse-phic|ellipse-pressure",
+    eps="[0-9.]+",
     proto="[a-z0-9_.]+",
     p="[0-9]+",
 
@@ -50,7 +51,8 @@ def figure_deps(fig):
 ALL_JOBS = sorted({rj for f in FIGURES for rj in plan.figure_jobs(config, f)})
 
 
-localrules: all, phic_width, phic_protocols, dz_sqrt, gr_divergence, dos, moduli, p_alpha, accuracy_cost, summary
+localrules: all, phic_width, phic_protocols, dz_sqrt, gr_divergence, dos, moduli, p_alpha, accuracy_cost, ellipse_z_phi,
+    ellipse_bands, summary
 
 
 rule all:
@@ -126,6 +128,50 @@ rule ensemble_prelax:
     log: f"{R}/logs/ensemble_prelax/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
     benchmark: f"{R}/benchmarks/ensemble_prelax/prelax_{{proto}}_{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/ensemble_prelax.py"
+
+
+rule ellipse_phic:
+    """Soft ellipses (a/b = 1 + eps) from random centres and orientations to their own phi_c (O'Hern's walk with rotations)."""
+    output: f"{R}/ensembles/ellipse-phic/{{proto}}/{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    params:
+        n=lambda w: int(w.n), alpha=lambda w: float(w.alpha), seed0=lambda w: int(w.seed0),
+        seed1=lambda w: int(w.seed1), aspect_excess=lambda w: float(w.eps),
+        size_distribution=lambda w: SYSTEMS[w.system]["size_distribution"],
+        phi_c_protocol=lambda w: config["phi_c_protocols"][w.proto], tol=config["tol"],
+    threads: 1
+    resources:
+        mem_mb=lambda w: 500 + int(w.n) // 2,
+        runtime=lambda w: 10 + int(w.n) // 4,
+    log: f"{R}/logs/ellipse_phic/{{proto}}/{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ellipse_phic/ellipse-phic_{{proto}}_{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
+    script: "jamrepro/pipeline/ellipse_phic.py"
+
+
+rule ellipse_pressure:
+    """The ellipse phi_c packings of one chunk brought to every pressure of ellipse_bands (fixed cell)."""
+    input: f"{R}/ensembles/ellipse-phic/{{proto}}/{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    output: f"{R}/ensembles/ellipse-pressure/{{proto}}/{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    params: pressure=lambda w: plan.ellipse_pressures(config, int(w.n), float(w.eps)), tol=config["tol"]
+    threads: 1
+    priority: PRIORITY["dphi"]
+    resources:
+        mem_mb=lambda w: 500 + int(w.n) // 2,
+        runtime=lambda w: 10 + int(w.n) // 10,
+    log: f"{R}/logs/ellipse_pressure/{{proto}}/{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/ellipse_pressure/ellipse-pressure_{{proto}}_{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
+    script: "jamrepro/pipeline/ellipse_pressure.py"
+
+
+rule merge_ellipse_ensemble:
+    """Chunks of one ellipse ensemble into one file (as merge_ensemble)."""
+    input: lambda w: plan.chunks(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p), w.proto, float(w.eps))
+    output: f"{R}/ensembles/merged/{{kind}}/{{proto}}/{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
+    threads: 1
+    priority: PRIORITY["merge"]
+    resources: mem_mb=1000, runtime=30
+    log: f"{R}/logs/merge_ellipse_ensemble/{{kind}}_{{proto}}_{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_p{{p}}.log"
+    benchmark: f"{R}/benchmarks/merge_ellipse_ensemble/merged-{{kind}}_{{proto}}_{{system}}_e{{eps}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
+    script: "jamrepro/pipeline/merge.py"
 
 
 rule merge_ensemble:
@@ -242,6 +288,24 @@ rule accuracy_cost:
         png=report(f"{FIG}/accuracy_cost.png", category="figures", caption="report/accuracy_cost.rst"),
     log: f"{R}/logs/accuracy_cost.log"
     script: "figures/accuracy_cost.py"
+
+
+rule ellipse_z_phi:
+    input: nc=f"{R}/ellipse_z_phi.nc"
+    output:
+        pdf=f"{FIG}/ellipse_z_phi.pdf",
+        png=report(f"{FIG}/ellipse_z_phi.png", category="figures", caption="report/ellipse_z_phi.rst"),
+    log: f"{R}/logs/ellipse_z_phi.log"
+    script: "figures/ellipse_z_phi.py"
+
+
+rule ellipse_bands:
+    input: nc=f"{R}/ellipse_bands.nc"
+    output:
+        pdf=f"{FIG}/ellipse_bands.pdf",
+        png=report(f"{FIG}/ellipse_bands.png", category="figures", caption="report/ellipse_bands.rst"),
+    log: f"{R}/logs/ellipse_bands.log"
+    script: "figures/ellipse_bands.py"
 
 
 rule summary:

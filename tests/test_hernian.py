@@ -203,3 +203,47 @@ def test_continuation_stage_that_does_not_converge_hands_on_to_a_smaller_dreg():
     res = compress_packing(band, float(d["phi_c"]), 7e-3, raise_on_fail=False)
     assert res.converged and res.jammed and res.residual <= res.target < 1e-6
     assert int(re.search(r"(\d+) regularized stages", res.message).group(1)) >= 3
+
+
+def test_hernian_chunks_are_cut_from_the_harmonic_phi_c_chunk_of_their_seeds():
+    """Quick scale: dphi_chunk_divisor {1.5: 2} makes the alpha = 3/2 moduli ladders chunks of
+    C(N) / 2 seeds, each read from the alpha = 2 phi_c chunk holding its seeds; a divisor that does
+    not divide C(N) is refused."""
+    from pathlib import Path
+
+    import yaml
+
+    from jamrepro.pipeline import plan
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "quick.yaml").read_text())
+    c = plan.chunk_size(cfg, 256)
+    assert plan.chunk_size(cfg, 256, "dphi", 1.5) == c // 2 and plan.chunk_size(cfg, 256, "dphi", 2.0) == c
+    refs = plan.chunk_refs(cfg, "dphi", "2d-bi", 1.5, 256, 2 * c)
+    assert [(r.seed0, r.seed1) for r in refs] == [(k * c // 2, (k + 1) * c // 2) for k in range(4)]
+    for r in refs:
+        src = r.phic()
+        a = (r.seed0 // c) * c
+        assert (src.seed0, src.seed1, src.alpha) == (a, a + c, 2.0)
+        assert src.path == plan.phic_chunk_path(cfg, r.protocol, r.system, 1.5, r.n, r.seed0, r.seed1)
+        assert src.path.endswith(f"2d-bi_a2_N256_s{a}-{a + c}.nc")
+    assert plan.merged(cfg, "dphi", "2d-bi", 1.5, 256, 5).packings == c // 2
+    k = plan.moduli_packings(cfg["moduli"]["systems"]["2d-bi"], 1.5)
+    assert k == 8 and plan.moduli_packings(cfg["moduli"]["systems"]["2d-bi"], 2.0) == 32
+    with pytest.raises(ValueError, match="dphi_chunk_divisor"):
+        plan.chunk_size(dict(cfg, dphi_chunk_divisor={1.5: 3}), 256, "dphi", 1.5)
+    with pytest.raises(ValueError, match="one phi_c chunk"):
+        plan.phic_chunk_path(cfg, "ohern", "2d-bi", 1.5, 256, c // 2, c + 1)
+
+
+def test_compress_ensemble_takes_a_subset_of_seeds():
+    """A Delta phi chunk cut from a larger phi_c chunk: only its seeds, the same packings as the
+    whole chunk's compression of those seeds, and seeds outside the ensemble refused."""
+    import json
+
+    from jamrepro.io.ensemble import compress_ensemble, make_ensemble
+    phic = make_ensemble(16, 2, [0, 1, 2], "phi_c")
+    part = compress_ensemble(phic, [1e-2], seeds=range(1, 3))
+    whole = compress_ensemble(phic, [1e-2])
+    assert list(part.seed.values) == [1, 2] and json.loads(part.attrs["parameters"])["seeds"] == [1, 2]
+    assert np.array_equal(part.position.values, whole.position.values[1:])
+    with pytest.raises(ValueError, match="seeds"):
+        compress_ensemble(phic, [1e-2], seeds=range(2, 5))

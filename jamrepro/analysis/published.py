@@ -274,3 +274,53 @@ TABLE["ci_cost_slope"] = Published(
     "any ensemble average with independent packings", "central limit theorem (standard error ~ n^(-1/2))",
     0.15, "four points from 4 to 32 packings, each half-width itself a bootstrap estimate; small "
     "ensembles (4 packings) understate it", "D", "diagnostic")
+
+# --- soft ellipses (issue 15; review Sec. 5, Figs. 20, 22, 23). "aspect excess" eps = a/b - 1.
+MAILMAN_2009 = "M. Mailman, C. F. Schreck, C. S. O'Hern, B. Chakraborty, PRL 102, 255501 (2009)"
+SCHRECK_2010 = "C. F. Schreck, N. Xu, C. S. O'Hern, Soft Matter 6, 2960 (2010)"
+DONEV_2004 = "A. Donev et al., Science 303, 990 (2004)"
+ZERAVCIC_2009 = "Z. Zeravcic, N. Xu, A. J. Liu, S. R. Nagel, W. van Saarloos, EPL 87, 26001 (2009)"
+HOY_SUMMARY = ("the phi_J maxima summarized by Rocks & Hoy (arXiv 2305.19990): a/b = 1.43 (Delaney 2005), 1.40 "
+               "(Donev 2007), 1.30 (VanderWerf 2018), 1.45 (Rocks & Hoy 2023) at phi_J = 0.895, 0.8974, 0.891, 0.8917")
+TABLE["ellipse_zj_onset_exponent"] = Published(
+    "ellipse_zj_onset_exponent", "beta in z_J - z_iso^disc(N') ~ eps^beta at small eps (2D ellipses, P -> 0)", 0.5, None,
+    "2D bidisperse 1:1.4 soft ellipses", MAILMAN_2009 + "; " + SCHRECK_2010 + "; " + DONEV_2004 + " (3D)", 0.1,
+    "the issue's +-0.1: every study finds the square-root onset (V, summarized by Rocks & Hoy), none quotes an error",
+    "V-q")
+TABLE["ellipse_hypostatic_count"] = Published(
+    "ellipse_hypostatic_count", "ellipse packings at or above the isostatic count 3N' - 2 + 1 contacts (z_J >= 6)", 0.0,
+    None, "2D soft ellipses, every eps > 0", "Donev, Connelly, Stillinger, Torquato PRE 75, 051304 (2007); "
+    + MAILMAN_2009 + " (jammed ellipses are hypostatic)", 0.5,
+    "an exact per-packing count: a stable frictionless ellipse packing near the sphere point has z < 6", "V", "sanity")
+TABLE["ellipse_phi_j_peak_aspect"] = Published(
+    "ellipse_phi_j_peak_aspect", "aspect excess eps = a/b - 1 at the maximum of phi_J(eps)", 0.375, None,
+    "2D bidisperse 1:1.4 ellipses", HOY_SUMMARY, 0.075,
+    "the spread of the published maxima, eps = 0.30-0.45: they depend on the protocol", "V")
+TABLE["ellipse_phi_j_peak_height"] = Published(
+    "ellipse_phi_j_peak_height", "phi_J at its maximum over eps", 0.8942, None, "2D bidisperse 1:1.4 ellipses",
+    HOY_SUMMARY, 0.0032, "reported: the spread 0.891-0.8974 of the published maxima; at finite N phi_J lies lower "
+    "(the discs' phi_J(N) - phi_J(inf) ~ N^(-1/2)), so the rise from the same code's disc value is reported with it",
+    "V", "report")
+TABLE["ellipse_quartic_count_mismatch"] = Published(
+    "ellipse_quartic_count_mismatch", "packings whose spectrum has a quartic band (below its largest gap) of other "
+    "than N'(6 - z)/2 - 1 modes, the rigidity matrix's floppy count", 0.0, None, "2D soft ellipses, resolved spectra",
+    MAILMAN_2009 + " (quartic modes = missing contacts); review Sec. 5 (which misprints the count as (z - 6)/2)", 0.5,
+    "an exact count per packing: 3N' - 2 - (N_c - 1) floppy modes of a backbone with one self-stress", "V", "sanity")
+TABLE["ellipse_rotational_count_mismatch"] = Published(
+    "ellipse_rotational_count_mismatch", "packings whose rotational band (between the quartic gap and the next gap) "
+    "holds other than N'(z - 4)/2 + 1 = N_c - 2N' + 1 modes (the translational band then 2N' - 2)", 0.0, None,
+    "2D soft ellipses, spectra with both gaps", MAILMAN_2009 + "; " + ZERAVCIC_2009 + " (three bands)", 0.5,
+    "an exact count per packing where the band is resolved (a gap of gap_ratio at both edges)", "V-q", "sanity")
+TABLE["ellipse_omega_s_exponent"] = Published(
+    "ellipse_omega_s_exponent", "s in omega_s ~ eps^s, the rotational band's upper edge", 1.0, None,
+    "soft ellipses / spheroids near the sphere point", ZERAVCIC_2009 + "; " + MAILMAN_2009, 0.1,
+    "the issue's +-0.1: omega_s ~ eps is the lever-arm argument (k_rot ~ k eps^2), quoted without an error", "M?")
+TABLE["ellipse_omega_s_pressure_slope"] = Published(
+    "ellipse_omega_s_pressure_slope", "d log omega_s / d log p at fixed eps (insensitive to pressure)", 0.0, None,
+    "soft ellipses", ZERAVCIC_2009, 0.05, "reported: 'insensitive' is not a number", "M?", "report")
+TABLE["ellipse_omega_star_dz_slope"] = Published(
+    "ellipse_omega_star_dz_slope", "slope of log omega* of the translational band against log(z - z_iso^disc(N'))",
+    1.0, None, "soft ellipses / spheroids", ZERAVCIC_2009 + " (omega* depends on z alone); "
+    + SILBERT_2005 + " (omega* ~ Delta z for spheres)", 0.15,
+    "a scaling statement without a published error; omega* by the half-plateau rule of review Fig. 8 on a coarse "
+    "finite-N translational DOS", "V-q")

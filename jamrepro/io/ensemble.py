@@ -16,10 +16,11 @@ import xarray as xr
 from ..analysis.tables import usable
 from ..model import particles
 from ..model.box import Box
+from ..model.ellipses import EllipsePacking
 from ..model.packing import Packing
 from ..observables.contacts import contact_network
-from ..protocols.ensembles import (PROTOCOLS, EnsembleSpec, JammedSeed, PackingRecord, compress_seeds, relax_seeds,
-                                   generate)
+from ..protocols.ensembles import (PROTOCOLS, EnsembleSpec, JammedSeed, PackingRecord, compress_seeds, press_seeds,
+                                   relax_seeds, generate)
 from ..protocols.jamming import ENERGY_BAND
 from ..solvers.enthalpy import STRESS_TOL
 from .atomic import atomic_path
@@ -29,7 +30,7 @@ from .provenance import provenance
 log = logging.getLogger(__name__)
 __all__ = ["PROTOCOLS", "EnsembleSpec", "make_ensemble", "jammed_seeds", "compress_ensemble", "write_ensemble",
            "packing_from_dataset", "packings_by_target", "packings_by_pressure", "merge_chunks", "open_lazily",
-           "relax_ensemble"]
+           "relax_ensemble", "press_ensemble"]
 
 #: 0/1 flags of every packing and their meanings
 FLAGS = {"converged": "not_converged converged", "jammed": "unjammed jammed", "in_band": "across_a_jump in_band"}
@@ -38,6 +39,8 @@ FLAGS = {"converged": "not_converged converged", "jammed": "unjammed jammed", "i
 VARIABLES = {
     "position": ("particle centre (cell centred on the origin, as minimized: folding would re-round)", "d_small"),
     "radius": ("particle radius", "d_small"),
+    "minor": ("minor semi-axis b of each ellipse (major a = (1 + aspect_excess) b)", "d_small"),
+    "theta": ("orientation of each ellipse's major axis against x", "rad"),
     "box_length": ("periodic box edge length (diagonal of the cell matrix)", "d_small"),
     "box_tilt": ("tilt strains [g_xy, g_xz, g_yz] of the cell, h_ab = g_ab L_b (0 in 2D beyond xy)", "1"),
     "box_cell": ("cell matrix h (columns: the cell vectors), upper triangular", "d_small"),
@@ -86,12 +89,14 @@ def _variables(rec: PackingRecord) -> dict:
         is_rattler=net.is_rattler.astype(np.int8), force_residual=res.residual,
         float64_floor=res.floor, convergence_target=res.target, iterations=res.fire_steps,
         newton_steps=res.newton_steps, wall_time=res.wall_time, wall_time_phi_c=rec.wall_time_phi_c,
-        converged=int(res.converged), jammed=int(res.jammed), in_band=int(rec.in_band), seed=rec.seed)
+        converged=int(res.converged), jammed=int(res.jammed), in_band=int(rec.in_band), seed=rec.seed,
+        **({"theta": p.theta} if hasattr(p, "theta") else {}))
 
 
 def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(), alpha: float = 2.0,
                   size_distribution: str | None = None, phi_start: float | None = None,
-                  tol: float = 1e-12, band=ENERGY_BAND, progress=None, phi_c_protocol="ohern") -> xr.Dataset:
+                  tol: float = 1e-12, band=ENERGY_BAND, progress=None, phi_c_protocol="ohern",
+                  aspect_excess: float | None = None) -> xr.Dataset:
     """Make the packings of one ensemble (``protocols.ensembles.generate``) as a dataset.
 
     The arguments are those of :class:`~jamrepro.protocols.ensembles.EnsembleSpec`, plus ``progress``.
@@ -110,12 +115,14 @@ def make_ensemble(n: int, dim: int, seeds, protocol: str = "delta_phi", values=(
         band: O'Hern's band of E/N for phi_c (eps).
         progress: optional callable(done, total), called after each seed.
         phi_c_protocol: a ``jamming.PhiCProtocol``, its name or its fields (default "ohern").
+        aspect_excess: soft ellipses a/b = 1 + aspect_excess (2D bidisperse) instead of spheres
+            (None); their minor semi-axes are the disc radii, stored as ``minor``, with ``theta``.
     Returns: the ensemble dataset (schema :data:`VARIABLES`; dimensions packing, particle, dim),
         seeds whose phi_c search failed in its ``failed_seeds`` attribute, the phi_c protocol's
         name and parameters (JSON) in ``phi_c_protocol`` and ``phi_c_protocol_parameters``.
     """
     spec = EnsembleSpec(n, dim, tuple(seeds), protocol, tuple(values), alpha, size_distribution, phi_start,
-                        tol, tuple(band), phi_c_protocol)
+                        tol, tuple(band), phi_c_protocol, aspect_excess)
     records, failed = generate(spec, progress)
     return _dataset(records, particles.radii(spec.n, spec.size_distribution),
                     dict(spec.parameters(), failed_seeds=failed))
@@ -139,7 +146,7 @@ def jammed_seeds(phic: xr.Dataset) -> list[JammedSeed]:
 
 
 def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress=None,
-                      alpha: float | None = None) -> xr.Dataset:
+                      alpha: float | None = None, seeds: range | None = None) -> xr.Dataset:
     """Compress every phi_c packing of a ``"phi_c"`` ensemble to each Delta phi (protocol (c)).
 
     This is how figures share packings: one phi_c ensemble feeds the phi_c statistics and,
@@ -153,20 +160,51 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
         progress: optional callable(done, total), called after each seed.
         alpha: the pair law to compress with (None: the ensemble's; see
             ``protocols.ensembles.compress_seeds``).
+        seeds: compress only the packings of these seeds (None: all; a Delta phi chunk cut from
+            a larger phi_c chunk, ``pipeline.plan.chunk_size``); every one must lie in the
+            ensemble's seeds (ValueError otherwise).
     Returns: a "delta_phi" ensemble dataset (``source_protocol`` "phi_c" in its parameters, and
         ``phi_c_walk_alpha``, the law of the phi_c walk), one packing per (seed, Delta phi);
         non-converged compressions are flagged, not dropped.
     """
-    seeds = jammed_seeds(phic)
+    params = json.loads(phic.attrs["parameters"])
+    jammed = jammed_seeds(phic)
+    if seeds is not None:
+        wanted = {int(s) for s in seeds}
+        if not wanted <= set(params["seeds"]):
+            raise ValueError(f"seeds must lie in the phi_c ensemble's seeds {params['seeds'][0]} ... "
+                             f"{params['seeds'][-1]}, got {min(wanted)} ... {max(wanted)}")
+        jammed = [j for j in jammed if j.seed in wanted]
+        params.update(seeds=[s for s in params["seeds"] if s in wanted],
+                      failed_seeds=[s for s in params.get("failed_seeds", []) if s in wanted])
     values = [float(v) for v in delta_phis]
     if not values:
         raise ValueError("delta_phis must be a non-empty list")
-    records = compress_seeds(seeds, values, tol, progress, alpha)
-    params = json.loads(phic.attrs["parameters"])
+    records = compress_seeds(jammed, values, tol, progress, alpha)
     walked = float(params["alpha"])
     params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c",
                   alpha=walked if alpha is None else float(alpha), phi_c_walk_alpha=walked)
-    return _dataset(records, phic.radius.values, params)
+    return _dataset(records, _sizes(phic), params)
+
+
+def _sizes(ds: xr.Dataset) -> np.ndarray:
+    """Per-particle sizes of an ensemble: the radii, or the minor semi-axes of ellipses."""
+    return ds["minor"].values if "minor" in ds else ds["radius"].values
+
+
+def press_ensemble(phic: xr.Dataset, pressures, tol: float = 1e-12, progress=None) -> xr.Dataset:
+    """Bring every phi_c packing of a ``"phi_c"`` ensemble (spheres or ellipses) to each pressure
+    in its fixed cell (protocol "pressure", ``jamming.press_packing``).
+
+    Args:
+        phic: an ensemble dataset of protocol "phi_c".
+        pressures: the targets (eps/d_small^d), non-empty, each > 0.
+        tol: force-residual target of every minimization.
+        progress: optional callable(done, total), called after each seed.
+    Returns: a "pressure" ensemble dataset (``source_protocol`` "phi_c"), one packing per
+        (seed, pressure); non-converged minimizations flagged, not dropped.
+    """
+    return _ladder_ensemble(phic, pressures, tol, progress, press_seeds, dict(protocol="pressure"))
 
 
 def relax_ensemble(phic: xr.Dataset, pressures, tol: float = 1e-12, progress=None) -> xr.Dataset:
@@ -181,15 +219,20 @@ def relax_ensemble(phic: xr.Dataset, pressures, tol: float = 1e-12, progress=Non
     Returns: a "pressure_relaxed" ensemble dataset (``source_protocol`` "phi_c"), one packing per
         (seed, P0), each in its own cell (``box_cell``); non-converged ones are flagged.
     """
+    return _ladder_ensemble(phic, pressures, tol, progress, relax_seeds,
+                            dict(protocol="pressure_relaxed", stress_tol=STRESS_TOL, floor_factor=10.0))
+
+
+def _ladder_ensemble(phic, pressures, tol, progress, ladders, extra: dict) -> xr.Dataset:
+    """A pressure ladder of every phi_c packing by ``ladders`` (``press_seeds`` / ``relax_seeds``)."""
     seeds = jammed_seeds(phic)
     values = [float(v) for v in pressures]
     if not values or any(not (v > 0) for v in values):
         raise ValueError(f"pressures must be a non-empty list of values > 0, got {values}")
-    records = relax_seeds(seeds, values, tol, progress)
+    records = ladders(seeds, values, tol, progress)
     params = json.loads(phic.attrs["parameters"])
-    params.update(protocol="pressure_relaxed", values=values, tol=tol, source_protocol="phi_c",
-                  stress_tol=STRESS_TOL, floor_factor=10.0)
-    return _dataset(records, phic.radius.values, params)
+    params.update(values=values, tol=tol, source_protocol="phi_c", **extra)
+    return _dataset(records, _sizes(phic), params)
 
 
 def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> xr.Dataset:
@@ -200,11 +243,13 @@ def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> 
 
     dims = {"position": ("packing", "particle", "dim"), "box_length": ("packing", "dim"),
             "box_tilt": ("packing", "tilt"), "box_cell": ("packing", "dim", "dim_b"),
-            "stress": ("packing", "dim", "dim_b"), "is_rattler": ("packing", "particle")}
+            "stress": ("packing", "dim", "dim_b"), "is_rattler": ("packing", "particle"),
+            "theta": ("packing", "particle")}
     data = {}
     for key in rows[0]:
         data[key] = (dims.get(key, ("packing",)), stack(key))
-    data["radius"] = (("particle",), radius)
+    ellipses = params.get("aspect_excess") is not None
+    data["minor" if ellipses else "radius"] = (("particle",), radius)
     ds = xr.Dataset(data, coords={"packing": np.arange(len(records))})
     for key, (long_name, units) in VARIABLES.items():
         if key in ds:
@@ -212,8 +257,11 @@ def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> 
     ds["is_rattler"].attrs.update(flag_values=np.array([0, 1], np.int8), flag_meanings="backbone rattler")
     for key, meanings in FLAGS.items():
         ds[key].attrs.update(flag_values=np.array([0, 1], ds[key].dtype), flag_meanings=meanings)
+    if ellipses:
+        ds.attrs.update(shape="ellipse", aspect_excess=float(params["aspect_excess"]))
     ds.attrs.update(
-        title=f"jamrepro ensemble: {params['dim']}D {params['size_distribution']} N={params['n']} "
+        title=f"jamrepro ensemble: {params['dim']}D {params['size_distribution']} "
+              f"{'ellipses a/b = 1 + %g ' % params['aspect_excess'] if ellipses else ''}N={params['n']} "
               f"alpha={params['alpha']} protocol={params['protocol']}",
         dimension=params["dim"], alpha=params["alpha"], eps=1.0,
         size_distribution=params["size_distribution"], protocol=params["protocol"],
@@ -252,12 +300,17 @@ def packing_from_dataset(ds: xr.Dataset, index: int) -> Packing:
         ds: an ensemble dataset.
         index: position along ``packing``.
     Returns: the Packing: positions (N, d) and radii (N,) in d_small, its box, alpha and eps
-        from the dataset's attributes.
+        from the dataset's attributes; an :class:`~jamrepro.model.ellipses.EllipsePacking` for an
+        ellipse ensemble (its theta, minor semi-axes and aspect_excess).
     """
     e = ds.isel(packing=index)
     tilt = np.asarray(e["box_tilt"].values, float) if "box_tilt" in e else np.zeros(3)
     L = np.asarray(e["box_length"].values, dtype=float)
     box = Box(L, *tilt[:1 if L.size == 2 else 3])
+    if "theta" in ds:
+        return EllipsePacking(np.asarray(e["position"].values, dtype=float), np.asarray(e["theta"].values, float),
+                              np.asarray(ds["minor"].values, float), float(ds.attrs["aspect_excess"]), box,
+                              float(ds.attrs["alpha"]), float(ds.attrs["eps"]))
     return Packing(np.asarray(e["position"].values, dtype=float), np.asarray(ds["radius"].values, float),
                    box, float(ds.attrs["alpha"]), float(ds.attrs["eps"]))
 
@@ -317,7 +370,7 @@ def merge_chunks(paths, out) -> Path:
         raise ValueError("merge_chunks needs at least one chunk")
     out = Path(out)
     same = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance", "phi_c_protocol",
-            "phi_c_protocol_parameters")
+            "phi_c_protocol_parameters", "aspect_excess")
     with atomic_path(out) as tmp:
         with _open_chunk(paths[0]) as first, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
             dst.set_auto_mask(False)             # raw values: NaN stays NaN, fill values are not applied

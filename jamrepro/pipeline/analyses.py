@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ..analysis import accuracy_cost, dos, dz_sqrt, gr, moduli, moduli_relaxed, p_alpha, phic_protocols, phic_width
+from ..analysis import (accuracy_cost, dos, dz_sqrt, ellipses, gr, moduli, moduli_relaxed, p_alpha, phic_protocols,
+                        phic_width)
 from ..analysis.published import published
 from ..analysis.tables import at_targets
 from ..io.ensemble import packing_from_dataset, packings_by_pressure, packings_by_target
@@ -246,8 +247,41 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
     return data.assign_coords(ensemble=list(refs)), checks
 
 
+def _usable_packings(ds) -> list[tuple[int, object]]:
+    """(seed, packing) of every converged, jammed entry of an ensemble, in dataset order."""
+    keep = np.flatnonzero((ds.converged.values == 1) & (ds.jammed.values == 1))
+    return [(int(ds.seed.values[k]), packing_from_dataset(ds, int(k))) for k in keep]
+
+
+def ellipse_z_phi_data(refs, ens, settings, n_boot, context=None):
+    """Figure ellipse_z_phi: the band packings of each eps, into ``ellipses.analyze_z_phi``.
+
+    Args:
+        refs: label -> EnsembleRef (its ``aspect_excess``); ens: label -> opened "phi_c" ellipse ensemble.
+        settings: the ``ellipse_z_phi`` config block.  n_boot: bootstrap replicas.  context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.ellipses.analyze_z_phi`.
+    """
+    by_eps = {refs[k].aspect_excess: ens[k] for k in refs}
+    packs = {e: [p for _, p in _usable_packings(ds)] for e, ds in by_eps.items()}
+    return ellipses.analyze_z_phi(by_eps, packs, settings, n_boot)
+
+
+def ellipse_bands_data(refs, ens, settings, n_boot, context=None):
+    """Figure ellipse_bands: each eps's pressure ladder, into ``ellipses.analyze_bands``.
+
+    Args:
+        refs: label -> EnsembleRef (its ``aspect_excess``); ens: label -> opened "pressure" ellipse ensemble.
+        settings: the ``ellipse_bands`` config block.  n_boot: bootstrap replicas.  context: unused.
+    Returns: (dataset, checks) of :func:`jamrepro.analysis.ellipses.analyze_bands`.
+    """
+    by_eps = {refs[k].aspect_excess: ens[k] for k in refs}
+    packs = {e: packings_by_pressure(ds, settings["pressure"]) for e, ds in by_eps.items()}
+    return ellipses.analyze_bands(by_eps, packs, settings, n_boot)
+
+
 ANALYSES = {"phic_width": phic_width_data, "phic_protocols": phic_protocols_data, "dz_sqrt": dz_sqrt_data, "gr_divergence": gr_divergence_data,
-            "dos": dos_data, "moduli": moduli_data, "p_alpha": p_alpha_data, "accuracy_cost": accuracy_cost_data}
+            "dos": dos_data, "moduli": moduli_data, "p_alpha": p_alpha_data, "accuracy_cost": accuracy_cost_data,
+            "ellipse_z_phi": ellipse_z_phi_data, "ellipse_bands": ellipse_bands_data}
 
 #: published reference lines each figure draws: variable name -> published-table key (scalar),
 #: {dimension: key} for a line per system, or (value, long name, citation) for a value outside the table

@@ -7,6 +7,8 @@ Every path lies under ``results/<scale>/`` (:func:`root`), so the quick and pape
 side by side in one directory and never overwrite each other's ensembles, results or records:
   chunk   results/<scale>/ensembles/{kind}/{protocol}/{system}_a{alpha:g}_N{n}_s{a}-{b}.nc    (kind: phic, dphi, dphi-tol<t>, prelax)
   merged  results/<scale>/ensembles/merged/{kind}/{protocol}/{system}_a{alpha:g}_N{n}_p{k}.nc (the first k seeds)
+Ellipse ensembles (kinds ellipse-phic, ellipse-pressure) carry their aspect ratio in the stem,
+{system}_e{aspect_excess:g}_a{alpha:g}_N{n}.
 (protocol: a key of ``config["phi_c_protocols"]``; every figure but phic_protocols reads ``config["phi_c_protocol"]``;
  prelax: the phi_c packings brought to each pressure of :func:`pressures` in a relaxed cell)
   record  results/<scale>/benchmarks/{rule}/{job}.tsv
@@ -18,7 +20,8 @@ from dataclasses import dataclass, replace
 
 from ..protocols.jamming import walk_alpha
 
-FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
+FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost",
+           "ellipse_z_phi", "ellipse_bands"]
 
 
 def root(config: dict) -> str:
@@ -29,27 +32,52 @@ def root(config: dict) -> str:
     return f"results/{config['scale']}"
 
 
-def chunk_size(config: dict, n) -> int:
+def chunk_size(config: dict, n, kind: str = "phic", alpha: float = 2.0) -> int:
     """Packings per ensemble job: ~chunk_work particles per job, between 4 and 100 packings.
 
     Args:
-        config: the workflow config (its "chunk_work").
+        config: the workflow config (its "chunk_work", "ellipse_chunk_work" and optional "dphi_chunk_divisor").
         n: number of particles N.
-    Returns: C(N) = clip(chunk_work // N, 4, 100).
+        kind: the chunk kind ("phic", "dphi", "dphi-tol<t>", "prelax").
+        alpha: pair-law exponent.
+    Returns: C(N) = clip(chunk_work // N, 4, 100); a Delta phi chunk of an alpha listed in
+        ``dphi_chunk_divisor`` (alpha -> k) has C(N) / k packings, cut from the phi_c chunk that
+        holds its seeds (the Hernian ladders cost 20-50 times the harmonic ones per packing);
+        ellipse chunks hold clip(ellipse_chunk_work // N, 4, 100) (their walk costs ~10 times the discs').
     """
-    return max(4, min(100, int(config["chunk_work"]) // int(n)))
+    if kind.startswith("ellipse"):
+        return max(4, min(100, int(config["ellipse_chunk_work"]) // int(n)))
+    c = max(4, min(100, int(config["chunk_work"]) // int(n)))
+    if not kind.startswith("dphi"):
+        return c
+    div = {float(a): int(k) for a, k in (config.get("dphi_chunk_divisor") or {}).items()}.get(float(alpha), 1)
+    if div < 1 or c % div:
+        raise ValueError(f"config: dphi_chunk_divisor for alpha = {float(alpha):g} must be a divisor >= 1 of the "
+                         f"phi_c chunk size C({int(n)}) = {c}, got {div}")
+    return c // div
 
 
-def covered(config: dict, n, packings) -> int:
+def phic_seeds(config: dict, n, seed0) -> tuple[int, int]:
+    """The seed range [a, a + C(N)) of the phi_c chunk that holds seed ``seed0``.
+
+    Args: config; n, number of particles N; seed0, the first seed of a chunk.  Returns: (a, a + C).
+    """
+    c = chunk_size(config, n)
+    a = (int(seed0) // c) * c
+    return a, a + c
+
+
+def covered(config: dict, n, packings, kind: str = "phic", alpha: float = 2.0) -> int:
     """Packings in the whole chunks that cover the first ``packings`` seeds.
 
     Args:
         config: the workflow config.
         n: number of particles N.
         packings: seeds wanted.
+        kind, alpha: the chunks' kind and pair-law exponent (:func:`chunk_size`).
     Returns: ``packings`` rounded up to a multiple of :func:`chunk_size`.
     """
-    c = chunk_size(config, n)
+    c = chunk_size(config, n, kind, alpha)
     return c * math.ceil(int(packings) / c)
 
 
@@ -64,6 +92,8 @@ class ChunkRef:
         seed0, seed1: the seed range.
         path: the chunk file.
         protocol: the phi_c protocol, a key of ``config["phi_c_protocols"]``.
+        source: seeds (a, b) of the phi_c chunk a Delta phi chunk is cut from (None: its own seeds).
+        aspect_excess: a/b - 1 of an ellipse ensemble (kinds "ellipse-phic", "ellipse-pressure"; None: spheres).
     """
 
     kind: str
@@ -75,6 +105,8 @@ class ChunkRef:
     seed1: int
     path: str
     protocol: str
+    source: tuple[int, int] | None = None
+    aspect_excess: float | None = None
 
     @property
     def packings(self) -> int:
@@ -95,9 +127,13 @@ class ChunkRef:
         Delta phi chunk with alpha < 2 the harmonic one (``jamming.walk_alpha``: the law is
         switched at the band); a relaxed-cell chunk reads its own alpha's (``relax_ensemble``
         keeps the stored law)."""
+        if self.aspect_excess is not None:          # an ellipse ladder reads its own phi_c chunk
+            return replace(self, kind="ellipse-phic", path=self.path.replace(f"/{self.kind}/", "/ellipse-phic/"))
         a = self.alpha if self.kind == "prelax" else walk_alpha(self.alpha)
-        return replace(self, kind="phic", alpha=a,
-                       path=phic_chunk_path_of(self.path, self.kind, self.alpha, a))
+        s0, s1 = self.source or (self.seed0, self.seed1)
+        path = phic_chunk_path_of(self.path, self.kind, self.alpha, a)
+        path = path.removesuffix(f"_s{self.seed0}-{self.seed1}.nc") + f"_s{s0}-{s1}.nc"
+        return replace(self, kind="phic", alpha=a, seed0=s0, seed1=s1, path=path, source=None)
 
 
 def phic_chunk_path_of(path: str, kind: str, alpha: float, walked: float) -> str:
@@ -110,13 +146,23 @@ def phic_chunk_path(config: dict, protocol: str, system: str, alpha: float, n, s
     """The phi_c chunk a Delta phi chunk of (protocol, system, alpha, N, seeds) is compressed from.
 
     Args: config; protocol; system; alpha, the ladder's exponent; n, seed0, seed1 (wildcard
-    strings or ints).  Returns: the path (alpha < 2: the harmonic chunk, ``jamming.walk_alpha``).
+    strings or ints).  Returns: the path (alpha < 2: the harmonic chunk, ``jamming.walk_alpha``;
+    the phi_c chunk holding the seeds, :func:`phic_seeds`).
     """
-    return (f"{root(config)}/ensembles/phic/{protocol}/{system}_a{walk_alpha(alpha):g}_N{int(n)}"
-            f"_s{int(seed0)}-{int(seed1)}.nc")
+    a, b = phic_seeds(config, n, seed0)
+    if int(seed1) > b:
+        raise ValueError(f"seeds [{seed0}, {seed1}) do not lie in one phi_c chunk [{a}, {b})")
+    return f"{root(config)}/ensembles/phic/{protocol}/{system}_a{walk_alpha(alpha):g}_N{int(n)}_s{a}-{b}.nc"
 
 
-def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None) -> list[ChunkRef]:
+def stem(system: str, alpha, n, aspect_excess: float | None = None) -> str:
+    """File stem of an ensemble: "{system}_a{alpha:g}_N{n}", ellipses "{system}_e{aspect_excess:g}_a{alpha:g}_N{n}"."""
+    shape = "" if aspect_excess is None else f"_e{float(aspect_excess):g}"
+    return f"{system}{shape}_a{float(alpha):g}_N{int(n)}"
+
+
+def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None,
+               aspect_excess: float | None = None) -> list[ChunkRef]:
     """Canonical chunks covering the first ``packings`` seeds (rounded up to whole chunks).
 
     Args:
@@ -127,20 +173,26 @@ def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protoco
         n: number of particles N.
         packings: seeds wanted (the first ones).
         protocol: a key of ``config["phi_c_protocols"]`` (default ``config["phi_c_protocol"]``).
+        aspect_excess: a/b - 1 of an ellipse ensemble (None: spheres).
     Returns: the :class:`ChunkRef` of each chunk, seeds [a, a + C) (file names in the module docstring).
     """
-    c = chunk_size(config, n)
+    c = chunk_size(config, n, kind, alpha)
     dim = int(config["systems"][system]["dim"])
     protocol = protocol or config["phi_c_protocol"]
-    return [ChunkRef(kind, system, dim, float(alpha), int(n), a, a + c,
-                     f"{root(config)}/ensembles/{kind}/{protocol}/{system}_a{float(alpha):g}_N{int(n)}_s{a}-{a + c}.nc",
-                     protocol)
-            for a in range(0, int(packings), c)]
+    out = []
+    ex = None if aspect_excess is None else float(aspect_excess)
+    for a in range(0, int(packings), c):
+        src = phic_seeds(config, n, a) if kind.startswith("dphi") else (a, a + c)
+        out.append(ChunkRef(kind, system, dim, float(alpha), int(n), a, a + c,
+                            f"{root(config)}/ensembles/{kind}/{protocol}/{stem(system, alpha, n, ex)}_s{a}-{a + c}.nc",
+                            protocol, None if src == (a, a + c) else src, ex))
+    return out
 
 
-def chunks(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None) -> list[str]:
+def chunks(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None,
+           aspect_excess: float | None = None) -> list[str]:
     """The paths of :func:`chunk_refs` (Snakemake inputs).  Args as :func:`chunk_refs`."""
-    return [c.path for c in chunk_refs(config, kind, system, alpha, n, packings, protocol)]
+    return [c.path for c in chunk_refs(config, kind, system, alpha, n, packings, protocol, aspect_excess)]
 
 
 @dataclass(frozen=True)
@@ -156,6 +208,7 @@ class EnsembleRef:
         packings: the first ``packings`` seeds (whole chunks).
         path: the merged file.
         protocol: the phi_c protocol, a key of ``config["phi_c_protocols"]``.
+        aspect_excess: a/b - 1 of an ellipse ensemble (None: spheres).
     """
 
     kind: str
@@ -166,6 +219,7 @@ class EnsembleRef:
     packings: int
     path: str
     protocol: str
+    aspect_excess: float | None = None
 
     @classmethod
     def from_dict(cls, d: dict) -> "EnsembleRef":
@@ -182,12 +236,19 @@ class EnsembleRef:
         """The benchmark job name of the merge, "merged-{kind}_{protocol}_{file stem}"."""
         return f"merged-{self.kind}_{self.protocol}_" + self.path.rsplit("/", 1)[-1].removesuffix(".nc")
 
+    @property
+    def merge_rule(self) -> str:
+        """The rule that merges its chunks."""
+        return "merge_ensemble" if self.aspect_excess is None else "merge_ellipse_ensemble"
+
     def chunks(self, config: dict) -> list[ChunkRef]:
         """The chunks merged into this ensemble."""
-        return chunk_refs(config, self.kind, self.system, self.alpha, self.n, self.packings, self.protocol)
+        return chunk_refs(config, self.kind, self.system, self.alpha, self.n, self.packings, self.protocol,
+                          self.aspect_excess)
 
 
-def merged(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None) -> EnsembleRef:
+def merged(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None,
+           aspect_excess: float | None = None) -> EnsembleRef:
     """The :class:`EnsembleRef` of the first ``packings`` seeds of an ensemble (whole chunks).
 
     Args:
@@ -198,12 +259,15 @@ def merged(config: dict, kind: str, system: str, alpha, n, packings, protocol: s
         n: number of particles N.
         packings: seeds wanted (rounded up to whole chunks).
         protocol: a key of ``config["phi_c_protocols"]`` (default ``config["phi_c_protocol"]``).
+        aspect_excess: a/b - 1 of an ellipse ensemble (None: spheres).
     Returns: the EnsembleRef (path ``results/<scale>/ensembles/merged/...``, see the module docstring).
     """
-    k = covered(config, n, packings)
+    k = covered(config, n, packings, kind, alpha)
     protocol = protocol or config["phi_c_protocol"]
-    path = f"{root(config)}/ensembles/merged/{kind}/{protocol}/{system}_a{float(alpha):g}_N{int(n)}_p{k}.nc"
-    return EnsembleRef(kind, system, int(config["systems"][system]["dim"]), float(alpha), int(n), k, path, protocol)
+    ex = None if aspect_excess is None else float(aspect_excess)
+    path = f"{root(config)}/ensembles/merged/{kind}/{protocol}/{stem(system, alpha, n, ex)}_p{k}.nc"
+    return EnsembleRef(kind, system, int(config["systems"][system]["dim"]), float(alpha), int(n), k, path, protocol,
+                       ex)
 
 
 def ladder(config: dict, system: str, alpha: float, n: int, protocol: str | None = None) -> list[float]:
@@ -327,22 +391,60 @@ def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
                        for n, k in dz["collapse"]["packings"].items()}},
         "gr_divergence": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in gr["systems"].items()},
         "dos": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in dos["systems"].items()},
-        "moduli": {**{f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in mod["systems"].items()
+        "moduli": {**{f"{s}|{a:g}": m("dphi", s, a, v["n"], moduli_packings(v, a)) for s, v in mod["systems"].items()
                       for a in mod["alphas"]}, **relaxed},
         "p_alpha": {**{s: m("dphi", s, pa["alpha"], v["n"], v["packings"]) for s, v in pa["systems"].items()},
                     **pa_relaxed},
         "accuracy_cost": acc,
+        **ellipse_groups(config),
     }
+
+
+def ellipse_groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
+    """The ellipse figures' merged ensembles: labels "<aspect_excess:g>"; ellipse_z_phi reads the
+    phi_c band packings, ellipse_bands their pressure ladders (compressed from the same chunks).
+
+    Args: config, the workflow config.  Returns: {figure: {label: EnsembleRef}}.
+    """
+    out = {}
+    for fig, kind in (("ellipse_z_phi", "ellipse-phic"), ("ellipse_bands", "ellipse-pressure")):
+        e = config[fig]
+        out[fig] = {f"{x:g}": merged(config, kind, e["system"], 2.0, e["n"], e["packings"], aspect_excess=x)
+                    for x in e["aspect_excess"]}
+    return out
+
+
+def ellipse_pressures(config: dict, n: int, aspect_excess: float) -> list[float]:
+    """The pressure ladder of the (N, aspect_excess) ellipse ensemble: ellipse_bands' pressures
+    where it reads that ensemble, else none.  Args: config; n; aspect_excess.  Returns: sorted P (eps/d_small^2).
+    """
+    b = config["ellipse_bands"]
+    if int(n) == int(b["n"]) and float(aspect_excess) in {float(x) for x in b["aspect_excess"]}:
+        return sorted(float(p) for p in b["pressure"])
+    return []
+
+
+def moduli_packings(system: dict, alpha: float) -> int:
+    """Packings of a moduli system at one alpha: its "packings", or its "packings_alpha" entry
+    (alpha -> packings; the Hernian ladders are the costliest).
+
+    Args: system, a block of ``config["moduli"]["systems"]``; alpha, the pair-law exponent.
+    Returns: the number of seeds.
+    """
+    by_alpha = {float(a): int(k) for a, k in (system.get("packings_alpha") or {}).items()}
+    return by_alpha.get(float(alpha), int(system["packings"]))
 
 
 def producer(kind: str) -> str:
     """The rule that writes chunks of ``kind``.
 
     Args:
-        kind: "phic", "dphi" or "dphi-tol<t>".
-    Returns: "ensemble_phic", "ensemble_dphi", "ensemble_dphi_tol" or "ensemble_prelax".
+        kind: "phic", "dphi", "dphi-tol<t>", "prelax", "ellipse-phic" or "ellipse-pressure".
+    Returns: "ensemble_phic", "ensemble_dphi", "ensemble_dphi_tol", "ensemble_prelax", "ellipse_phic"
+        or "ellipse_pressure".
     """
-    return {"phic": "ensemble_phic", "dphi": "ensemble_dphi", "prelax": "ensemble_prelax"}.get(kind, "ensemble_dphi_tol")
+    return {"phic": "ensemble_phic", "dphi": "ensemble_dphi", "prelax": "ensemble_prelax",
+            "ellipse-phic": "ellipse_phic", "ellipse-pressure": "ellipse_pressure"}.get(kind, "ensemble_dphi_tol")
 
 
 def figure_chunks(config: dict, fig: str) -> list[ChunkRef]:
@@ -357,7 +459,7 @@ def figure_chunks(config: dict, fig: str) -> list[ChunkRef]:
     for ref in groups(config)[fig].values():
         for c in ref.chunks(config):
             out[c.job] = c
-            if c.kind != "phic":
+            if c.kind not in ("phic", "ellipse-phic"):
                 out[c.phic().job] = c.phic()
     return [out[k] for k in sorted(out)]
 
@@ -372,7 +474,7 @@ def figure_jobs(config: dict, fig: str) -> list[tuple[str, str]]:
     Returns: the sorted (rule, job name) pairs.
     """
     jobs = {(c.rule, c.job) for c in figure_chunks(config, fig)}
-    jobs |= {("merge_ensemble", ref.job) for ref in groups(config)[fig].values()}
+    jobs |= {(ref.merge_rule, ref.job) for ref in groups(config)[fig].values()}
     jobs.add((f"{fig}_data", f"{fig}_data"))
     return sorted(jobs)
 
@@ -493,6 +595,21 @@ def check_config(config: dict) -> None:
                          f"{ac['moduli']['system']!r}, alpha={ac['moduli']['alpha']}")
     if ac["phic"]["system"] not in config["phic_width"]["packings"]:
         raise ValueError(f"config: accuracy_cost.phic.system {ac['phic']['system']!r} has no phic_width.packings")
+    ez, eb = config["ellipse_z_phi"], config["ellipse_bands"]
+    for key, block in (("ellipse_z_phi", ez), ("ellipse_bands", eb)):
+        need(f"{key}.system", [block["system"]])
+        sysdef = config["systems"][block["system"]]
+        if sysdef["dim"] != 2 or sysdef["size_distribution"] != "bidisperse":
+            raise ValueError(f"config: {key}.system must be a 2D bidisperse system (ellipses), got {sysdef}")
+        increasing(f"{key}.aspect_excess", block["aspect_excess"])
+    increasing("ellipse_bands.pressure", eb["pressure"])
+    increasing("ellipse_bands.omega_range", eb["omega_range"])
+    # the bands compress ellipse_z_phi's phi_c chunks: the same system, N and a subset of its eps
+    if eb["system"] != ez["system"] or eb["n"] != ez["n"] or not set(eb["aspect_excess"]) <= set(ez["aspect_excess"]):
+        raise ValueError("config: ellipse_bands must share ellipse_z_phi's system and n and use a subset of its "
+                         f"aspect_excess (its phi_c chunks), got {eb['system']}, {eb['n']}, {eb['aspect_excess']}")
+    if float(eb["omega_s_pressure"]) not in {float(v) for v in eb["pressure"]}:
+        raise ValueError(f"config: ellipse_bands.omega_s_pressure {eb['omega_s_pressure']} must be one of its pressures")
 
 
 def unknown_keys(config: dict, schema: dict) -> None:
@@ -577,4 +694,8 @@ def fit_windows(config: dict) -> dict[str, dict]:
         out["p_alpha.relaxed"] = {"values": {k: pa_rel[k] for k in ("min_dz_n", "max_pressure")},
                                   "reason": pa_rel["window_reason"]}
         alternatives("p_alpha.relaxed", pa_rel)
+    for fig, keys in (("ellipse_z_phi", ("onset_min", "onset_max")),
+                      ("ellipse_bands", ("gap_ratio", "omega_s_pressure", "omega_s_min", "omega_s_max"))):
+        out[fig] = {"values": {k: config[fig][k] for k in keys}, "reason": config[fig]["window_reason"]}
+        alternatives(fig, config[fig])
     return out

@@ -22,13 +22,17 @@ import logging
 import time
 from dataclasses import asdict, dataclass, field, replace
 
+import numpy as np
+
 from ..model import particles
+from ..model.ellipses import random_ellipses
 from ..model.potentials import check_alpha
 from ..solvers.minimize import MinimizeResult, NotConvergedError
 from .jamming import (ENERGY_BAND, PhiCProtocol, as_protocol, at_pressure, at_pressure_relaxed, compress_packing, walk_alpha,
-                      find_phi_c, quench, random_packing, relax_at_pressure)
+                      find_phi_c, press_packing, quench, random_packing, relax_at_pressure)
 
 PROTOCOLS = ("phi_c", "delta_phi", "pressure", "pressure_relaxed", "fixed_phi")
+ELLIPSE_PROTOCOLS = ("phi_c", "pressure")
 log = logging.getLogger(__name__)
 
 
@@ -51,6 +55,8 @@ class EnsembleSpec:
         energy_band: O'Hern's band of E/N for phi_c (eps).
         phi_c_protocol: how phi_c is found, a ``jamming.PhiCProtocol``, its name or its fields
             (default "ohern"); stored resolved (start phi and step filled in); None for "fixed_phi".
+        aspect_excess: soft ellipses of aspect ratio 1 + aspect_excess (``model.ellipses``; 2D
+            bidisperse, protocols "phi_c" and "pressure", O'Hern's walk) instead of spheres (None).
         eps: energy scale of the pair law, fixed to 1 (not an init argument).
     """
 
@@ -65,6 +71,7 @@ class EnsembleSpec:
     tol: float = 1e-12
     energy_band: tuple = ENERGY_BAND
     phi_c_protocol: PhiCProtocol | str | dict | None = "ohern"
+    aspect_excess: float | None = None
     eps: float = field(default=1.0, init=False)
 
     def __post_init__(self):
@@ -98,10 +105,28 @@ class EnsembleSpec:
             set_("phi_c_protocol", proto)
             set_("phi_start", proto.phi_start)
         set_("energy_band", tuple(float(e) for e in self.energy_band))
+        if self.aspect_excess is not None:
+            ex = float(self.aspect_excess)
+            if not (np.isfinite(ex) and 0.0 <= ex <= 10.0):
+                raise ValueError(f"aspect_excess (a/b - 1) must lie in [0, 10], got {self.aspect_excess!r}")
+            if self.dim != 2 or self.size_distribution != "bidisperse":
+                raise ValueError(f"ellipses (aspect_excess) are 2D bidisperse, got dim={self.dim}, "
+                                 f"size_distribution={self.size_distribution!r}")
+            if self.protocol not in ELLIPSE_PROTOCOLS or self.phi_c_protocol.name != "ohern":
+                raise ValueError(f"ellipse ensembles support protocols {ELLIPSE_PROTOCOLS} with the 'ohern' "
+                                 f"phi_c walk, got {self.protocol!r} / {self.phi_c_protocol.name!r}")
+            set_("aspect_excess", ex)
 
     def parameters(self) -> dict:
-        """The spec as a JSON-ready dict (lists for tuples)."""
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+        """The spec as a JSON-ready dict (lists for tuples; no aspect_excess for spheres)."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()
+                if not (k == "aspect_excess" and v is None)}
+
+    def start(self, seed: int):
+        """The random (T = infinity) start of one seed at ``phi_start``: spheres or ellipses."""
+        if self.aspect_excess is not None:
+            return random_ellipses(self.n, self.phi_start, self.aspect_excess, seed, self.alpha)
+        return random_packing(self.n, self.dim, self.phi_start, seed, self.alpha, self.size_distribution)
 
 
 @dataclass(frozen=True)
@@ -171,7 +196,7 @@ def generate(spec: EnsembleSpec, progress=None) -> tuple[list[PackingRecord], li
             res = quench(spec.n, spec.dim, spec.phi_start, seed, spec.alpha, spec.size_distribution, tol=spec.tol)
             records.append(PackingRecord(res, nan, nan, 0.0, False, nan, nan, seed))
         else:
-            start = random_packing(spec.n, spec.dim, spec.phi_start, seed, spec.alpha, spec.size_distribution)
+            start = spec.start(seed)
             try:
                 jam = find_phi_c(start, spec.phi_c_protocol, band=spec.energy_band, tol=spec.tol)
             except (NotConvergedError, RuntimeError) as err:
@@ -232,6 +257,20 @@ def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, prog
     return records
 
 
+def press_seeds(seeds: list[JammedSeed], pressures, tol: float = 1e-12, progress=None) -> list[PackingRecord]:
+    """Protocol "pressure" for stored phi_c packings (fixed cell; any model): each brought to
+    every pressure (``jamming.press_packing``; flagged, not fatal, when a minimization does not converge).
+
+    Args:
+        seeds: the stored phi_c packings.
+        pressures: the targets (eps/d_small^d).
+        tol: force-residual target of every minimization.
+        progress: optional callable(done, total), called after each seed.
+    Returns: records, seed-major: every pressure of the first seed, then of the next.
+    """
+    return _pressure_ladders(press_packing, seeds, pressures, tol, progress)
+
+
 def relax_seeds(seeds: list[JammedSeed], pressures, tol: float = 1e-12, progress=None) -> list[PackingRecord]:
     """Protocol (e) for stored phi_c packings: each brought to every pressure in a relaxed cell
     (flagged, not fatal, when a minimization does not converge).
@@ -243,10 +282,15 @@ def relax_seeds(seeds: list[JammedSeed], pressures, tol: float = 1e-12, progress
         progress: optional callable(done, total), called after each seed.
     Returns: records, seed-major: every pressure of the first seed, then of the next.
     """
+    return _pressure_ladders(relax_at_pressure, seeds, pressures, tol, progress)
+
+
+def _pressure_ladders(step, seeds, pressures, tol, progress) -> list[PackingRecord]:
+    """Every seed's band packing brought to every pressure by ``step(packing, phi_c, P, ...)``."""
     records = []
     for k, s in enumerate(seeds):
         for v in pressures:
-            res = relax_at_pressure(s.packing, s.phi_c, v, tol=tol, raise_on_fail=False)
+            res = step(s.packing, s.phi_c, v, tol=tol, raise_on_fail=False)
             records.append(PackingRecord(res, s.phi_c, s.phi_band, s.wall_time_phi_c, s.in_band, float("nan"),
                                          float(v), s.seed))
         if progress:

@@ -442,24 +442,44 @@ def at_pressure(jam: JammingResult, pressure: float, rtol: float = 1e-3, max_min
         **minimize_kw: passed to :func:`~jamrepro.solvers.minimize.minimize`.
     Returns: the jammed state at the target pressure.
     """
+    return _pressure_walk(jam.result.packing, jam.phi_c, jam.phi_band - jam.phi_c, jam.result.pressure, pressure,
+                          rtol, max_minimizations, minimize_kw)
+
+
+def press_packing(packing, phi_c: float, pressure: float, rtol: float = 1e-3, max_minimizations: int = 30,
+                  **minimize_kw) -> MinimizeResult:
+    """:func:`at_pressure` for a band packing and its phi_c read back from a dataset.
+
+    Args: packing, the band packing (any model state); phi_c, its jamming packing fraction;
+    pressure, the target (eps/d_small^d, > 0); rtol, max_minimizations, **minimize_kw: as
+    :func:`at_pressure`.  Returns: the jammed state at the target pressure.
+    """
+    from ..observables.stress import pressure as virial_pressure
+    return _pressure_walk(packing, phi_c, packing.phi - phi_c, virial_pressure(packing), pressure, rtol,
+                          max_minimizations, minimize_kw)
+
+
+def _pressure_walk(packing, phi_c, band_excess, band_pressure, pressure, rtol, max_minimizations, minimize_kw):
+    """The iteration of :func:`at_pressure` from a band packing with excess ``band_excess`` at
+    pressure ``band_pressure``."""
     if not (np.isfinite(pressure) and pressure > 0):
         raise ValueError(f"pressure must be > 0, got {pressure!r}")
     if not (0 < rtol < 1):
         raise ValueError(f"rtol must lie in (0, 1), got {rtol!r}")
-    base = jam.result
-    alpha = base.packing.alpha
-    dphi = max(jam.phi_band - jam.phi_c, 1e-12) * (pressure / base.pressure) ** (1.0 / (alpha - 1.0))
-    res = base
+    alpha = packing.alpha
+    dphi = max(band_excess, 1e-12) * (pressure / band_pressure) ** (1.0 / (alpha - 1.0))
+    start = packing
     for _ in range(max_minimizations):
         dphi = min(dphi, 0.3)
-        res = minimize(res.packing.scaled_to(jam.phi_c + dphi), **minimize_kw)
+        res = minimize(start.scaled_to(phi_c + dphi), **minimize_kw)
         if res.jammed and abs(res.pressure / pressure - 1.0) < rtol:
             return res
         if res.jammed and res.pressure > 0:
             dphi *= (pressure / res.pressure) ** (1.0 / (alpha - 1.0))
+            start = res.packing
         else:
             dphi *= 2.0
-            res = base
+            start = packing
     raise RuntimeError(f"at_pressure: pressure {pressure:g} not reached to rtol={rtol} "
                        f"in {max_minimizations} minimizations")
 

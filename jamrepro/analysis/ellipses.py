@@ -1,0 +1,340 @@
+"""Figures "ellipse_z_phi" and "ellipse_bands": soft 2D ellipses near jamming (review Sec. 5,
+Figs. 20, 22, 23; Mailman et al. PRL 102, 255501 (2009); Zeravcic et al. EPL 87, 26001 (2009)).
+
+eps = a/b - 1 is the aspect excess.  Counting per backbone of N' ellipses (rattlers: fewer than
+3 contacts, removed iteratively) with N_c contacts and one self-stress (the contact forces):
+
+* the disc isostatic count 2N' - 1 sets Delta Z = z - z_iso^disc(N') = 2(N_c - 2N' + 1)/N', which
+  vanishes at eps -> 0 at every N (z_J - 4 of the large-N literature);
+* the rigidity matrix has 3N' - 2 - (N_c - 1) = N'(6 - z)/2 - 1 floppy modes beyond the two
+  translations: the quartic band (the review prints its count as (z - 6)/2);
+* the rotational band holds N_c - 2N' + 1 = N'(z - 4)/2 + 1 modes and the translational band the
+  remaining 2N' - 2 (the large-N counts N(z - 4)/2 and 2N with their finite-size corrections).
+
+Band edges in a spectrum are found by a scale-free rule: consecutive frequencies differing by at
+least ``gap_ratio``.  omega_s, the rotational band's upper edge, is the (N_c - 2N' + 1)-th mode
+above the rigidity matrix's floppy count, so it is defined where the bands touch too; omega* is
+where the translational band's D(omega) falls to half its plateau (review Fig. 8 rule).
+Frequencies in (eps/(m d_small^2))^(1/2), rotations per unit l theta (``model.ellipses``).
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import xarray as xr
+
+from ..observables.contacts import contact_network
+from ..observables.modes import density_of_states, log_bins, omega_star, vibrational_modes
+from ..observables.rigidity import rigidity_count
+from . import windows
+from .checks import make_check
+from .fits import bootstrap, power_law
+
+RATTLER_RULE = "fewer than 3 contacts, removed iteratively (Schreck, Xu, O'Hern 2010)"
+PROTOCOL = "O'Hern's walk from phi = 0.80 with rotations (FIRE + Newton), band E/N in [1e-16, 2e-16]"
+
+
+class SpectrumCounts(NamedTuple):
+    """The counting and the spectrum of one ellipse backbone.
+
+    Args: n_prime N'; n_contacts N_c (backbone); n_floppy, the rigidity matrix's floppy modes;
+    n_below, quartic modes soft enough to be read as zero modes (not in omega); n_quartic, modes below the spectrum's largest gap (-1: no gap of gap_ratio); n_rotational,
+    modes between that gap and the next (-1: not resolved); omega (3N' - 2,) non-trivial
+    frequencies ascending; rotational_weight (3N' - 2,); omega_s, the rotational band's edge.
+    """
+
+    n_prime: int
+    n_contacts: int
+    n_floppy: int
+    n_below: int
+    n_quartic: int
+    n_rotational: int
+    omega: np.ndarray
+    rotational_weight: np.ndarray
+    omega_s: float
+
+    @property
+    def dz_disc(self) -> float:
+        """Delta Z = 2(N_c - 2N' + 1)/N' (module docstring)."""
+        return 2.0 * (self.n_contacts - 2 * self.n_prime + 1) / self.n_prime
+
+    @property
+    def rotational_expected(self) -> int:
+        """N_c - 2N' + 1, the rotational band's exact count."""
+        return self.n_contacts - 2 * self.n_prime + 1
+
+    @property
+    def translational_start(self) -> int:
+        """Index in ``omega`` of the translational band's lowest mode by the exact counts."""
+        return self.n_floppy - self.n_below + self.rotational_expected
+
+
+def spectrum_counts(p, gap_ratio: float) -> SpectrumCounts:
+    """Contacts, rigidity count and the complete spectrum of one ellipse packing, with its bands.
+
+    Args:
+        p: an :class:`~jamrepro.model.ellipses.EllipsePacking` at a minimum.
+        gap_ratio: a band edge is a ratio omega_{k+1}/omega_k >= gap_ratio (> 1).
+    Returns: :class:`SpectrumCounts`.  Quartic modes soft enough to fall below the zero-mode
+    threshold of :func:`~jamrepro.observables.modes.vibrational_modes` count as quartic.
+    """
+    if not gap_ratio > 1:
+        raise ValueError(f"gap_ratio must be > 1, got {gap_ratio!r}")
+    net = contact_network(p)
+    rc = rigidity_count(p, net)
+    m = vibrational_modes(p, net)
+    n_prime = p.n - net.n_rattlers
+    nc = net.n_backbone_contacts
+    below = m.n_zero - rc.n_trivial              # quartic modes read as zero modes
+    w, rot = m.omega, m.rotational_weight
+    ratio = w[1:] / w[:-1]
+    half = max(1, w.size // 2)                   # the quartic band lies in the lower half
+    k = int(np.argmax(ratio[:half]))
+    n_quartic = below + k + 1 if ratio[k] >= gap_ratio else -1
+    n_rot = -1
+    if n_quartic >= 0:
+        q = k + 1
+        up = np.flatnonzero(ratio[q:] >= gap_ratio)
+        if up.size and np.mean(rot[q:q + up[0] + 1]) > 0.5:
+            n_rot = int(up[0] + 1)
+    top = rc.n_floppy - below + (nc - 2 * n_prime + 1) - 1
+    omega_s = float(w[top]) if 0 <= top < w.size else float("nan")
+    return SpectrumCounts(n_prime, nc, rc.n_floppy, below, n_quartic, n_rot, w, rot, omega_s)
+
+
+def _regime(ds, n, packings, **extra) -> dict:
+    return {"system": "2D bidisperse 1:1.4 soft ellipses (harmonic, V = (eps/2)(1 - sqrt F)^2)", "dim": 2,
+            "alpha": float(ds.attrs["alpha"]), "N": int(n), "packings": int(packings), "protocol": PROTOCOL,
+            "rattlers": RATTLER_RULE, **extra}
+
+
+def _usable(ds) -> np.ndarray:
+    return np.flatnonzero((ds.converged.values == 1) & (ds.jammed.values == 1))
+
+
+def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
+    """phi_J and z_J against eps from the band packings (P -> 0) of each ellipse ensemble.
+
+    Args:
+        ens: aspect excess eps -> "phi_c" ellipse ensemble dataset (``io.ensemble``).
+        packings: eps -> its converged, jammed packings (EllipsePacking), in dataset order.
+        settings: the ``ellipse_z_phi`` config block (onset_min, onset_max, alternative_windows).
+        n_boot: bootstrap replicas over packings.
+    Returns: (dataset over aspect_excess: phi_j, z, z_all (rattlers included), dz_disc, their sems,
+        hypostatic (packings at or above 3N' - 1 contacts), in_onset_fit and the fitted onset_exponent,
+        peak_aspect, peak_phi_j; checks ellipse_zj_onset_exponent, ellipse_hypostatic_count,
+        ellipse_phi_j_peak_aspect, ellipse_phi_j_peak_height).
+    """
+    eps = np.array(sorted(ens), float)
+    phi, z, z_all, dz, n_hyper = [], [], [], [], []
+    n = None
+    for e in eps:
+        ds = ens[e]
+        n = int(ds.sizes["particle"])
+        keep = _usable(ds)
+        phi.append(ds.phi_c.values[keep])
+        z.append(ds.z.values[keep])
+        n_prime = n - ds.n_rattlers.values[keep]
+        nc = ds.n_contacts.values[keep]
+        dz.append(2.0 * (nc - 2 * n_prime + 1) / n_prime)
+        n_hyper.append(int(np.sum(nc >= 3 * n_prime - 1)) if e > 0 else 0)
+        z_all.append(np.array([2.0 * contact_network(p).contacts.size / n for p in packings[e]]))
+    mean = lambda a: np.array([np.mean(x) for x in a])                     # noqa: E731
+    sem = lambda a: np.array([np.std(x, ddof=1) / np.sqrt(x.size) if x.size > 1 else np.nan for x in a])  # noqa: E731
+
+    def onset_mask(w):
+        return (eps > w["onset_min"]) & (eps <= w["onset_max"]) & (eps > 0)
+
+    central = onset_mask(settings)
+    idx = np.flatnonzero(central)
+
+    def onset(samples, mask=central):
+        sel = np.flatnonzero(mask)
+        y = np.array([np.mean(samples[i]) for i in range(len(samples))])[sel]
+        if np.any(y <= 0) or sel.size < 2:
+            raise ValueError("Delta Z must be > 0 to fit a power law")
+        return power_law(eps[sel], y)[0]
+
+    beta, lo, hi, _ = bootstrap(dz, onset, n_boot)
+    alt = windows.evaluate(settings["alternative_windows"], onset_mask, np.where(eps > 0, eps, np.nan),
+                           lambda m: {"beta": onset(dz, m)}, central)
+
+    def peak(samples):
+        y = np.array([np.mean(s) for s in samples])
+        k = int(np.argmax(y))
+        if k in (0, y.size - 1):
+            raise ValueError("the maximum of phi_J lies at an end of the eps range")
+        c2, c1, c0 = np.polyfit(eps[k - 1:k + 2], y[k - 1:k + 2], 2)
+        if c2 >= 0:
+            raise ValueError("no maximum")
+        x = -c1 / (2 * c2)
+        return np.array([x, c0 - c1 ** 2 / (4 * c2)])
+
+    pk, pk_lo, pk_hi, _ = bootstrap(phi, peak, n_boot)
+    packs = min(x.size for x in phi)
+    reg = _regime(ens[eps[0]], n, packs, aspect_excess=eps.tolist())
+    disc = float(np.mean(phi[0])) if eps[0] == 0 else float("nan")
+    checks = [
+        make_check("ellipse_zj_onset_exponent", float(beta), float(lo), float(hi),
+                   dict(reg, fit_window=f"{settings['onset_min']:g} < eps <= {settings['onset_max']:g}",
+                        fitted_eps=eps[idx].tolist(), variable="Delta Z = 2(N_c - 2N' + 1)/N' of the band packings"),
+                   note="log-log least squares of the mean Delta Z per eps; bootstrap over packings within each eps",
+                   **windows.check_terms(alt, "beta", float(beta))),
+        make_check("ellipse_hypostatic_count", float(sum(n_hyper)), float(sum(n_hyper)), float(sum(n_hyper)),
+                   dict(reg, rule="N_c >= 3N' - 1 counted over every packing with eps > 0"),
+                   note="per eps: " + ", ".join(f"{e:g}: {h}" for e, h in zip(eps, n_hyper))),
+        make_check("ellipse_phi_j_peak_aspect", float(pk[0]), float(pk_lo[0]), float(pk_hi[0]),
+                   dict(reg, rule="vertex of the parabola through the largest mean phi_J and its neighbours in eps"),
+                   note=f"phi_J of the discs by the same code and protocol: {disc:.4f}"),
+        make_check("ellipse_phi_j_peak_height", float(pk[1]), float(pk_lo[1]), float(pk_hi[1]),
+                   dict(reg, rule="the parabola's maximum"),
+                   note=f"rise from the same code's disc phi_J ({disc:.4f}): {pk[1] - disc:.4f}; the published rise "
+                        f"from the large-N disc value 0.842 is 0.049-0.055"),
+    ]
+    data = xr.Dataset(
+        {"phi_j": ("aspect_excess", mean(phi), {"long_name": "phi_J (band phi minus its Delta phi estimate)", "units": "1"}),
+         "phi_j_sem": ("aspect_excess", sem(phi), {"units": "1"}),
+         "z": ("aspect_excess", mean(z), {"long_name": "z_J of non-rattlers (" + RATTLER_RULE + ")", "units": "1"}),
+         "z_sem": ("aspect_excess", sem(z), {"units": "1"}),
+         "z_all": ("aspect_excess", mean(z_all), {"long_name": "z_J with rattlers (2 N_c / N)", "units": "1"}),
+         "dz_disc": ("aspect_excess", mean(dz), {"long_name": "Delta Z = 2(N_c - 2N' + 1)/N'", "units": "1"}),
+         "dz_disc_sem": ("aspect_excess", sem(dz), {"units": "1"}),
+         "hypostatic_violations": ("aspect_excess", np.array(n_hyper), {"long_name": "packings with N_c >= 3N' - 1", "units": "1"}),
+         "packings": ("aspect_excess", np.array([x.size for x in phi]), {"units": "1"}),
+         "in_onset_fit": ("aspect_excess", central.astype(np.int8), {"units": "1"}),
+         "onset_exponent": ((), float(beta), {"long_name": "beta in Delta Z ~ eps^beta", "units": "1"}),
+         "onset_prefactor": ((), power_law(eps[idx], mean(dz)[idx])[1], {"units": "1"}),
+         "peak_aspect": ((), float(pk[0]), {"units": "1"}), "peak_phi_j": ((), float(pk[1]), {"units": "1"}),
+         "N": ((), n, {"units": "1"})},
+        coords={"aspect_excess": ("aspect_excess", eps, {"long_name": "a/b - 1", "units": "1"})})
+    return data, checks
+
+
+def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
+    """The three bands of the ellipse DOS at each (eps, pressure), their exact counts, omega_s and omega*.
+
+    Args:
+        ens: aspect excess eps -> "pressure" ellipse ensemble dataset.
+        packings: eps -> {pressure target: [(seed, EllipsePacking), ...]} of the converged, jammed ones.
+        settings: the ``ellipse_bands`` config block (pressure, gap_ratio, omega_range,
+            bins_per_decade, omega_s_pressure, omega_s_min, omega_s_max, alternative_windows).
+        n_boot: bootstrap replicas over packings.
+    Returns: (dataset over aspect_excess, pressure, omega: dos and its mean rotational_weight per
+        bin, omega_s, omega_star, z, dz_disc, counts of resolved and mismatched bands; checks
+        ellipse_quartic_count_mismatch, ellipse_rotational_count_mismatch, ellipse_omega_s_exponent,
+        ellipse_omega_s_pressure_slope, ellipse_omega_star_dz_slope).
+    """
+    eps = np.array(sorted(ens), float)
+    pressures = np.array(sorted(float(p) for p in settings["pressure"]))
+    edges = log_bins(*settings["omega_range"], int(settings["bins_per_decade"]))
+    ratio = float(settings["gap_ratio"])
+    E, P, B = eps.size, pressures.size, edges.size - 1
+    dos = np.full((E, P, B), np.nan)
+    rotw = np.full((E, P, B), np.nan)
+    shape = (E, P)
+    omega_s_samples = [[None] * P for _ in range(E)]
+    z, dz, w_star = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
+    q_res, q_bad, r_res, r_bad = (np.zeros(shape, int) for _ in range(4))
+    mismatches = []
+    n = None
+    for a, e in enumerate(eps):
+        ds = ens[e]
+        n = int(ds.sizes["particle"])
+        for b, pt in enumerate(pressures):
+            sel = packings[e].get(float(pt), [])
+            counts = [spectrum_counts(p, ratio) for _, p in sel]
+            if not counts:
+                continue
+            for (seed, _), c in zip(sel, counts):
+                if c.n_quartic >= 0:
+                    q_res[a, b] += 1
+                    if c.n_quartic != c.n_floppy:
+                        q_bad[a, b] += 1
+                        mismatches.append(("quartic", float(e), float(pt), seed, c.n_quartic, c.n_floppy))
+                if c.n_rotational >= 0:
+                    r_res[a, b] += 1
+                    if c.n_rotational != c.rotational_expected:
+                        r_bad[a, b] += 1
+                        mismatches.append(("rotational", float(e), float(pt), seed, c.n_rotational,
+                                           c.rotational_expected))
+            allw = np.concatenate([c.omega for c in counts])
+            allr = np.concatenate([c.rotational_weight for c in counts])
+            dos[a, b] = density_of_states([c.omega for c in counts], edges)
+            hit = np.digitize(allw, edges) - 1
+            for j in range(B):
+                m = hit == j
+                rotw[a, b, j] = allr[m].mean() if m.any() else np.nan
+            trans = [c.omega[c.translational_start:] for c in counts]
+            w_star[a, b] = omega_star(edges, density_of_states(trans, edges))
+            omega_s_samples[a][b] = np.array([c.omega_s for c in counts])
+            z[a, b] = np.mean([2.0 * c.n_contacts / c.n_prime for c in counts])
+            dz[a, b] = np.mean([c.dz_disc for c in counts])
+    packs = int(min(len(s) for row in omega_s_samples for s in row if s is not None))
+    reg = _regime(ens[eps[0]], n, packs, aspect_excess=eps.tolist(), pressure=pressures.tolist(), gap_ratio=ratio)
+    checks = [
+        make_check("ellipse_quartic_count_mismatch", float(q_bad.sum()), float(q_bad.sum()), float(q_bad.sum()),
+                   dict(reg, resolved=int(q_res.sum()), of=int(sum(len(s) for row in omega_s_samples for s in row
+                                                                   if s is not None))),
+                   note="mismatches (band, eps, p, seed, spectrum, count): " + repr([m for m in mismatches
+                                                                                     if m[0] == "quartic"])),
+        make_check("ellipse_rotational_count_mismatch", float(r_bad.sum()), float(r_bad.sum()), float(r_bad.sum()),
+                   dict(reg, resolved=int(r_res.sum()), resolved_by_eps={f"{e:g}": int(r_res[a].sum())
+                                                                         for a, e in enumerate(eps)}),
+                   note="mismatches: " + repr([m for m in mismatches if m[0] == "rotational"])),
+    ]
+    # omega_s ~ eps^s at the fit pressure, bootstrap over packings within each eps
+    b0 = int(np.argmin(np.abs(np.log(pressures / float(settings["omega_s_pressure"])))))
+
+    def s_mask(w):
+        return (eps > w["omega_s_min"]) & (eps <= w["omega_s_max"])
+
+    central = s_mask(settings)
+    samples = [omega_s_samples[a][b0] for a in range(E)]
+
+    def s_fit(smp, mask=central):
+        sel = np.flatnonzero(mask)
+        return power_law(eps[sel], np.array([np.mean(smp[i]) for i in sel]))[0]
+
+    s, s_lo, s_hi, _ = bootstrap(samples, s_fit, n_boot)
+    alt = windows.evaluate(settings["alternative_windows"], s_mask, eps, lambda m: {"s": s_fit(samples, m)}, central)
+    checks.append(make_check("ellipse_omega_s_exponent", float(s), float(s_lo), float(s_hi),
+                             dict(reg, fit_pressure=float(pressures[b0]),
+                                  fit_window=f"{settings['omega_s_min']:g} < eps <= {settings['omega_s_max']:g}"),
+                             note="omega_s: the (N_c - 2N' + 1)-th mode above the floppy count",
+                             **windows.check_terms(alt, "s", float(s))))
+    # pressure dependence of omega_s, each eps of the window, pooled slope
+    ws = np.array([[np.mean(omega_s_samples[a][b]) for b in range(P)] for a in range(E)])
+    slopes = [power_law(pressures, ws[a])[0] for a in np.flatnonzero(central)]
+    checks.append(make_check("ellipse_omega_s_pressure_slope", float(np.mean(slopes)), float(np.min(slopes)),
+                             float(np.max(slopes)), dict(reg, rule="d log omega_s / d log p over the pressures, "
+                                                                   "mean (range) over the eps of the omega_s window"),
+                             note="per eps: " + ", ".join(f"{e:g}: {v:.3f}" for e, v in zip(eps[central], slopes))))
+    # omega* against Delta Z over every (eps, p): bootstrap over the (eps, p) points (not packings: omega* pools them)
+    ok = np.isfinite(w_star) & (dz > 0)
+    x, y = dz[ok], w_star[ok]
+    slope, lo, hi, _ = bootstrap([np.column_stack([x, y])], lambda t: power_law(t[0][:, 0], t[0][:, 1])[0], n_boot)
+    checks.append(make_check("ellipse_omega_star_dz_slope", float(slope), float(lo), float(hi),
+                             dict(reg, points=int(ok.sum()), rule="omega*: half plateau of the translational band's "
+                                  "DOS (modes above the rotational band's exact count); bootstrap over (eps, p) points"),
+                             note=f"against 6 - z instead: slope {power_law(6.0 - z[ok], y)[0]:.3f}"))
+    centres = np.sqrt(edges[1:] * edges[:-1])
+    data = xr.Dataset(
+        {"dos": (("aspect_excess", "pressure", "omega"), dos, {"long_name": "D(omega) per mode", "units": "omega^-1"}),
+         "rotational_weight": (("aspect_excess", "pressure", "omega"), rotw,
+                               {"long_name": "mean rotational weight of the modes in the bin", "units": "1"}),
+         "omega_s": (("aspect_excess", "pressure"), ws, {"long_name": "rotational band's upper edge", "units": "omega"}),
+         "omega_star": (("aspect_excess", "pressure"), w_star, {"long_name": "translational band's omega*", "units": "omega"}),
+         "z": (("aspect_excess", "pressure"), z, {"long_name": "z of non-rattlers", "units": "1"}),
+         "dz_disc": (("aspect_excess", "pressure"), dz, {"long_name": "Delta Z = 2(N_c - 2N' + 1)/N'", "units": "1"}),
+         "quartic_resolved": (("aspect_excess", "pressure"), q_res, {"units": "1"}),
+         "quartic_mismatch": (("aspect_excess", "pressure"), q_bad, {"units": "1"}),
+         "rotational_resolved": (("aspect_excess", "pressure"), r_res, {"units": "1"}),
+         "rotational_mismatch": (("aspect_excess", "pressure"), r_bad, {"units": "1"}),
+         "in_omega_s_fit": ("aspect_excess", central.astype(np.int8), {"units": "1"}),
+         "omega_s_exponent": ((), float(s), {"units": "1"}), "omega_star_dz_slope": ((), float(slope), {"units": "1"}),
+         "omega_edges": ("omega_edge", edges, {"units": "omega"}), "N": ((), n, {"units": "1"})},
+        coords={"aspect_excess": ("aspect_excess", eps, {"long_name": "a/b - 1", "units": "1"}),
+                "pressure": ("pressure", pressures, {"long_name": "target pressure", "units": "eps d_small^-2"}),
+                "omega": ("omega", centres, {"long_name": "frequency (bin centre)", "units": "(eps/(m d_small^2))^(1/2)"})})
+    return data, checks
