@@ -102,3 +102,17 @@ def test_workflow_chunks_of_the_ellipse_figures():
     bad = dict(cfg, ellipse_bands=dict(eb, aspect_excess=[0.02, 0.05, 0.15]))
     with pytest.raises(ValueError, match="subset"):
         plan.check_config(bad)
+
+
+def test_pressure_walk_converges_where_the_proportional_update_oscillated():
+    """A 2D N = 64 ellipse band packing (a/b = 1.05, seed 2 of the quick ensemble, stored) whose
+    phi_c moves when it is compressed: P ~ (Delta phi - 3.5e-3) near 1e-3, and the proportional
+    update Delta phi (P_target/P) oscillated with growing amplitude for 30 trials.  The secant
+    update inside the bracket reaches every pressure of the ladder."""
+    from jamrepro.model.box import Box
+    from jamrepro.model.ellipses import EllipsePacking
+    d = np.load(ROOT / "tests" / "data" / "ellipse_pressure_oscillation.npz")
+    p = EllipsePacking(d["positions"], d["theta"], d["minor"], float(d["aspect_excess"]), Box(d["lengths"]))
+    for target in (1e-5, 1e-4, 1e-3):
+        r = press_packing(p, float(d["phi_c"]), target, max_minimizations=15)
+        assert r.converged and r.jammed and abs(r.pressure / target - 1) < 1e-3

@@ -13,7 +13,8 @@ import pytest
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost"]
+FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost",
+           "ellipse_z_phi", "ellipse_bands"]
 
 # Checks that deviate from the published value at quick scale for a physical reason, with the
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.
@@ -162,15 +163,17 @@ FITTED = {"phic_width": ("phic_width_omega", "phi_star_2d", "phi_star_3d"),
                       "dz_collapse_fit_exponent", "dz_collapse_pressure_exponent_a2"),
           "gr_divergence": ("gr_exponent_silbert", "gr_exponent_mean_field"),
           "dos": ("dos_omega_star_slope",),
-          "moduli": ("moduli_G_exponent_a2", "moduli_G_exponent_a2.5", "moduli_GK_dz_slope_a2",
-                     "moduli_GK_dz_slope_a2.5", "moduli_relaxed_G_pressure_exponent_a2",
+          "moduli": ("moduli_G_exponent_a1.5", "moduli_G_exponent_a2", "moduli_G_exponent_a2.5",
+                     "moduli_GK_dz_slope_a1.5", "moduli_GK_dz_slope_a2", "moduli_GK_dz_slope_a2.5", "moduli_relaxed_G_pressure_exponent_a2",
                      "moduli_relaxed_G_pressure_exponent_a2.5", "moduli_relaxed_GK_dz_slope_a2",
                      "moduli_relaxed_GK_dz_slope_a2.5", "moduli_relaxed_G_collapse_exponent_a2"),
           "p_alpha": ("p_alpha_width_slope", "u_par_shear_exponent", "u_perp_shear_exponent",
                       "u_perp_compression_shear_difference", "p_alpha_relaxed_width_slope",
-                      "u_par_shear_relaxed_dz_exponent", "u_perp_shear_relaxed_dz_exponent")}
+                      "u_par_shear_relaxed_dz_exponent", "u_perp_shear_relaxed_dz_exponent"),
+          "ellipse_z_phi": ("ellipse_zj_onset_exponent",),
+          "ellipse_bands": ("ellipse_omega_s_exponent",)}
 WINDOW_FIELDS = {"reason", "points", "used", "same_as_central", "min_dphi_n2", "max_dphi", "fit_min_dphi_n2",
-                 "h_min", "h_max", "n_min", "n_max", "min_dz_n", "max_pressure", "min_pn2"}
+                 "h_min", "h_max", "n_min", "n_max", "min_dz_n", "max_pressure", "min_pn2", "onset_min", "onset_max", "omega_s_min", "omega_s_max"}
 
 
 @pytest.mark.parametrize("fig", sorted(FITTED))

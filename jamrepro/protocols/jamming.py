@@ -461,25 +461,42 @@ def press_packing(packing, phi_c: float, pressure: float, rtol: float = 1e-3, ma
 
 def _pressure_walk(packing, phi_c, band_excess, band_pressure, pressure, rtol, max_minimizations, minimize_kw):
     """The iteration of :func:`at_pressure` from a band packing with excess ``band_excess`` at
-    pressure ``band_pressure``."""
+    pressure ``band_pressure``.
+
+    y = P^(1/(alpha-1)) is linear in phi near jamming, but with an offset when the packing
+    rearranges on compression (its phi_c moves), so after the first jammed trial the next Delta phi
+    is the secant of y through the last two jammed trials, kept inside the bracket of Delta phi
+    below and above the target (bisected when it leaves it): a proportional update
+    Delta phi (P_target/P)^(1/(alpha-1)) oscillates with growing amplitude there (a 2D ellipse
+    packing, a/b = 1.05, never reached P = 1e-3 in 30 trials).
+    """
     if not (np.isfinite(pressure) and pressure > 0):
         raise ValueError(f"pressure must be > 0, got {pressure!r}")
     if not (0 < rtol < 1):
         raise ValueError(f"rtol must lie in (0, 1), got {rtol!r}")
     alpha = packing.alpha
-    dphi = max(band_excess, 1e-12) * (pressure / band_pressure) ** (1.0 / (alpha - 1.0))
-    start = packing
+    expo = 1.0 / (alpha - 1.0)
+    y_target = pressure ** expo
+    dphi = max(band_excess, 1e-12) * (pressure / band_pressure) ** expo
+    start, lo, hi, last = packing, 0.0, np.inf, []
     for _ in range(max_minimizations):
         dphi = min(dphi, 0.3)
         res = minimize(start.scaled_to(phi_c + dphi), **minimize_kw)
         if res.jammed and abs(res.pressure / pressure - 1.0) < rtol:
             return res
         if res.jammed and res.pressure > 0:
-            dphi *= (pressure / res.pressure) ** (1.0 / (alpha - 1.0))
+            y = res.pressure ** expo
+            lo, hi = (dphi, hi) if res.pressure < pressure else (lo, min(hi, dphi))
+            last = (last + [(dphi, y)])[-2:]
+            (d0, y0), (d1, y1) = last[0], last[-1]
+            nxt = d1 + (y_target - y1) * (d1 - d0) / (y1 - y0) if len(last) == 2 and y1 != y0 \
+                else dphi * y_target / y
             start = res.packing
         else:
-            dphi *= 2.0
-            start = packing
+            lo, nxt, start, last = max(lo, dphi), 2.0 * dphi, packing, []
+        if not (lo < nxt < hi) and np.isfinite(hi):
+            nxt = 0.5 * (lo + hi)
+        dphi = nxt
     raise RuntimeError(f"at_pressure: pressure {pressure:g} not reached to rtol={rtol} "
                        f"in {max_minimizations} minimizations")
 
