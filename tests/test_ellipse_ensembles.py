@@ -63,21 +63,18 @@ def test_press_packing_is_at_pressure_from_the_stored_state():
 
 
 def test_band_counts_of_real_packings(phic):
-    """Quartic band = the rigidity matrix's floppy count N'(6 - z)/2 - 1, found below the largest
-    gap of the spectrum; where resolved, the rotational band holds N_c - 2N' + 1 modes; all three
-    bands together are the 3N' - 2 non-trivial modes."""
+    """At p = 1e-5 the quartic band (the rigidity matrix's floppy count N'(6 - z)/2 - 1) ends at a
+    gap of the spectrum; no band edge lies anywhere the exact counts do not put one; the three bands
+    together are the 3N' - 2 non-trivial modes, 2N' - 2 of them translational."""
     out = press_ensemble(phic, [1e-5])
     for k in range(out.sizes["packing"]):
         p = packing_from_dataset(out, k)
         c = spectrum_counts(p, 2.0)
         rc = rigidity_count(p)
         assert c.n_floppy == rc.n_floppy == 3 * c.n_prime - 2 - (c.n_contacts - 1)
-        assert c.n_quartic == c.n_floppy                     # p = 1e-5: the quartic gap is wide
+        assert c.edges and c.edges[0] == c.n_floppy and not c.misplaced_edges
         assert c.omega.size + c.n_below == 3 * c.n_prime - 2
-        trans = c.omega.size - c.translational_start
-        assert trans == 2 * c.n_prime - 2
-        if c.n_rotational >= 0:
-            assert c.n_rotational == c.rotational_expected
+        assert c.omega.size - c.translational_start == 2 * c.n_prime - 2
         assert np.isfinite(c.omega_s) and c.omega_s < c.omega[c.translational_start]
     with pytest.raises(ValueError, match="gap_ratio"):
         spectrum_counts(p, 1.0)

@@ -12,7 +12,10 @@ eps = a/b - 1 is the aspect excess.  Counting per backbone of N' ellipses (rattl
   remaining 2N' - 2 (the large-N counts N(z - 4)/2 and 2N with their finite-size corrections).
 
 Band edges in a spectrum are found by a scale-free rule: consecutive frequencies differing by at
-least ``gap_ratio``.  omega_s, the rotational band's upper edge, is the (N_c - 2N' + 1)-th mode
+least ``gap_ratio`` (in the spectrum's lower half).  The exact check: every edge lies at one of
+the two predicted counts, N'(6 - z)/2 - 1 (the quartic band's top) or that plus N_c - 2N' + 1
+(the rotational band's top); bands that touch simply show fewer edges (at small eps and higher
+pressure the quartic band, omega ~ p^(1/2), merges into the rotational band, omega ~ eps).  omega_s, the rotational band's upper edge, is the (N_c - 2N' + 1)-th mode
 above the rigidity matrix's floppy count, so it is defined where the bands touch too; omega* is
 where the translational band's D(omega) falls to half its plateau (review Fig. 8 rule).
 Frequencies in (eps/(m d_small^2))^(1/2), rotations per unit l theta (``model.ellipses``).
@@ -39,17 +42,17 @@ class SpectrumCounts(NamedTuple):
     """The counting and the spectrum of one ellipse backbone.
 
     Args: n_prime N'; n_contacts N_c (backbone); n_floppy, the rigidity matrix's floppy modes;
-    n_below, quartic modes soft enough to be read as zero modes (not in omega); n_quartic, modes below the spectrum's largest gap (-1: no gap of gap_ratio); n_rotational,
-    modes between that gap and the next (-1: not resolved); omega (3N' - 2,) non-trivial
-    frequencies ascending; rotational_weight (3N' - 2,); omega_s, the rotational band's edge.
+    n_below, quartic modes soft enough to be read as zero modes (not in omega); edges, the band
+    edges of the spectrum: for each ratio omega_{k+1}/omega_k >= gap_ratio in its lower half, the
+    number of non-trivial modes below it; omega (3N' - 2 - n_below,) non-trivial frequencies
+    ascending; rotational_weight, of each; omega_s, the rotational band's edge.
     """
 
     n_prime: int
     n_contacts: int
     n_floppy: int
     n_below: int
-    n_quartic: int
-    n_rotational: int
+    edges: tuple
     omega: np.ndarray
     rotational_weight: np.ndarray
     omega_s: float
@@ -69,15 +72,25 @@ class SpectrumCounts(NamedTuple):
         """Index in ``omega`` of the translational band's lowest mode by the exact counts."""
         return self.n_floppy - self.n_below + self.rotational_expected
 
+    @property
+    def predicted_edges(self) -> tuple:
+        """Mode counts below the quartic band's top and below the rotational band's top."""
+        return self.n_floppy, self.n_floppy + self.rotational_expected
+
+    @property
+    def misplaced_edges(self) -> tuple:
+        """Band edges of the spectrum at a count the exact counting does not predict."""
+        return tuple(e for e in self.edges if e not in self.predicted_edges)
+
 
 def spectrum_counts(p, gap_ratio: float) -> SpectrumCounts:
-    """Contacts, rigidity count and the complete spectrum of one ellipse packing, with its bands.
+    """Contacts, rigidity count and the complete spectrum of one ellipse packing, with its band edges.
 
     Args:
         p: an :class:`~jamrepro.model.ellipses.EllipsePacking` at a minimum.
         gap_ratio: a band edge is a ratio omega_{k+1}/omega_k >= gap_ratio (> 1).
     Returns: :class:`SpectrumCounts`.  Quartic modes soft enough to fall below the zero-mode
-    threshold of :func:`~jamrepro.observables.modes.vibrational_modes` count as quartic.
+    threshold of :func:`~jamrepro.observables.modes.vibrational_modes` count below every edge.
     """
     if not gap_ratio > 1:
         raise ValueError(f"gap_ratio must be > 1, got {gap_ratio!r}")
@@ -89,18 +102,11 @@ def spectrum_counts(p, gap_ratio: float) -> SpectrumCounts:
     below = m.n_zero - rc.n_trivial              # quartic modes read as zero modes
     w, rot = m.omega, m.rotational_weight
     ratio = w[1:] / w[:-1]
-    half = max(1, w.size // 2)                   # the quartic band lies in the lower half
-    k = int(np.argmax(ratio[:half]))
-    n_quartic = below + k + 1 if ratio[k] >= gap_ratio else -1
-    n_rot = -1
-    if n_quartic >= 0:
-        q = k + 1
-        up = np.flatnonzero(ratio[q:] >= gap_ratio)
-        if up.size and np.mean(rot[q:q + up[0] + 1]) > 0.5:
-            n_rot = int(up[0] + 1)
+    half = max(1, w.size // 2)                   # the quartic and rotational bands lie in the lower half
+    edges = tuple(int(below + k + 1) for k in np.flatnonzero(ratio[:half] >= gap_ratio))
     top = rc.n_floppy - below + (nc - 2 * n_prime + 1) - 1
     omega_s = float(w[top]) if 0 <= top < w.size else float("nan")
-    return SpectrumCounts(n_prime, nc, rc.n_floppy, below, n_quartic, n_rot, w, rot, omega_s)
+    return SpectrumCounts(n_prime, nc, rc.n_floppy, below, edges, w, rot, omega_s)
 
 
 def _regime(ds, n, packings, **extra) -> dict:
@@ -221,8 +227,8 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
             bins_per_decade, omega_s_pressure, omega_s_min, omega_s_max, alternative_windows).
         n_boot: bootstrap replicas over packings.
     Returns: (dataset over aspect_excess, pressure, omega: dos and its mean rotational_weight per
-        bin, omega_s, omega_star, z, dz_disc, counts of resolved and mismatched bands; checks
-        ellipse_quartic_count_mismatch, ellipse_rotational_count_mismatch, ellipse_omega_s_exponent,
+        bin, omega_s, omega_star, z, dz_disc, counts of resolved and misplaced band edges; checks
+        ellipse_band_edge_mismatch, ellipse_omega_s_exponent,
         ellipse_omega_s_pressure_slope, ellipse_omega_star_dz_slope).
     """
     eps = np.array(sorted(ens), float)
@@ -235,7 +241,7 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     shape = (E, P)
     omega_s_samples = [[None] * P for _ in range(E)]
     z, dz, w_star = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
-    q_res, q_bad, r_res, r_bad = (np.zeros(shape, int) for _ in range(4))
+    q_res, r_res, bad = (np.zeros(shape, int) for _ in range(3))
     mismatches = []
     n = None
     for a, e in enumerate(eps):
@@ -247,17 +253,11 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
             if not counts:
                 continue
             for (seed, _), c in zip(sel, counts):
-                if c.n_quartic >= 0:
-                    q_res[a, b] += 1
-                    if c.n_quartic != c.n_floppy:
-                        q_bad[a, b] += 1
-                        mismatches.append(("quartic", float(e), float(pt), seed, c.n_quartic, c.n_floppy))
-                if c.n_rotational >= 0:
-                    r_res[a, b] += 1
-                    if c.n_rotational != c.rotational_expected:
-                        r_bad[a, b] += 1
-                        mismatches.append(("rotational", float(e), float(pt), seed, c.n_rotational,
-                                           c.rotational_expected))
+                q_res[a, b] += c.predicted_edges[0] in c.edges
+                r_res[a, b] += c.predicted_edges[1] in c.edges
+                if c.misplaced_edges:
+                    bad[a, b] += 1
+                    mismatches.append((float(e), float(pt), seed, c.misplaced_edges, c.predicted_edges))
             allw = np.concatenate([c.omega for c in counts])
             allr = np.concatenate([c.rotational_weight for c in counts])
             dos[a, b] = density_of_states([c.omega for c in counts], edges)
@@ -272,17 +272,12 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
             dz[a, b] = np.mean([c.dz_disc for c in counts])
     packs = int(min(len(s) for row in omega_s_samples for s in row if s is not None))
     reg = _regime(ens[eps[0]], n, packs, aspect_excess=eps.tolist(), pressure=pressures.tolist(), gap_ratio=ratio)
-    checks = [
-        make_check("ellipse_quartic_count_mismatch", float(q_bad.sum()), float(q_bad.sum()), float(q_bad.sum()),
-                   dict(reg, resolved=int(q_res.sum()), of=int(sum(len(s) for row in omega_s_samples for s in row
-                                                                   if s is not None))),
-                   note="mismatches (band, eps, p, seed, spectrum, count): " + repr([m for m in mismatches
-                                                                                     if m[0] == "quartic"])),
-        make_check("ellipse_rotational_count_mismatch", float(r_bad.sum()), float(r_bad.sum()), float(r_bad.sum()),
-                   dict(reg, resolved=int(r_res.sum()), resolved_by_eps={f"{e:g}": int(r_res[a].sum())
-                                                                         for a, e in enumerate(eps)}),
-                   note="mismatches: " + repr([m for m in mismatches if m[0] == "rotational"])),
-    ]
+    total = int(sum(len(x) for row in omega_s_samples for x in row if x is not None))
+    checks = [make_check("ellipse_band_edge_mismatch", float(bad.sum()), float(bad.sum()), float(bad.sum()),
+                         dict(reg, packings_total=total, quartic_edge_resolved=int(q_res.sum()),
+                              rotational_edge_resolved=int(r_res.sum()),
+                              rotational_edge_resolved_by_eps={f"{e:g}": int(r_res[a].sum()) for a, e in enumerate(eps)}),
+                         note="misplaced (eps, p, seed, edges, predicted): " + repr(mismatches))]
     # omega_s ~ eps^s at the fit pressure, bootstrap over packings within each eps
     b0 = int(np.argmin(np.abs(np.log(pressures / float(settings["omega_s_pressure"])))))
 
@@ -327,10 +322,12 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
          "omega_star": (("aspect_excess", "pressure"), w_star, {"long_name": "translational band's omega*", "units": "omega"}),
          "z": (("aspect_excess", "pressure"), z, {"long_name": "z of non-rattlers", "units": "1"}),
          "dz_disc": (("aspect_excess", "pressure"), dz, {"long_name": "Delta Z = 2(N_c - 2N' + 1)/N'", "units": "1"}),
-         "quartic_resolved": (("aspect_excess", "pressure"), q_res, {"units": "1"}),
-         "quartic_mismatch": (("aspect_excess", "pressure"), q_bad, {"units": "1"}),
-         "rotational_resolved": (("aspect_excess", "pressure"), r_res, {"units": "1"}),
-         "rotational_mismatch": (("aspect_excess", "pressure"), r_bad, {"units": "1"}),
+         "quartic_edge_resolved": (("aspect_excess", "pressure"), q_res,
+                                   {"long_name": "packings with a band edge at N'(6 - z)/2 - 1 modes", "units": "1"}),
+         "rotational_edge_resolved": (("aspect_excess", "pressure"), r_res,
+                                      {"long_name": "packings with a band edge at N'(6 - z)/2 - 1 + N_c - 2N' + 1", "units": "1"}),
+         "misplaced_edges": (("aspect_excess", "pressure"), bad,
+                             {"long_name": "packings with a band edge at another count", "units": "1"}),
          "in_omega_s_fit": ("aspect_excess", central.astype(np.int8), {"units": "1"}),
          "omega_s_exponent": ((), float(s), {"units": "1"}), "omega_star_dz_slope": ((), float(slope), {"units": "1"}),
          "omega_edges": ("omega_edge", edges, {"units": "omega"}), "N": ((), n, {"units": "1"})},

@@ -301,16 +301,14 @@ TABLE["ellipse_phi_j_peak_height"] = Published(
     HOY_SUMMARY, 0.0032, "reported: the spread 0.891-0.8974 of the published maxima; at finite N phi_J lies lower "
     "(the discs' phi_J(N) - phi_J(inf) ~ N^(-1/2)), so the rise from the same code's disc value is reported with it",
     "V", "report")
-TABLE["ellipse_quartic_count_mismatch"] = Published(
-    "ellipse_quartic_count_mismatch", "packings whose spectrum has a quartic band (below its largest gap) of other "
-    "than N'(6 - z)/2 - 1 modes, the rigidity matrix's floppy count", 0.0, None, "2D soft ellipses, resolved spectra",
-    MAILMAN_2009 + " (quartic modes = missing contacts); review Sec. 5 (which misprints the count as (z - 6)/2)", 0.5,
-    "an exact count per packing: 3N' - 2 - (N_c - 1) floppy modes of a backbone with one self-stress", "V", "sanity")
-TABLE["ellipse_rotational_count_mismatch"] = Published(
-    "ellipse_rotational_count_mismatch", "packings whose rotational band (between the quartic gap and the next gap) "
-    "holds other than N'(z - 4)/2 + 1 = N_c - 2N' + 1 modes (the translational band then 2N' - 2)", 0.0, None,
-    "2D soft ellipses, spectra with both gaps", MAILMAN_2009 + "; " + ZERAVCIC_2009 + " (three bands)", 0.5,
-    "an exact count per packing where the band is resolved (a gap of gap_ratio at both edges)", "V-q", "sanity")
+TABLE["ellipse_band_edge_mismatch"] = Published(
+    "ellipse_band_edge_mismatch", "packings whose spectrum has a band edge (consecutive frequencies a factor gap_ratio "
+    "apart, lower half) at a mode count other than N'(6 - z)/2 - 1 (the quartic band's top: the rigidity matrix's "
+    "floppy modes) or that plus N_c - 2N' + 1 (the rotational band's top; the translational band is the other 2N' - 2)",
+    0.0, None, "2D soft ellipses", MAILMAN_2009 + " (quartic modes = missing contacts); " + ZERAVCIC_2009 +
+    " (three bands); review Sec. 5 (which misprints the quartic count as (z - 6)/2)", 0.5,
+    "an exact count per packing: 3N' - 2 - (N_c - 1) floppy modes of a backbone with one self-stress, N_c - 2N' + 1 "
+    "rotational modes above them", "V-q", "sanity")
 TABLE["ellipse_omega_s_exponent"] = Published(
     "ellipse_omega_s_exponent", "s in omega_s ~ eps^s, the rotational band's upper edge", 1.0, None,
     "soft ellipses / spheroids near the sphere point", ZERAVCIC_2009 + "; " + MAILMAN_2009, 0.1,

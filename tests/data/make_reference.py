@@ -1,7 +1,9 @@
 """Reference packings for the bit-identity test (tests/test_reference.py).
 
 Generated at commit fc54a13 (the last commit before the model-seam refactor) and again on
-2026-12-18 (new library builds, the Hernian continuation: tests/test_reference.py), with
+2026-12-18 (new library builds, the Hernian continuation: tests/test_reference.py), and the
+pressure entries of reference_extra.npz on 2026-12-20 (the secant pressure walk of
+``jamming._pressure_walk``: the at_pressure packing moved by 1.8e-6 in position, 5e-8 in P), with
 ``python tests/data/make_reference.py``; the test recomputes the same quantities with the
 current code and asserts equality to the last bit.  Not rerun by the tests.  The phi_c
 protocol of that commit is named explicitly (``"quench_decompress"``; O'Hern's walk from below
