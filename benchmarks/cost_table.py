@@ -42,6 +42,7 @@ def record(cfg, rule, job):
 
 
 _CHUNKS = {}
+WALKS = ("phic", "ellipse-phic")     # chunk kinds that are one phi_c walk per packing (no ladder)
 
 
 def chunks_by_job(cfg):
@@ -56,15 +57,18 @@ def all_chunks(cfgs):
     return [(cfg, c) for cfg in cfgs.values() for f in plan.FIGURES for c in plan.figure_chunks(cfg, f)]
 
 
-def ladder_len(cfg, kind, system, alpha, n):
-    """Points per packing of a chunk: its Delta phi ladder, or its pressure ladder (``prelax``)."""
+def ladder_len(cfg, kind, system, alpha, n, aspect_excess=None):
+    """Points per packing of a chunk: its Delta phi ladder, or its pressure ladder (``prelax``,
+    ``ellipse-pressure``; an ellipse chunk's aspect excess is ``aspect_excess``)."""
+    if kind == "ellipse-pressure":
+        return len(plan.ellipse_pressures(cfg, n, aspect_excess))
     if kind == "prelax":
         return len(plan.pressures(cfg, system, alpha, n))
     return len(cfg["dz_sqrt"]["delta_phi"]) if kind.startswith("dphi-tol") else len(plan.ladder(cfg, system, alpha, n))
 
 
 def chunk_model(cfgs):
-    """Per (kind, d, alpha): (log c, x, measured means) from every measured chunk record (each
+    """Per (kind, d, alpha, aspect_excess): (log c, x, measured means) from every measured chunk record (each
     scale's own records)."""
     pts = defaultdict(list)
     for cfg, c in all_chunks(cfgs):
@@ -72,13 +76,13 @@ def chunk_model(cfgs):
         if rec is None:
             continue
         per = rec[0] / c.packings
-        if c.kind != "phic":            # per packing and ladder point: the ladder the file was made with
+        if c.kind not in WALKS:         # per packing and ladder point: the ladder the file was made with
             made = ROOT / c.path
             if not made.exists():
                 continue
             with xr.open_dataset(made) as ds:
                 per /= len(json.loads(ds.attrs["parameters"])["values"])
-        pts[("dphi" if c.kind.startswith("dphi") else c.kind, c.dim, c.alpha)].append((c.n, per))
+        pts[("dphi" if c.kind.startswith("dphi") else c.kind, c.dim, c.alpha, c.aspect_excess)].append((c.n, per))
     model = {}
     for key, v in pts.items():
         ns, per = np.array(sorted(set(v))).T
@@ -109,10 +113,12 @@ def estimate(cfg, model, rule, job, quick_rec, rss_max):
     if rule.startswith("ensemble"):
         c = chunks_by_job(cfg)[job]
         base = "dphi" if c.kind.startswith("dphi") else c.kind
-        key = (base, c.dim, c.alpha)
-        if key not in model:
-            key = min((k for k in model if k[0] == base and k[1] == c.dim), key=lambda k: abs(k[2] - c.alpha))
-        per = per_packing(model[key], c.n) * (ladder_len(cfg, c.kind, c.system, c.alpha, c.n) if base != "phic" else 1)
+        key = (base, c.dim, c.alpha, c.aspect_excess)
+        if key not in model:        # the nearest measured alpha (spheres) or aspect excess (ellipses)
+            key = min((k for k in model if k[0] == base and k[1] == c.dim),
+                      key=lambda k: abs(k[2] - c.alpha) + abs((k[3] or 0) - (c.aspect_excess or 0)))
+        per = per_packing(model[key], c.n) * (1 if base in WALKS else
+                                              ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
         return per * c.packings, rss_max, False
     return quick_rec(rule, job)
 
@@ -150,8 +156,9 @@ def main():
     recs = [record(cfg, c.rule, c.job) for cfg, c in all_chunks(cfgs)]
     rss_max = max(r[1] for r in recs if r)
     print("chunk cost model, CPU s per packing (and per ladder point) = c N^x:")
-    for (kind, d, a), (lc, x, at) in sorted(model.items()):
-        print(f"  {kind:5s} {d}D alpha={a:g}: x = {x:.2f}; measured at N = {sorted(at)}")
+    for (kind, d, a, e), (lc, x, at) in sorted(model.items(), key=lambda kv: (kv[0][:3], kv[0][3] or 0)):
+        shape = "" if e is None else f" eps={e:g}"
+        print(f"  {kind:5s} {d}D alpha={a:g}{shape}: x = {x:.2f}; measured at N = {sorted(at)}")
     print()
     print("| figure | quick CPU s | quick peak MB | paper CPU s | of which measured | paper peak MB |")
     print("|---|---|---|---|---|---|")

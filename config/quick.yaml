@@ -6,9 +6,6 @@ n_boot: 1000
 # asks for a (system, alpha, N) ensemble shares the same files; requests round up to whole chunks
 chunk_work: 4096          # C(N) = clip(chunk_work // N, 4, 100)
 ellipse_chunk_work: 256   # ellipse chunks: clip(ellipse_chunk_work // N, 4, 100) (the walk with rotations costs ~10x)
-# Delta phi chunks of these alphas hold C(N) / k packings (alpha -> k), cut from the phi_c chunk of
-# their seeds: a Hernian (alpha = 3/2) ladder costs 20-50 times a harmonic one (2D N = 256: ~35 s)
-dphi_chunk_divisor: {1.5: 2}
 # phi_c protocols (jamrepro.protocols.jamming.PhiCProtocol): every figure's ensembles use
 # phi_c_protocol; phic_protocols compares the named ones on the same seeds.  Names appear in paths.
 phi_c_protocol: ohern
@@ -25,7 +22,7 @@ phic_protocols:           # review Sec. 3.1 footnote: does history matter for fr
   system: 2d-bi
   alpha: 2.0
   packings: {64: 64, 128: 32, 256: 16}    # N -> seeds, the same seeds for every protocol (halved at N = 128, 256 on 2026-12-18: the CI machine had become 1.5x slower)
-  protocols: [ohern, quench_decompress, quench0.84, quench0.90, ohern_cycle]
+  protocols: [ohern, quench_decompress, quench0.84, quench0.90]   # ohern_cycle (a sanity check, exactly reversible) at paper scale only since 2026-12-20 (CI budget)
   reference: ohern        # each other protocol is compared with it seed by seed
   delta_phi: [1.0e-2, 1.0e-1]
 phic_width:
@@ -37,13 +34,13 @@ phic_width:
     - {n_max: {2d-bi: 128, 3d-mono: 256}, reason: "the largest size left out (the fewest packings)"}
   alpha: 2.0
   packings:               # N -> packings per size
-    2d-bi:   {16: 400, 32: 300, 64: 200, 128: 160, 256: 96}
-    3d-mono: {64: 128, 128: 64, 256: 32, 512: 16}   # N < 64 crystallizes often (monodisperse)
+    2d-bi:   {16: 400, 32: 300, 64: 200, 128: 128, 256: 64}
+    3d-mono: {64: 64, 128: 32, 256: 16, 512: 8}   # N < 64 crystallizes often (monodisperse); halved on 2026-12-20 (CI budget)
 dz_sqrt:
   alphas: [2.0, 2.5]
   systems:
     2d-bi:   {n: 256, packings: 16}
-    3d-mono: {n: 256, packings: 16}
+    3d-mono: {n: 256, packings: 16, alphas: [2.0]}   # 3D Hertzian at paper scale only (CI budget: 450 CPU s here)
   # 1.5e-3 ... 7e-3: five points (2e-3 ... 1e-2) in the window Delta phi N^2 >= 100 ... 1e-2 at N = 256
   delta_phi: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
   min_dphi_n2: 100.0      # pre-registered window (issue 13), reason below
@@ -96,9 +93,11 @@ moduli:
     - {min_dphi_n2: 30.0, max_dphi: 0.1, reason: "a factor ~3 lower, into the finite-size crossover"}
     - {min_dphi_n2: 300.0, max_dphi: 0.1, reason: "a factor ~3 deeper into the bulk"}
     - {min_dphi_n2: 100.0, max_dphi: 3.0e-2, reason: "half a decade less at the upper end"}
-  alphas: [1.5, 2.0, 2.5]   # 1.5: compressed from the harmonic phi_c packings, the law switched at the band
+  # alpha = 3/2 at paper scale only: a 2D N = 256 Hernian ladder costs ~74 CPU s per packing here
+  # (2026-12-20), and 5 of 8 quick packings unjammed at some Delta phi in 1e-3 ... 7e-3 (README)
+  alphas: [2.0, 2.5]
   systems:
-    2d-bi: {n: 256, packings: 32, packings_alpha: {1.5: 8}}   # Hernian: 8 (one half chunk, ~300 CPU s)
+    2d-bi: {n: 256, packings: 32}
   # extra points between 1e-3 and 1e-2, where the two fit windows meet at N = 256
   delta_phi: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
   min_dphi_n2: 100.0

@@ -123,6 +123,7 @@ properties:
           properties:
             n: {type: integer, minimum: 2}
             packings: {type: integer, minimum: 4}
+            alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}   # this system's (default: the figure's)
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}, minItems: 4}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}

@@ -206,15 +206,19 @@ def test_continuation_stage_that_does_not_converge_hands_on_to_a_smaller_dreg():
 
 
 def test_hernian_chunks_are_cut_from_the_harmonic_phi_c_chunk_of_their_seeds():
-    """Quick scale: dphi_chunk_divisor {1.5: 2} makes the alpha = 3/2 moduli ladders chunks of
-    C(N) / 2 seeds, each read from the alpha = 2 phi_c chunk holding its seeds; a divisor that does
-    not divide C(N) is refused."""
+    """The quick config with dphi_chunk_divisor {1.5: 2} and 8 Hernian moduli packings (the
+    quick scale's own settings before 2026-12-20): the alpha = 3/2 ladders come in chunks of C(N) / 2
+    seeds, each read from the alpha = 2 phi_c chunk holding its seeds; a divisor that does not
+    divide C(N) is refused."""
     from pathlib import Path
 
     import yaml
 
     from jamrepro.pipeline import plan
     cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "quick.yaml").read_text())
+    cfg["dphi_chunk_divisor"] = {1.5: 2}
+    cfg["moduli"]["systems"]["2d-bi"].update(packings=32, packings_alpha={1.5: 8})
+    plan.check_config(cfg)
     c = plan.chunk_size(cfg, 256)
     assert plan.chunk_size(cfg, 256, "dphi", 1.5) == c // 2 and plan.chunk_size(cfg, 256, "dphi", 2.0) == c
     refs = plan.chunk_refs(cfg, "dphi", "2d-bi", 1.5, 256, 2 * c)

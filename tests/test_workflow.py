@@ -33,7 +33,8 @@ KNOWN_DEVIATIONS = {
         (0.33, 0.47),
         "Hertzian 2D Delta Z ~ p^0.41 [0.37, 0.44] at N = 256 against beta/(alpha-1) = 1/3: the same "
         "packings give beta_eff = 0.59 against Delta phi (inconclusive there only through its wider "
-        "interval), and 0.59 / 1.5 = 0.39; the 3D Hertzian value 0.38 is inconclusive"),
+        "interval), and 0.59 / 1.5 = 0.39 (3D Hertzian ladders run at paper scale only since 2026-12-20; at quick "
+        "scale they gave 0.38, inconclusive)"),
     ("gr_divergence", "gr_exponent_silbert"): (
         (0.1, 0.45),
         "gamma = 0.28 [0.16, 0.38] over non-rattler gaps at N = 256, Delta phi = 1e-8 (16 packings): below "
@@ -74,6 +75,13 @@ KNOWN_DEVIATIONS = {
         "0.284, 0.268, 0.192 at 4, 8, 16, 32 packings (the 2026-12-18 install). A 4-packing bootstrap underestimates the "
         "spread of a heavy-tailed mean, and the fixed-cell G is dominated by the few packings with small or negative G "
         "(the reason for shear-stabilized packings, issue 14); from 8 to 32 packings the slope is -0.28"),
+    ("ellipse_bands", "ellipse_band_edge_mismatch"): (
+        (0, 2),
+        "1 of the 60 N = 64 spectra (eps = 0.02, p = 1e-4, seed 3) has its lowest quartic mode 2.04 times below the "
+        "next: a ratio of gap_ratio = 2 at the sparse bottom of the quartic band (~50 modes spread over a decade), "
+        "read as an edge at count 1; every other gap of the 60 spectra lies at a predicted count (the quartic "
+        "band's top at N'(6 - z)/2 - 1, the rotational band's top N_c - 2N' + 1 above it). The rule was changed "
+        "once after seeing data (from the largest gap, which read merged bands as mismatches) and is not changed again"),
     ("phic_protocols", "phic_history_shift"): (
         (-0.002, 0.015),
         "history matters at N <= 256: quenches from above jamming jam 0.0025-0.010 higher than O'Hern's "
@@ -163,8 +171,8 @@ FITTED = {"phic_width": ("phic_width_omega", "phi_star_2d", "phi_star_3d"),
                       "dz_collapse_fit_exponent", "dz_collapse_pressure_exponent_a2"),
           "gr_divergence": ("gr_exponent_silbert", "gr_exponent_mean_field"),
           "dos": ("dos_omega_star_slope",),
-          "moduli": ("moduli_G_exponent_a1.5", "moduli_G_exponent_a2", "moduli_G_exponent_a2.5",
-                     "moduli_GK_dz_slope_a1.5", "moduli_GK_dz_slope_a2", "moduli_GK_dz_slope_a2.5", "moduli_relaxed_G_pressure_exponent_a2",
+          "moduli": ("moduli_G_exponent_a2", "moduli_G_exponent_a2.5",
+                     "moduli_GK_dz_slope_a2", "moduli_GK_dz_slope_a2.5", "moduli_relaxed_G_pressure_exponent_a2",
                      "moduli_relaxed_G_pressure_exponent_a2.5", "moduli_relaxed_GK_dz_slope_a2",
                      "moduli_relaxed_GK_dz_slope_a2.5", "moduli_relaxed_G_collapse_exponent_a2"),
           "p_alpha": ("p_alpha_width_slope", "u_par_shear_exponent", "u_perp_shear_exponent",

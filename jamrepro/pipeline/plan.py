@@ -270,6 +270,13 @@ def merged(config: dict, kind: str, system: str, alpha, n, packings, protocol: s
                        ex)
 
 
+def dz_alphas(dz: dict, system: str) -> list[float]:
+    """The pair-law exponents of one system's ``dz_sqrt`` ladders: its own ``alphas`` where it
+    lists them, else the figure's.  Args: dz, the ``dz_sqrt`` config block; system, a key of its
+    ``systems``.  Returns: [alpha, ...]."""
+    return [float(a) for a in dz["systems"][system].get("alphas", dz["alphas"])]
+
+
 def ladder(config: dict, system: str, alpha: float, n: int, protocol: str | None = None) -> list[float]:
     """The Delta phi values some figure needs from the (system, alpha, N, protocol) ensemble, and no others.
 
@@ -290,7 +297,7 @@ def ladder(config: dict, system: str, alpha: float, n: int, protocol: str | None
     if protocol != config["phi_c_protocol"]:
         return sorted(need)        # every other figure reads the default protocol's ensembles
     dz, gr, dos, mod, pa = (config[k] for k in ("dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha"))
-    if alpha in dz["alphas"] and dz["systems"].get(system, {}).get("n") == n:
+    if system in dz["systems"] and alpha in dz_alphas(dz, system) and dz["systems"][system]["n"] == n:
         need |= set(dz["delta_phi"])
     col = dz["collapse"]
     if system == col["system"] and alpha == col["alpha"] and n in {int(k) for k in col["packings"]}:
@@ -386,7 +393,7 @@ def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
                        for n, k in by_n.items()},
         "phic_protocols": protocols,
         "dz_sqrt": {**{f"{s}|{a:g}": m("dphi", s, a, v["n"], v["packings"]) for s, v in dz["systems"].items()
-                       for a in dz["alphas"]},
+                       for a in dz_alphas(dz, s)},
                     **{f"collapse|{n}": m("dphi", dz["collapse"]["system"], dz["collapse"]["alpha"], n, k)
                        for n, k in dz["collapse"]["packings"].items()}},
         "gr_divergence": {s: m("dphi", s, 2.0, v["n"], v["packings"]) for s, v in gr["systems"].items()},
@@ -586,7 +593,7 @@ def check_config(config: dict) -> None:
     increasing("accuracy_cost.phic.n_max", ac["phic"]["n_max"])
     increasing("accuracy_cost.moduli.packings", ac["moduli"]["packings"])
     dz, mod = config["dz_sqrt"], config["moduli"]
-    if ac["dz"]["system"] not in dz["systems"] or ac["dz"]["alpha"] not in dz["alphas"] \
+    if ac["dz"]["system"] not in dz["systems"] or ac["dz"]["alpha"] not in dz_alphas(dz, ac["dz"]["system"]) \
             or ac["dz"]["n"] not in ac["dz"]["sizes"]:
         raise ValueError("config: accuracy_cost.dz must name a dz_sqrt system and alpha, and its n must be one of "
                          f"its sizes, got {ac['dz']['system']!r}, alpha={ac['dz']['alpha']}, n={ac['dz']['n']}")
