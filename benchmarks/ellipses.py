@@ -5,8 +5,11 @@ target, and its 3N x 3N dense diagonalization, beside the disc code on the same 
 
 * pair evaluation: the energy/force/torque kernel over a pair list of a random state at ``phi``
   (Perram–Wertheim solve per overlapping pair; pairs beyond their bounding circles are skipped),
-  ns per candidate pair and per overlapping pair, best of 20 calls; the disc kernel on the same
-  centres and minor axes for comparison;
+  ns per candidate pair and per overlapping pair, best of 20 calls at the same coordinates (each
+  pair's warm-started lambda* is then already exact: a lower bound), and the mean over 20 calls along
+  a walk of small random steps (1e-3 d_small, 1e-3 rad per call, as a FIRE trajectory moves, so
+  lambda* must be re-solved from the previous call's value); the disc kernel on the same centres and
+  minor axes for comparison;
 * one packing: a quench from uniformly random centres and orientations at ``phi`` (above the
   ellipses' phi_J ~ 0.88 at aspect 1.2) to relative residual 1e-12 or its float64 floor (FIRE with
   rotations, then the Newton polish on the complex-step Hessian); wall time and iterations, numba
@@ -60,6 +63,13 @@ def main(argv=None):
     g = np.empty_like(q)
     t_e = best_time(lambda: ELLIPSES.force_kernel(q, args, g))
     n_over = find_contacts(ELLIPSES, p, q, pi, pj).size
+    rng = np.random.default_rng(a.seed + 1)
+    walk = np.cumsum(1e-3 * rng.standard_normal((20, q.size)), axis=0) + q
+    ELLIPSES.force_kernel(q, args, g)
+    t = time.perf_counter()
+    for qk in walk:
+        ELLIPSES.force_kernel(qk, args, g)
+    t_walk = (time.perf_counter() - t) / len(walk)
     disc = Packing(p.positions, p.minor, p.box)
     nd = NeighborList(SPHERES.cutoff(disc), 0.3, SPHERES.reach(disc))
     di, dj = nd.build(disc.positions, disc.box.lengths, disc.box.tilt)
@@ -69,7 +79,9 @@ def main(argv=None):
     t_d = best_time(lambda: SPHERES.force_kernel(xd, dargs, gd))
     print(f"pair evaluation, N = {a.n}, aspect 1 + {a.aspect_excess}, phi = {a.phi}:")
     print(f"  ellipses: {t_e * 1e3:.3f} ms per call, {t_e / pi.size * 1e9:.0f} ns per candidate pair "
-          f"({pi.size}), {t_e / max(n_over, 1) * 1e9:.0f} ns per overlapping pair ({n_over})")
+          f"({pi.size}), {t_e / max(n_over, 1) * 1e9:.0f} ns per overlapping pair ({n_over}) at fixed coordinates; "
+          f"along a walk of small steps: {t_walk / pi.size * 1e9:.0f} ns per candidate pair, "
+          f"{t_walk / max(n_over, 1) * 1e9:.0f} ns per overlapping pair")
     print(f"  discs (radius b, same centres): {t_d * 1e3:.3f} ms per call, {t_d / di.size * 1e9:.0f} ns per "
           f"candidate pair ({di.size}); ellipses / discs per call: {t_e / t_d:.1f}x")
 

@@ -169,7 +169,7 @@ ellipse_z_phi:            # soft ellipses (issue 15, review Sec. 5, Fig. 20): ph
   system: 2d-bi           # size classes: minor semi-axes = the 2d-bi disc radii (0.5, 0.7), 50:50
   n: 256                  # paper: the O'Hern walk with rotations costs ~40 s per packing at N = 256 (eps = 0.2)
   packings: 32
-  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.7, 1.0]
+  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5]
   onset_min: 0.0          # z_J - z_iso^disc(N') ~ eps^beta over onset_min < eps <= onset_max
   onset_max: 0.1
   window_reason: "eps <= 0.1: the square-root onset is the leading term of an expansion about the disc point (Mailman 2009; Schreck, Xu, O'Hern 2010 find it for a/b - 1 << 1; z_J reaches its plateau 5.5-5.8 by eps ~ 0.5); Delta Z over the disc count 2(2N'-1)/N' of the same N' so that eps -> 0 gives 0 at finite N. The phi_J maximum: a parabola through the largest mean phi_J and its two neighbours in eps. Disclosed: three single packings (eps = 0.02, 0.1, 0.5, N = 64 and 128) had been looked at to time the walk before this was written"

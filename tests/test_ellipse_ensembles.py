@@ -63,18 +63,21 @@ def test_press_packing_is_at_pressure_from_the_stored_state():
 
 
 def test_band_counts_of_real_packings(phic):
-    """At p = 1e-5 the quartic band (the rigidity matrix's floppy count N'(6 - z)/2 - 1) ends at a
-    gap of the spectrum; no band edge lies anywhere the exact counts do not put one; the three bands
-    together are the 3N' - 2 non-trivial modes, 2N' - 2 of them translational."""
+    """At p = 1e-5 the backbone has one self-stress, so its floppy count is N'(6 - z)/2 - 1; the
+    quartic band ends at a gap of the spectrum exactly there; no band edge lies anywhere the exact
+    counts do not put one; and the bands the counts delimit are what their names say: the
+    rotational band's modes are mostly rotations, the translational band's mostly translations."""
     out = press_ensemble(phic, [1e-5])
     for k in range(out.sizes["packing"]):
         p = packing_from_dataset(out, k)
         c = spectrum_counts(p, 2.0)
         rc = rigidity_count(p)
-        assert c.n_floppy == rc.n_floppy == 3 * c.n_prime - 2 - (c.n_contacts - 1)
+        assert rc.n_self_stress == 1 and rc.gap > 1e8
+        assert c.n_floppy == 3 * c.n_prime - 2 - (c.n_contacts - 1)
         assert c.edges and c.edges[0] == c.n_floppy and not c.misplaced_edges
-        assert c.omega.size + c.n_below == 3 * c.n_prime - 2
-        assert c.omega.size - c.translational_start == 2 * c.n_prime - 2
+        q = c.n_floppy - c.n_below
+        rot = c.rotational_weight
+        assert np.mean(rot[q:c.translational_start]) > 0.5 > np.mean(rot[c.translational_start:])
         assert np.isfinite(c.omega_s) and c.omega_s < c.omega[c.translational_start]
     with pytest.raises(ValueError, match="gap_ratio"):
         spectrum_counts(p, 1.0)

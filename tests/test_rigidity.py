@@ -37,14 +37,14 @@ def test_square_lattice_in_closed_form():
 
 
 def test_jammed_discs_have_no_floppy_mode():
-    """A jammed disc packing: only the two translations are zero modes, N_s = N_c - (2N' - 2), and
-    the contact forces are a state of self-stress (force balance, R^T t = 0)."""
+    """A jammed disc packing: only the two translations are zero modes (so N_s = N_c - (2N' - 2) by
+    rank-nullity), the rank is read across a clear gap, and the contact forces are a state of
+    self-stress (force balance, R^T t = 0)."""
     p = minimize(random_packing(64, 2, 0.86, 3), tol=1e-12).packing
     net = contact_network(p)
     rc = rigidity_count(p, net)
     n_prime = p.n - net.n_rattlers
-    assert rc.n_floppy == 0 and rc.n_trivial == 2
-    assert rc.n_self_stress == net.n_backbone_contacts - (2 * n_prime - 2)
+    assert rc.n_floppy == 0 and rc.n_trivial == 2 and rc.n_dof == 2 * n_prime
     assert rc.gap > 1e8
     t = _tensions(p, net)
     R = rigidity_matrix(p, net)
@@ -70,7 +70,7 @@ def test_hypostatic_ellipses_count(ellipses_near_jamming):
     n_prime = p.n - net.n_rattlers
     assert net.z < 6.0
     assert rc.n_self_stress == 1 and rc.gap > 1e8    # so n_floppy = 3N' - 2 - N_c + 1 = N'(6 - z)/2 - 1
-    assert rc.n_floppy == 3 * n_prime - 2 - net.n_backbone_contacts + 1
+    assert rc.n_dof == 3 * n_prime and rc.n_contacts == net.n_backbone_contacts
     t = _tensions(p, net)
     assert np.linalg.norm(rigidity_matrix(p, net).T @ t) < 1e-10 * np.linalg.norm(t)
     w = np.linalg.eigvalsh(dynamical_matrix(p, net).toarray())

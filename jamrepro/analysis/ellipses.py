@@ -2,20 +2,23 @@
 Figs. 20, 22, 23; Mailman et al. PRL 102, 255501 (2009); Zeravcic et al. EPL 87, 26001 (2009)).
 
 eps = a/b - 1 is the aspect excess.  Counting per backbone of N' ellipses (rattlers: fewer than
-3 contacts, removed iteratively) with N_c contacts and one self-stress (the contact forces):
+3 contacts, removed iteratively) with N_c contacts, the rigidity matrix R of rank r and
+N_s = N_c - r self-stresses (N_s = 1, the contact forces, in a generic packing; the counts below
+use r, so they stay exact when N_s > 1):
 
 * the disc isostatic count 2N' - 1 sets Delta Z = z - z_iso^disc(N') = 2(N_c - 2N' + 1)/N', which
   vanishes at eps -> 0 at every N (z_J - 4 of the large-N literature);
-* the rigidity matrix has 3N' - 2 - (N_c - 1) = N'(6 - z)/2 - 1 floppy modes beyond the two
-  translations: the quartic band (the review prints its count as (z - 6)/2);
-* the rotational band holds N_c - 2N' + 1 = N'(z - 4)/2 + 1 modes and the translational band the
-  remaining 2N' - 2 (the large-N counts N(z - 4)/2 and 2N with their finite-size corrections).
+* the rigidity matrix has 3N' - 2 - r floppy modes beyond the two translations (N'(6 - z)/2 - 1
+  for N_s = 1): the quartic band (the review prints its count as (z - 6)/2);
+* the rotational band holds r - 2N' + 2 modes (N_c - 2N' + 1 = N'(z - 4)/2 + 1 for N_s = 1) and the
+  translational band the remaining 2N' - 2 (the large-N counts N(z - 4)/2 and 2N with their
+  finite-size corrections).
 
 Band edges in a spectrum are found by a scale-free rule: consecutive frequencies differing by at
 least ``gap_ratio`` (in the spectrum's lower half).  The exact check: every edge lies at one of
-the two predicted counts, N'(6 - z)/2 - 1 (the quartic band's top) or that plus N_c - 2N' + 1
+the two predicted counts, 3N' - 2 - r (the quartic band's top) or that plus r - 2N' + 2
 (the rotational band's top); bands that touch simply show fewer edges (at small eps and higher
-pressure the quartic band, omega ~ p^(1/2), merges into the rotational band, omega ~ eps).  omega_s, the rotational band's upper edge, is the (N_c - 2N' + 1)-th mode
+pressure the quartic band, omega ~ p^(1/2), merges into the rotational band, omega ~ eps).  omega_s, the rotational band's upper edge, is the (r - 2N' + 2)-th mode
 above the rigidity matrix's floppy count, so it is defined where the bands touch too; omega* is
 where the translational band's D(omega) falls to half its plateau (review Fig. 8 rule).
 Frequencies in (eps/(m d_small^2))^(1/2), rotations per unit l theta (``model.ellipses``).
@@ -33,6 +36,7 @@ from ..observables.rigidity import rigidity_count
 from . import windows
 from .checks import make_check
 from .fits import bootstrap, power_law
+from .tables import usable
 
 RATTLER_RULE = "fewer than 3 contacts, removed iteratively (Schreck, Xu, O'Hern 2010)"
 PROTOCOL = "O'Hern's walk from phi = 0.80 with rotations (FIRE + Newton), band E/N in [1e-16, 2e-16]"
@@ -41,7 +45,8 @@ PROTOCOL = "O'Hern's walk from phi = 0.80 with rotations (FIRE + Newton), band E
 class SpectrumCounts(NamedTuple):
     """The counting and the spectrum of one ellipse backbone.
 
-    Args: n_prime N'; n_contacts N_c (backbone); n_floppy, the rigidity matrix's floppy modes;
+    Args: n_prime N'; n_contacts N_c (backbone); rank, of the rigidity matrix; n_floppy, its floppy
+    modes 3N' - 2 - rank;
     n_below, quartic modes soft enough to be read as zero modes (not in omega); edges, the band
     edges of the spectrum: for each ratio omega_{k+1}/omega_k >= gap_ratio in its lower half, the
     number of non-trivial modes below it; omega (3N' - 2 - n_below,) non-trivial frequencies
@@ -50,6 +55,7 @@ class SpectrumCounts(NamedTuple):
 
     n_prime: int
     n_contacts: int
+    rank: int
     n_floppy: int
     n_below: int
     edges: tuple
@@ -63,9 +69,14 @@ class SpectrumCounts(NamedTuple):
         return 2.0 * (self.n_contacts - 2 * self.n_prime + 1) / self.n_prime
 
     @property
+    def n_self_stress(self) -> int:
+        """N_s = N_c - rank (1 in a generic packing)."""
+        return self.n_contacts - self.rank
+
+    @property
     def rotational_expected(self) -> int:
-        """N_c - 2N' + 1, the rotational band's exact count."""
-        return self.n_contacts - 2 * self.n_prime + 1
+        """rank - 2N' + 2, the rotational band's exact count (N_c - 2N' + 1 when N_s = 1)."""
+        return self.rank - 2 * self.n_prime + 2
 
     @property
     def translational_start(self) -> int:
@@ -104,19 +115,16 @@ def spectrum_counts(p, gap_ratio: float) -> SpectrumCounts:
     ratio = w[1:] / w[:-1]
     half = max(1, w.size // 2)                   # the quartic and rotational bands lie in the lower half
     edges = tuple(int(below + k + 1) for k in np.flatnonzero(ratio[:half] >= gap_ratio))
-    top = rc.n_floppy - below + (nc - 2 * n_prime + 1) - 1
+    top = rc.n_floppy - below + (rc.rank - 2 * n_prime + 2) - 1
     omega_s = float(w[top]) if 0 <= top < w.size else float("nan")
-    return SpectrumCounts(n_prime, nc, rc.n_floppy, below, edges, w, rot, omega_s)
+    return SpectrumCounts(n_prime, nc, rc.rank, rc.n_floppy, below, edges, w, rot, omega_s)
 
 
 def _regime(ds, n, packings, **extra) -> dict:
     return {"system": "2D bidisperse 1:1.4 soft ellipses (harmonic, V = (eps/2)(1 - sqrt F)^2)", "dim": 2,
             "alpha": float(ds.attrs["alpha"]), "N": int(n), "packings": int(packings), "protocol": PROTOCOL,
-            "rattlers": RATTLER_RULE, **extra}
-
-
-def _usable(ds) -> np.ndarray:
-    return np.flatnonzero((ds.converged.values == 1) & (ds.jammed.values == 1))
+            "rattlers": RATTLER_RULE,
+            "selection": "converged, jammed, phi_c walk ended in the energy band", **extra}
 
 
 def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
@@ -124,7 +132,7 @@ def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
 
     Args:
         ens: aspect excess eps -> "phi_c" ellipse ensemble dataset (``io.ensemble``).
-        packings: eps -> its converged, jammed packings (EllipsePacking), in dataset order.
+        packings: eps -> its converged, jammed, in-band packings (EllipsePacking, ``tables.usable``), in dataset order.
         settings: the ``ellipse_z_phi`` config block (onset_min, onset_max, alternative_windows).
         n_boot: bootstrap replicas over packings.
     Returns: (dataset over aspect_excess: phi_j, z, z_all (rattlers included), dz_disc, their sems,
@@ -138,7 +146,7 @@ def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     for e in eps:
         ds = ens[e]
         n = int(ds.sizes["particle"])
-        keep = _usable(ds)
+        keep = np.flatnonzero(usable(ds, in_band=True))
         phi.append(ds.phi_c.values[keep])
         z.append(ds.z.values[keep])
         n_prime = n - ds.n_rattlers.values[keep]
@@ -200,18 +208,20 @@ def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     ]
     data = xr.Dataset(
         {"phi_j": ("aspect_excess", mean(phi), {"long_name": "phi_J (band phi minus its Delta phi estimate)", "units": "1"}),
-         "phi_j_sem": ("aspect_excess", sem(phi), {"units": "1"}),
+         "phi_j_sem": ("aspect_excess", sem(phi), {"long_name": "standard error of phi_J over packings", "units": "1"}),
          "z": ("aspect_excess", mean(z), {"long_name": "z_J of non-rattlers (" + RATTLER_RULE + ")", "units": "1"}),
-         "z_sem": ("aspect_excess", sem(z), {"units": "1"}),
+         "z_sem": ("aspect_excess", sem(z), {"long_name": "standard error of z_J over packings", "units": "1"}),
          "z_all": ("aspect_excess", mean(z_all), {"long_name": "z_J with rattlers (2 N_c / N)", "units": "1"}),
          "dz_disc": ("aspect_excess", mean(dz), {"long_name": "Delta Z = 2(N_c - 2N' + 1)/N'", "units": "1"}),
-         "dz_disc_sem": ("aspect_excess", sem(dz), {"units": "1"}),
+         "dz_disc_sem": ("aspect_excess", sem(dz), {"long_name": "standard error of Delta Z over packings", "units": "1"}),
          "hypostatic_violations": ("aspect_excess", np.array(n_hyper), {"long_name": "packings with N_c >= 3N' - 1", "units": "1"}),
          "packings": ("aspect_excess", np.array([x.size for x in phi]), {"units": "1"}),
          "in_onset_fit": ("aspect_excess", central.astype(np.int8), {"units": "1"}),
          "onset_exponent": ((), float(beta), {"long_name": "beta in Delta Z ~ eps^beta", "units": "1"}),
-         "onset_prefactor": ((), power_law(eps[idx], mean(dz)[idx])[1], {"units": "1"}),
-         "peak_aspect": ((), float(pk[0]), {"units": "1"}), "peak_phi_j": ((), float(pk[1]), {"units": "1"}),
+         "onset_prefactor": ((), power_law(eps[idx], mean(dz)[idx])[1],
+                             {"long_name": "A in Delta Z = A eps^beta (the onset fit)", "units": "1"}),
+         "peak_aspect": ((), float(pk[0]), {"long_name": "eps at the maximum of phi_J", "units": "1"}),
+         "peak_phi_j": ((), float(pk[1]), {"long_name": "phi_J at its maximum over eps", "units": "1"}),
          "N": ((), n, {"units": "1"})},
         coords={"aspect_excess": ("aspect_excess", eps, {"long_name": "a/b - 1", "units": "1"})})
     return data, checks
@@ -222,7 +232,7 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
 
     Args:
         ens: aspect excess eps -> "pressure" ellipse ensemble dataset.
-        packings: eps -> {pressure target: [(seed, EllipsePacking), ...]} of the converged, jammed ones.
+        packings: eps -> {pressure target: [(seed, EllipsePacking), ...]} of the converged, jammed, in-band ones.
         settings: the ``ellipse_bands`` config block (pressure, gap_ratio, omega_range,
             bins_per_decade, omega_s_pressure, omega_s_min, omega_s_max, alternative_windows).
         n_boot: bootstrap replicas over packings.
@@ -242,7 +252,7 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     omega_s_samples = [[None] * P for _ in range(E)]
     z, dz, w_star = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
     q_res, r_res, bad = (np.zeros(shape, int) for _ in range(3))
-    mismatches = []
+    mismatches, multi_stress = [], 0
     n = None
     for a, e in enumerate(eps):
         ds = ens[e]
@@ -253,6 +263,7 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
             if not counts:
                 continue
             for (seed, _), c in zip(sel, counts):
+                multi_stress += c.n_self_stress != 1
                 q_res[a, b] += c.predicted_edges[0] in c.edges
                 r_res[a, b] += c.predicted_edges[1] in c.edges
                 if c.misplaced_edges:
@@ -274,7 +285,8 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     reg = _regime(ens[eps[0]], n, packs, aspect_excess=eps.tolist(), pressure=pressures.tolist(), gap_ratio=ratio)
     total = int(sum(len(x) for row in omega_s_samples for x in row if x is not None))
     checks = [make_check("ellipse_band_edge_mismatch", float(bad.sum()), float(bad.sum()), float(bad.sum()),
-                         dict(reg, packings_total=total, quartic_edge_resolved=int(q_res.sum()),
+                         dict(reg, packings_total=total, packings_with_more_than_one_self_stress=int(multi_stress),
+                              quartic_edge_resolved=int(q_res.sum()),
                               rotational_edge_resolved=int(r_res.sum()),
                               rotational_edge_resolved_by_eps={f"{e:g}": int(r_res[a].sum()) for a, e in enumerate(eps)}),
                          note="misplaced (eps, p, seed, edges, predicted): " + repr(mismatches))]
@@ -296,14 +308,23 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     checks.append(make_check("ellipse_omega_s_exponent", float(s), float(s_lo), float(s_hi),
                              dict(reg, fit_pressure=float(pressures[b0]),
                                   fit_window=f"{settings['omega_s_min']:g} < eps <= {settings['omega_s_max']:g}"),
-                             note="omega_s: the (N_c - 2N' + 1)-th mode above the floppy count",
+                             note="omega_s: the (rank - 2N' + 2)-th mode above the floppy count (N_c - 2N' + 1 for one self-stress)",
                              **windows.check_terms(alt, "s", float(s))))
-    # pressure dependence of omega_s, each eps of the window, pooled slope
+    # pressure dependence of omega_s: the mean over the eps of the window of d log omega_s / d log p,
+    # bootstrap over packings within each (eps, p)
     ws = np.array([[np.mean(omega_s_samples[a][b]) for b in range(P)] for a in range(E)])
+    cells = [(a, b) for a in np.flatnonzero(central) for b in range(P)]
+
+    def p_slope(smp):
+        y = {c: np.mean(v) for c, v in zip(cells, smp)}
+        return np.mean([power_law(pressures, np.array([y[(a, b)] for b in range(P)]))[0]
+                        for a in np.flatnonzero(central)])
+
     slopes = [power_law(pressures, ws[a])[0] for a in np.flatnonzero(central)]
-    checks.append(make_check("ellipse_omega_s_pressure_slope", float(np.mean(slopes)), float(np.min(slopes)),
-                             float(np.max(slopes)), dict(reg, rule="d log omega_s / d log p over the pressures, "
-                                                                   "mean (range) over the eps of the omega_s window"),
+    ps, ps_lo, ps_hi, _ = bootstrap([omega_s_samples[a][b] for a, b in cells], p_slope, n_boot)
+    checks.append(make_check("ellipse_omega_s_pressure_slope", float(ps), float(ps_lo), float(ps_hi),
+                             dict(reg, rule="d log omega_s / d log p over the pressures, mean over the eps of the "
+                                            "omega_s window; bootstrap over packings within each (eps, p)"),
                              note="per eps: " + ", ".join(f"{e:g}: {v:.3f}" for e, v in zip(eps[central], slopes))))
     # omega* against Delta Z over every (eps, p): bootstrap over the (eps, p) points (not packings: omega* pools them)
     ok = np.isfinite(w_star) & (dz > 0)
@@ -323,14 +344,15 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
          "z": (("aspect_excess", "pressure"), z, {"long_name": "z of non-rattlers", "units": "1"}),
          "dz_disc": (("aspect_excess", "pressure"), dz, {"long_name": "Delta Z = 2(N_c - 2N' + 1)/N'", "units": "1"}),
          "quartic_edge_resolved": (("aspect_excess", "pressure"), q_res,
-                                   {"long_name": "packings with a band edge at N'(6 - z)/2 - 1 modes", "units": "1"}),
+                                   {"long_name": "packings with a band edge at 3N' - 2 - rank modes", "units": "1"}),
          "rotational_edge_resolved": (("aspect_excess", "pressure"), r_res,
-                                      {"long_name": "packings with a band edge at N'(6 - z)/2 - 1 + N_c - 2N' + 1", "units": "1"}),
+                                      {"long_name": "packings with a band edge at N' modes (the quartic and rotational bands together)", "units": "1"}),
          "misplaced_edges": (("aspect_excess", "pressure"), bad,
                              {"long_name": "packings with a band edge at another count", "units": "1"}),
          "in_omega_s_fit": ("aspect_excess", central.astype(np.int8), {"units": "1"}),
-         "omega_s_exponent": ((), float(s), {"units": "1"}), "omega_star_dz_slope": ((), float(slope), {"units": "1"}),
-         "omega_edges": ("omega_edge", edges, {"units": "omega"}), "N": ((), n, {"units": "1"})},
+         "omega_s_exponent": ((), float(s), {"long_name": "s in omega_s ~ eps^s", "units": "1"}),
+         "omega_star_dz_slope": ((), float(slope), {"long_name": "slope of log omega* against log Delta Z", "units": "1"}),
+         "omega_edges": ("omega_edge", edges, {"long_name": "frequency bin edges of the DOS", "units": "omega"}), "N": ((), n, {"units": "1"})},
         coords={"aspect_excess": ("aspect_excess", eps, {"long_name": "a/b - 1", "units": "1"}),
                 "pressure": ("pressure", pressures, {"long_name": "target pressure", "units": "eps d_small^-2"}),
                 "omega": ("omega", centres, {"long_name": "frequency (bin centre)", "units": "(eps/(m d_small^2))^(1/2)"})})

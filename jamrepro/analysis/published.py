@@ -288,7 +288,8 @@ TABLE["ellipse_zj_onset_exponent"] = Published(
     "the issue's +-0.1: every study finds the square-root onset (V, summarized by Rocks & Hoy), none quotes an error",
     "V-q")
 TABLE["ellipse_hypostatic_count"] = Published(
-    "ellipse_hypostatic_count", "ellipse packings at or above the isostatic count 3N' - 2 + 1 contacts (z_J >= 6)", 0.0,
+    "ellipse_hypostatic_count", "ellipse packings at or above the isostatic count 3N' - 2 + 1 contacts "
+    "(z_J >= 6 - 2/N', the finite-N isostatic value)", 0.0,
     None, "2D soft ellipses, every eps > 0", "Donev, Connelly, Stillinger, Torquato PRE 75, 051304 (2007); "
     + MAILMAN_2009 + " (jammed ellipses are hypostatic)", 0.5,
     "an exact per-packing count: a stable frictionless ellipse packing near the sphere point has z < 6", "V", "sanity")
@@ -315,7 +316,10 @@ TABLE["ellipse_omega_s_exponent"] = Published(
     "the issue's +-0.1: omega_s ~ eps is the lever-arm argument (k_rot ~ k eps^2), quoted without an error", "M?")
 TABLE["ellipse_omega_s_pressure_slope"] = Published(
     "ellipse_omega_s_pressure_slope", "d log omega_s / d log p at fixed eps (insensitive to pressure)", 0.0, None,
-    "soft ellipses", ZERAVCIC_2009, 0.05, "reported: 'insensitive' is not a number", "M?", "report")
+    "soft ellipses", ZERAVCIC_2009, 0.05,
+    "'insensitive' is not a number: +-0.05 is a tenth of the quartic band's p^(1/2) (the band the rotational "
+    "one would follow if it moved with pressure). Judged since 2026-12-20; the allowance dates from when the "
+    "check was only reported (a slope of 0.007 had been seen then)", "M?")
 TABLE["ellipse_omega_star_dz_slope"] = Published(
     "ellipse_omega_star_dz_slope", "slope of log omega* of the translational band against log(z - z_iso^disc(N'))",
     1.0, None, "soft ellipses / spheroids", ZERAVCIC_2009 + " (omega* depends on z alone); "

@@ -15,10 +15,20 @@ def at_targets(ds, targets) -> np.ndarray:
     return np.any([np.isclose(t, v, rtol=1e-9, atol=0.0) for v in targets], axis=0)
 
 
-def usable(ds, targets=None) -> np.ndarray:
+def usable(ds, targets=None, in_band: bool = False) -> np.ndarray:
     """The one packing selector of every figure: mask (packing,) of the jammed, converged entries of
-    an ensemble dataset, at the requested Delta phi ``targets`` (all when None)."""
+    an ensemble dataset, at the requested Delta phi ``targets`` (all when None).
+
+    Args:
+        ds: an ensemble dataset (``io.ensemble``).
+        targets: Delta phi targets to keep, or None for every entry.
+        in_band: also require that the entry's phi_c walk ended in the energy band (``in_band``;
+            entries compressed or pressed from a band packing carry its flag).
+    Returns: (packing,) bool mask.
+    """
     ok = (ds.jammed.values == 1) & (ds.converged.values == 1)
+    if in_band:
+        ok &= ds.in_band.values == 1
     return ok if targets is None else ok & at_targets(ds, targets)
 
 

@@ -331,16 +331,17 @@ def packings_by_target(ds: xr.Dataset, targets) -> dict:
     return out
 
 
-def packings_by_pressure(ds: xr.Dataset, pressures) -> dict:
+def packings_by_pressure(ds: xr.Dataset, pressures, in_band: bool = False) -> dict:
     """{P0: [(seed, Packing), ...]} of the jammed, converged packings at each pressure target.
 
     Args:
         ds: a "pressure" or "pressure_relaxed" ensemble dataset.
         pressures: P0 targets (eps/d_small^d), matched to ``pressure_target`` with rtol 1e-9.
+        in_band: keep only packings pressed from a band packing whose walk ended in the band.
     Returns: {float(P0): [(seed, Packing), ...]}, in dataset order.
     """
     t = np.asarray(ds.pressure_target.values, dtype=float)
-    ok = usable(ds)
+    ok = usable(ds, in_band=in_band)
     out = {}
     for v in pressures:
         sel = np.flatnonzero(ok & np.isclose(t, v, rtol=1e-9, atol=0.0))

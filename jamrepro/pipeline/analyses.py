@@ -13,7 +13,7 @@ import xarray as xr
 from ..analysis import (accuracy_cost, dos, dz_sqrt, ellipses, gr, moduli, moduli_relaxed, p_alpha, phic_protocols,
                         phic_width)
 from ..analysis.published import published
-from ..analysis.tables import at_targets
+from ..analysis.tables import at_targets, usable
 from ..io.ensemble import packing_from_dataset, packings_by_pressure, packings_by_target
 from ..observables.pairs import bond_order_q6
 from . import plan
@@ -247,12 +247,6 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
     return data.assign_coords(ensemble=list(refs)), checks
 
 
-def _usable_packings(ds) -> list[tuple[int, object]]:
-    """(seed, packing) of every converged, jammed entry of an ensemble, in dataset order."""
-    keep = np.flatnonzero((ds.converged.values == 1) & (ds.jammed.values == 1))
-    return [(int(ds.seed.values[k]), packing_from_dataset(ds, int(k))) for k in keep]
-
-
 def ellipse_z_phi_data(refs, ens, settings, n_boot, context=None):
     """Figure ellipse_z_phi: the band packings of each eps, into ``ellipses.analyze_z_phi``.
 
@@ -262,7 +256,8 @@ def ellipse_z_phi_data(refs, ens, settings, n_boot, context=None):
     Returns: (dataset, checks) of :func:`jamrepro.analysis.ellipses.analyze_z_phi`.
     """
     by_eps = {refs[k].aspect_excess: ens[k] for k in refs}
-    packs = {e: [p for _, p in _usable_packings(ds)] for e, ds in by_eps.items()}
+    packs = {e: [packing_from_dataset(ds, int(k)) for k in np.flatnonzero(usable(ds, in_band=True))]
+             for e, ds in by_eps.items()}
     return ellipses.analyze_z_phi(by_eps, packs, settings, n_boot)
 
 
@@ -275,7 +270,7 @@ def ellipse_bands_data(refs, ens, settings, n_boot, context=None):
     Returns: (dataset, checks) of :func:`jamrepro.analysis.ellipses.analyze_bands`.
     """
     by_eps = {refs[k].aspect_excess: ens[k] for k in refs}
-    packs = {e: packings_by_pressure(ds, settings["pressure"]) for e, ds in by_eps.items()}
+    packs = {e: packings_by_pressure(ds, settings["pressure"], in_band=True) for e, ds in by_eps.items()}
     return ellipses.analyze_bands(by_eps, packs, settings, n_boot)
 
 
