@@ -34,7 +34,7 @@ phic_width:
     - {n_max: {2d-bi: 128, 3d-mono: 256}, reason: "the largest size left out (the fewest packings)"}
   alpha: 2.0
   packings:               # N -> packings per size
-    2d-bi:   {16: 400, 32: 300, 64: 200, 128: 128, 256: 64}
+    2d-bi:   {16: 100, 32: 300, 64: 200, 128: 128, 256: 64}   # N = 16 is below n_min (plotted, not fitted): 400 -> 100 on 2026-12-20 (CI budget)
     3d-mono: {64: 64, 128: 32, 256: 16, 512: 8}   # N < 64 crystallizes often (monodisperse); halved on 2026-12-20 (CI budget)
 dz_sqrt:
   alphas: [2.0, 2.5]
@@ -151,7 +151,7 @@ p_alpha:
       - {min_dz_n: 40.0, max_pressure: 1.0e-2, reason: "a factor 2 deeper into the bulk"}
       - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade less at the upper end"}
 accuracy_cost:            # knobs turned one at a time on the workflow's own ensembles
-  n_boot: 1000
+  n_boot: 400             # 1000 -> 400 on 2026-12-20 (CI budget: the job is the workflow's last, 69 s): a 95 % half-width to ~5 %
   dz:
     system: 2d-bi
     alpha: 2.0
@@ -174,7 +174,7 @@ ellipse_z_phi:            # soft ellipses (issue 15, review Sec. 5, Fig. 20): ph
   system: 2d-bi           # size classes: minor semi-axes = the 2d-bi disc radii (0.5, 0.7), 50:50
   n: 64                   # quick: the O'Hern walk with rotations costs 2-15 s per packing at N = 64 (soft rotations at small eps)
   packings: 4
-  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.7, 1.0]
+  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5]
   onset_min: 0.0          # z_J - z_iso^disc(N') ~ eps^beta over onset_min < eps <= onset_max
   onset_max: 0.1
   window_reason: "eps <= 0.1: the square-root onset is the leading term of an expansion about the disc point (Mailman 2009; Schreck, Xu, O'Hern 2010 find it for a/b - 1 << 1; z_J reaches its plateau 5.5-5.8 by eps ~ 0.5); Delta Z over the disc count 2(2N'-1)/N' of the same N' so that eps -> 0 gives 0 at finite N. The phi_J maximum: a parabola through the largest mean phi_J and its two neighbours in eps. Disclosed: three single packings (eps = 0.02, 0.1, 0.5, N = 64 and 128) had been looked at to time the walk before this was written"

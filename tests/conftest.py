@@ -1,7 +1,47 @@
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from jamrepro.protocols.jamming import find_phi_c, random_packing
+
+ROOT = Path(__file__).resolve().parents[1]
+#: the quick workflow, started as soon as the suite is collected (``pytest_collection_modifyitems``)
+WORKFLOW = {}
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Start ``snakemake --cores 2`` (the README's main command) in the background when the
+    workflow tests are selected, so that the other tests run beside it instead of before it (on
+    2 cores the workflow leaves a core idle at the ends of its DAG).  ``tests/test_workflow.py``
+    waits for it; nothing else runs Snakemake in the repository without ``-n``."""
+    if config.option.collectonly or not any(item.path.name == "test_workflow.py" for item in items):
+        return
+    out, err = tempfile.TemporaryFile("w+"), tempfile.TemporaryFile("w+")
+    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "2"], cwd=ROOT, stdout=out,
+                            stderr=err, text=True)
+    WORKFLOW.update(proc=proc, stdout=out, stderr=err)
+
+
+def pytest_unconfigure(config):
+    proc = WORKFLOW.get("proc")
+    if proc is not None and proc.poll() is None:       # the run was interrupted: stop the workflow too
+        proc.terminate()
+        proc.wait(60)
+
+
+def background_workflow(timeout: float) -> subprocess.CompletedProcess | None:
+    """The background workflow's result (waits for it up to ``timeout`` s); None if none was started."""
+    proc = WORKFLOW.get("proc")
+    if proc is None:
+        return None
+    rc = proc.wait(timeout)
+    WORKFLOW["stdout"].seek(0)
+    WORKFLOW["stderr"].seek(0)
+    return subprocess.CompletedProcess(proc.args, rc, WORKFLOW["stdout"].read(), WORKFLOW["stderr"].read())
 
 
 @pytest.fixture(scope="session")
