@@ -116,8 +116,10 @@ rule ensemble_dphi_tol:
 
 
 rule ensemble_prelax:
-    """The phi_c packings of one chunk brought to every pressure of the ladder in a relaxed cell (shear-stabilized)."""
-    input: f"{R}/ensembles/phic/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"   # alpha < 2: its own law-switched phi_c chunk (relax_ensemble keeps the stored law)
+    """The phi_c packings of one chunk's seeds (read from the phi_c chunk of the same alpha that
+    holds them: relax_ensemble keeps the stored law) brought to every pressure of the ladder in a
+    relaxed cell (shear-stabilized)."""
+    input: lambda w: plan.phic_chunk_path(config, w.proto, w.system, float(w.alpha), w.n, w.seed0, w.seed1, "prelax")
     output: f"{R}/ensembles/prelax/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params: pressure=lambda w: plan.pressures(config, w.system, float(w.alpha), int(w.n), w.proto), tol=config["tol"]
     threads: 1

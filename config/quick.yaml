@@ -6,6 +6,7 @@ n_boot: 1000
 # asks for a (system, alpha, N) ensemble shares the same files; requests round up to whole chunks
 chunk_work: 4096          # C(N) = clip(chunk_work // N, 4, 100)
 ellipse_chunk_work: 256   # ellipse chunks: clip(ellipse_chunk_work // N, 4, 100) (the walk with rotations costs ~10x)
+prelax_chunk_divisor: {64: 2, 128: 2}   # N -> k: relaxed-cell chunks of C(N) / k packings, cut from the phi_c chunk holding their seeds (the collapse's small sizes)
 # phi_c protocols (jamrepro.protocols.jamming.PhiCProtocol): every figure's ensembles use
 # phi_c_protocol; phic_protocols compares the named ones on the same seeds.  Names appear in paths.
 phi_c_protocol: ohern
@@ -21,7 +22,7 @@ systems:
 phic_protocols:           # review Sec. 3.1 footnote: does history matter for frictionless spheres?
   system: 2d-bi
   alpha: 2.0
-  packings: {64: 64, 128: 32, 256: 16}    # N -> seeds, the same seeds for every protocol (halved at N = 128, 256 on 2026-12-18: the CI machine had become 1.5x slower)
+  packings: {64: 64, 256: 16}    # N -> seeds, the same seeds for every protocol (halved at N = 128, 256 on 2026-12-18: the CI machine had become 1.5x slower; N = 128 at paper scale only since 2026-12-20)
   protocols: [ohern, quench_decompress, quench0.84, quench0.90]   # ohern_cycle (a sanity check, exactly reversible) at paper scale only since 2026-12-20 (CI budget)
   reference: ohern        # each other protocol is compared with it seed by seed
   delta_phi: [1.0e-2, 1.0e-1]
@@ -119,7 +120,7 @@ moduli:
       - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade less at the upper end"}
     collapse:
       alpha: 2.0
-      packings: {64: 64, 128: 32, 256: 16}   # whole chunks (C(N) = 4096 // N): every packing made is used
+      packings: {64: 32, 128: 16, 256: 16}   # whole relaxed-cell chunks (prelax_chunk_divisor); 64 and 32 at N = 64, 128 until 2026-12-20 (CI budget)
       min_pn2: 3.0
       window_reason: "p N^2 >= 3: about Delta phi N^2 >= 10 (p ~ 0.3 Delta phi for harmonic discs), where the fit of Delta Z with its first finite-size correction starts (dz_sqrt.collapse); the form N G = A N p^beta + B is the bulk law plus the leading correction, an expansion about large p N^2"
       alternative_windows:

@@ -14,6 +14,9 @@ properties:
   dphi_chunk_divisor:     # alpha -> k: Delta phi chunks of C(N) / k packings (plan.chunk_size)
     type: object
     additionalProperties: {type: integer, minimum: 1}
+  prelax_chunk_divisor:   # N -> k: relaxed-cell chunks of C(N) / k packings (plan.chunk_size)
+    type: object
+    additionalProperties: {type: integer, minimum: 1}
   systems:
     type: object
     propertyNames: {pattern: "^[a-z0-9]+-[a-z]+$"}      # the Snakefile's system wildcard

@@ -228,3 +228,36 @@ def test_a_relaxed_ensemble_stores_its_cell_and_reads_it_back_exactly():
         assert not p.box.is_orthorhombic                   # the cell did shear
         P0 = float(ds.pressure_target.values[k])
         assert np.abs(stress_tensor(p) - P0 * np.eye(2)).max() <= 1e-10 * P0
+
+
+def test_relaxed_chunks_cut_from_a_larger_phi_c_chunk_give_the_same_bits():
+    """prelax_chunk_divisor: a relaxed-cell chunk of C(N) / k seeds reads the phi_c chunk (of its own
+    alpha) that holds them, and relaxing a subset of seeds gives each seed the bits it gets in the
+    whole chunk; seeds outside the ensemble and divisors that do not divide C(N) are refused."""
+    from pathlib import Path
+
+    import yaml
+
+    from jamrepro.io.ensemble import make_ensemble, relax_ensemble
+    from jamrepro.pipeline import plan
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "quick.yaml").read_text())
+    cfg["prelax_chunk_divisor"] = {64: 2}
+    plan.check_config(cfg)
+    c = plan.chunk_size(cfg, 64)
+    assert plan.chunk_size(cfg, 64, "prelax", 2.5) == c // 2 and plan.chunk_size(cfg, 128, "prelax") == plan.chunk_size(cfg, 128)
+    refs = plan.chunk_refs(cfg, "prelax", "2d-bi", 2.5, 64, c)
+    assert [(r.seed0, r.seed1) for r in refs] == [(0, c // 2), (c // 2, c)]
+    for r in refs:
+        src = r.phic()
+        assert (src.seed0, src.seed1, src.alpha) == (0, c, 2.5)
+        assert src.path == plan.phic_chunk_path(cfg, r.protocol, r.system, 2.5, r.n, r.seed0, r.seed1, "prelax")
+    with pytest.raises(ValueError, match="prelax_chunk_divisor"):
+        plan.chunk_size(dict(cfg, prelax_chunk_divisor={64: 3}), 64, "prelax")
+    phic = make_ensemble(24, 2, [0, 1, 2], "phi_c")
+    whole = relax_ensemble(phic, [1e-3])
+    part = relax_ensemble(phic, [1e-3], seeds=range(1, 3))
+    assert list(part.seed.values) == [1, 2]
+    assert np.array_equal(part.position.values, whole.position.values[1:])
+    assert np.array_equal(part.box_cell.values, whole.box_cell.values[1:])
+    with pytest.raises(ValueError, match="seeds must lie"):
+        relax_ensemble(phic, [1e-3], seeds=range(2, 5))

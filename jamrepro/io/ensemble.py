@@ -167,16 +167,7 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
         ``phi_c_walk_alpha``, the law of the phi_c walk), one packing per (seed, Delta phi);
         non-converged compressions are flagged, not dropped.
     """
-    params = json.loads(phic.attrs["parameters"])
-    jammed = jammed_seeds(phic)
-    if seeds is not None:
-        wanted = {int(s) for s in seeds}
-        if not wanted <= set(params["seeds"]):
-            raise ValueError(f"seeds must lie in the phi_c ensemble's seeds {params['seeds'][0]} ... "
-                             f"{params['seeds'][-1]}, got {min(wanted)} ... {max(wanted)}")
-        jammed = [j for j in jammed if j.seed in wanted]
-        params.update(seeds=[s for s in params["seeds"] if s in wanted],
-                      failed_seeds=[s for s in params.get("failed_seeds", []) if s in wanted])
+    jammed, params = _seed_subset(phic, seeds)
     values = [float(v) for v in delta_phis]
     if not values:
         raise ValueError("delta_phis must be a non-empty list")
@@ -185,6 +176,25 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
     params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c",
                   alpha=walked if alpha is None else float(alpha), phi_c_walk_alpha=walked)
     return _dataset(records, _sizes(phic), params)
+
+
+def _seed_subset(phic: xr.Dataset, seeds) -> tuple[list[JammedSeed], dict]:
+    """The phi_c packings of ``seeds`` (None: all) and the ensemble's parameters restricted to them.
+
+    Args: phic, a "phi_c" ensemble; seeds, an iterable of seeds that must all lie in the ensemble's
+    seeds (ValueError otherwise), or None.  Returns: ([JammedSeed, ...], parameters dict).
+    """
+    params = json.loads(phic.attrs["parameters"])
+    jammed = jammed_seeds(phic)
+    if seeds is None:
+        return jammed, params
+    wanted = {int(s) for s in seeds}
+    if not wanted <= set(params["seeds"]):
+        raise ValueError(f"seeds must lie in the phi_c ensemble's seeds {params['seeds'][0]} ... "
+                         f"{params['seeds'][-1]}, got {min(wanted)} ... {max(wanted)}")
+    params.update(seeds=[s for s in params["seeds"] if s in wanted],
+                  failed_seeds=[s for s in params.get("failed_seeds", []) if s in wanted])
+    return [j for j in jammed if j.seed in wanted], params
 
 
 def _sizes(ds: xr.Dataset) -> np.ndarray:
@@ -207,7 +217,8 @@ def press_ensemble(phic: xr.Dataset, pressures, tol: float = 1e-12, progress=Non
     return _ladder_ensemble(phic, pressures, tol, progress, press_seeds, dict(protocol="pressure"))
 
 
-def relax_ensemble(phic: xr.Dataset, pressures, tol: float = 1e-12, progress=None) -> xr.Dataset:
+def relax_ensemble(phic: xr.Dataset, pressures, tol: float = 1e-12, progress=None,
+                   seeds: range | None = None) -> xr.Dataset:
     """Bring every phi_c packing of a ``"phi_c"`` ensemble to each pressure in a relaxed cell
     (protocol (e), shear-stabilized packings).
 
@@ -216,21 +227,23 @@ def relax_ensemble(phic: xr.Dataset, pressures, tol: float = 1e-12, progress=Non
         pressures: the P0 to reach (eps/d_small^d), non-empty.
         tol: force-residual target of every minimization.
         progress: optional callable(done, total), called after each seed.
+        seeds: only the packings of these seeds (None: all; a relaxed-cell chunk cut from a larger
+            phi_c chunk, ``pipeline.plan.chunk_size``), as in :func:`compress_ensemble`.
     Returns: a "pressure_relaxed" ensemble dataset (``source_protocol`` "phi_c"), one packing per
         (seed, P0), each in its own cell (``box_cell``); non-converged ones are flagged.
     """
     return _ladder_ensemble(phic, pressures, tol, progress, relax_seeds,
-                            dict(protocol="pressure_relaxed", stress_tol=STRESS_TOL, floor_factor=10.0))
+                            dict(protocol="pressure_relaxed", stress_tol=STRESS_TOL, floor_factor=10.0), seeds)
 
 
-def _ladder_ensemble(phic, pressures, tol, progress, ladders, extra: dict) -> xr.Dataset:
-    """A pressure ladder of every phi_c packing by ``ladders`` (``press_seeds`` / ``relax_seeds``)."""
-    seeds = jammed_seeds(phic)
+def _ladder_ensemble(phic, pressures, tol, progress, ladders, extra: dict, seeds=None) -> xr.Dataset:
+    """A pressure ladder of the phi_c packings of ``seeds`` (None: all) by ``ladders``
+    (``press_seeds`` / ``relax_seeds``)."""
+    jammed, params = _seed_subset(phic, seeds)
     values = [float(v) for v in pressures]
     if not values or any(not (v > 0) for v in values):
         raise ValueError(f"pressures must be a non-empty list of values > 0, got {values}")
-    records = ladders(seeds, values, tol, progress)
-    params = json.loads(phic.attrs["parameters"])
+    records = ladders(jammed, values, tol, progress)
     params.update(values=values, tol=tol, source_protocol="phi_c", **extra)
     return _dataset(records, _sizes(phic), params)
 

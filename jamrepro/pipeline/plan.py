@@ -42,17 +42,23 @@ def chunk_size(config: dict, n, kind: str = "phic", alpha: float = 2.0) -> int:
         alpha: pair-law exponent.
     Returns: C(N) = clip(chunk_work // N, 4, 100); a Delta phi chunk of an alpha listed in
         ``dphi_chunk_divisor`` (alpha -> k) has C(N) / k packings, cut from the phi_c chunk that
-        holds its seeds (the Hernian ladders cost 20-50 times the harmonic ones per packing);
-        ellipse chunks hold clip(ellipse_chunk_work // N, 4, 100) (their walk costs ~10 times the discs').
+        holds its seeds (the Hernian ladders cost 20-50 times the harmonic ones per packing), and
+        a relaxed-cell chunk of an N listed in ``prelax_chunk_divisor`` (N -> k) likewise (fewer
+        packings at the collapse's small sizes); ellipse chunks hold
+        clip(ellipse_chunk_work // N, 4, 100) (their walk costs ~10 times the discs').
     """
     if kind.startswith("ellipse"):
         return max(4, min(100, int(config["ellipse_chunk_work"]) // int(n)))
     c = max(4, min(100, int(config["chunk_work"]) // int(n)))
-    if not kind.startswith("dphi"):
+    if kind.startswith("dphi"):
+        key, by, what = float(alpha), "dphi_chunk_divisor", f"alpha = {float(alpha):g}"
+    elif kind == "prelax":
+        key, by, what = int(n), "prelax_chunk_divisor", f"N = {int(n)}"
+    else:
         return c
-    div = {float(a): int(k) for a, k in (config.get("dphi_chunk_divisor") or {}).items()}.get(float(alpha), 1)
+    div = {type(key)(a): int(k) for a, k in (config.get(by) or {}).items()}.get(key, 1)
     if div < 1 or c % div:
-        raise ValueError(f"config: dphi_chunk_divisor for alpha = {float(alpha):g} must be a divisor >= 1 of the "
+        raise ValueError(f"config: {by} for {what} must be a divisor >= 1 of the "
                          f"phi_c chunk size C({int(n)}) = {c}, got {div}")
     return c // div
 
@@ -142,17 +148,21 @@ def phic_chunk_path_of(path: str, kind: str, alpha: float, walked: float) -> str
     return out.replace(f"_a{alpha:g}_N", f"_a{walked:g}_N") if walked != alpha else out
 
 
-def phic_chunk_path(config: dict, protocol: str, system: str, alpha: float, n, seed0, seed1) -> str:
-    """The phi_c chunk a Delta phi chunk of (protocol, system, alpha, N, seeds) is compressed from.
+def phic_chunk_path(config: dict, protocol: str, system: str, alpha: float, n, seed0, seed1,
+                    kind: str = "dphi") -> str:
+    """The phi_c chunk a Delta phi (or relaxed-cell) chunk of (protocol, system, alpha, N, seeds) is made from.
 
     Args: config; protocol; system; alpha, the ladder's exponent; n, seed0, seed1 (wildcard
-    strings or ints).  Returns: the path (alpha < 2: the harmonic chunk, ``jamming.walk_alpha``;
-    the phi_c chunk holding the seeds, :func:`phic_seeds`).
+    strings or ints); kind, the chunk's kind ("dphi", "dphi-tol<t>" or "prelax").  Returns: the
+    path of the phi_c chunk holding the seeds (:func:`phic_seeds`); a Delta phi chunk with
+    alpha < 2 reads the harmonic one (``jamming.walk_alpha``), a relaxed-cell chunk its own
+    alpha's (``relax_ensemble`` keeps the stored law).
     """
     a, b = phic_seeds(config, n, seed0)
     if int(seed1) > b:
         raise ValueError(f"seeds [{seed0}, {seed1}) do not lie in one phi_c chunk [{a}, {b})")
-    return f"{root(config)}/ensembles/phic/{protocol}/{system}_a{walk_alpha(alpha):g}_N{int(n)}_s{a}-{b}.nc"
+    walked = float(alpha) if kind == "prelax" else walk_alpha(alpha)
+    return f"{root(config)}/ensembles/phic/{protocol}/{system}_a{walked:g}_N{int(n)}_s{a}-{b}.nc"
 
 
 def stem(system: str, alpha, n, aspect_excess: float | None = None) -> str:
@@ -182,7 +192,7 @@ def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protoco
     out = []
     ex = None if aspect_excess is None else float(aspect_excess)
     for a in range(0, int(packings), c):
-        src = phic_seeds(config, n, a) if kind.startswith("dphi") else (a, a + c)
+        src = phic_seeds(config, n, a) if kind.startswith("dphi") or kind == "prelax" else (a, a + c)
         out.append(ChunkRef(kind, system, dim, float(alpha), int(n), a, a + c,
                             f"{root(config)}/ensembles/{kind}/{protocol}/{stem(system, alpha, n, ex)}_s{a}-{a + c}.nc",
                             protocol, None if src == (a, a + c) else src, ex))
