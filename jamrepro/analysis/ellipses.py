@@ -121,7 +121,7 @@ def spectrum_counts(p, gap_ratio: float) -> SpectrumCounts:
 
 
 def _regime(ds, n, packings, **extra) -> dict:
-    return {"system": "2D bidisperse 1:1.4 soft ellipses (harmonic, V = (eps/2)(1 - sqrt F)^2)", "dim": 2,
+    return {"system": "2d-bi ellipses", "model": "2D bidisperse 1:1.4 soft ellipses, V = (eps/alpha)(1 - sqrt F)^alpha", "dim": 2,
             "alpha": float(ds.attrs["alpha"]), "N": int(n), "packings": int(packings), "protocol": PROTOCOL,
             "rattlers": RATTLER_RULE,
             "selection": "converged, jammed, phi_c walk ended in the energy band", **extra}
