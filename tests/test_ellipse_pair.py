@@ -248,10 +248,10 @@ def test_near_tangent_pairs():
         sig = _sigma(rhat, e1, e2)
         r = (1.0 - 1e-12) * sig * rhat
         F = pw_contact(*r, *e1, *e2, -1.0)[0]
-        assert 1.0 - F == pytest.approx(1.0 - (1.0 - 1e-12) ** 2, rel=1e-3)   # F = (r / sigma)^2
+        assert (1.0 - F) == pytest.approx(1.0 - (1.0 - 1e-12) ** 2, rel=1e-3)   # F = (r / sigma)^2
         # independently: the brute-force touching distance t (to ~1e-14 relative, its brentq xtol)
         t = _touching_distance(rhat, e1, e2)
-        assert 1.0 - F == pytest.approx(1.0 - (np.hypot(*r) / t) ** 2, abs=5e-14)
+        assert (1.0 - F) == pytest.approx(1.0 - (np.hypot(*r) / t) ** 2, abs=5e-14)
         v = pair_energy_gradient(*r, *e1, *e2, 2.0, 1.0, -1.0)[0]
         assert v == pytest.approx(0.5 * 1e-24, rel=1e-3)
 
