@@ -22,6 +22,7 @@ import numba as nb
 import numpy as np
 
 from ..model.box import minimum_image, tilt_of
+from ..model.pair_identity import carry, pair_keys  # noqa: F401  (re-exported: the list names its pairs)
 
 
 @nb.njit(cache=True)
@@ -194,36 +195,6 @@ def pair_list(x: np.ndarray, lengths: np.ndarray, shear: float, rc: float, capac
     if count > capacity:
         pi, pj, count = _pairs_cells(x, lengths, tilt, reach, skin, nc, count)
     return pi[:count], pj[:count]
-
-
-def pair_keys(pi: np.ndarray, pj: np.ndarray, n: int) -> np.ndarray:
-    """A pair's identity across rebuilds: the key i N + j.
-
-    Args: pi, pj (m,) pairs with i < j; n particles.  Returns: keys (m,), int64.
-    """
-    return pi.astype(np.int64) * int(n) + pj
-
-
-def carry(values: np.ndarray, old_keys: np.ndarray, new_keys: np.ndarray, fill=0.0) -> np.ndarray:
-    """Per-pair state moved across a neighbor-list rebuild.
-
-    Args:
-        values: state of the old pairs, (m_old, ...) aligned with ``old_keys``.
-        old_keys, new_keys: :func:`pair_keys` of the old and new lists (any order, unique).
-        fill: value for pairs new to the list.
-    Returns: (m_new, ...) array: a pair still listed keeps its value, a new pair gets ``fill``,
-    and the state of pairs that left is dropped.
-    """
-    values = np.asarray(values)
-    out = np.full((new_keys.size,) + values.shape[1:], fill, dtype=values.dtype)
-    if old_keys.size == 0 or new_keys.size == 0:
-        return out
-    order = np.argsort(old_keys, kind="stable")
-    sorted_keys = old_keys[order]
-    pos = np.clip(np.searchsorted(sorted_keys, new_keys), 0, sorted_keys.size - 1)
-    found = sorted_keys[pos] == new_keys
-    out[found] = values[order[pos[found]]]
-    return out
 
 
 @nb.njit(cache=True)

@@ -68,6 +68,9 @@ class MinimizeResult:
         floor: float64 floor of the residual.  target: what the run converged to.
         converged, jammed: flags.  fire_steps, newton_steps, list_builds: work done.
         wall_time: s.  stress: virial stress (d, d), eps/d_small^d.  message: why it stopped.
+        kinetic_energy: FIRE's last velocities' kinetic energy per particle, with the model's
+            unit masses (moments of inertia m l^2), eps: what a static criterion asks of a
+            history model, whose state is not a minimum of any energy.
     """
 
     packing: object
@@ -84,6 +87,7 @@ class MinimizeResult:
     wall_time: float
     stress: np.ndarray = None  # virial stress tensor (d, d), eps/d_small^d; P = trace/d
     message: str = ""
+    kinetic_energy: float = 0.0
 
     @property
     def pressure(self) -> float:
@@ -378,7 +382,8 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
     target = max(tol, floor_factor * floor) if (criterion == "relative" and np.isfinite(floor)) else tol
     stress = model.stress_sum(p, m.contacts) / p.box.volume
     out = MinimizeResult(res_p, float(m.energy), m.res, m.fmax, floor, target, converged, jammed,
-                         fire_steps, newton_steps, nl.builds, wall, stress, status_msg)
+                         fire_steps, newton_steps, nl.builds, wall, stress, status_msg,
+                         float(0.5 * np.sum(v * v / base_inv_mass)) / n)
     if not converged and raise_on_fail:
         raise NotConvergedError(f"minimization did not converge: {status_msg}; residual {m.res:.3g}, "
                                 f"fmax {m.fmax:.3g}, target {target:.3g}")
