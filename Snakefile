@@ -38,6 +38,7 @@ wildcard_constraints:
     seed1="[0-9]+",
     tol="[0-9.e+-]+",
     kind="phic|dphi|dphi-tol[0-9.e+-]+|prelax|ellipse-phic|ellipse-pressure",
+    mu="[0-9.e+-]+",
     eps="[0-9.]+",
     proto="[a-z0-9_.]+",
     p="[0-9]+",
@@ -52,7 +53,7 @@ ALL_JOBS = sorted({rj for f in FIGURES for rj in plan.figure_jobs(config, f)})
 
 
 localrules: all, phic_width, phic_protocols, dz_sqrt, gr_divergence, dos, moduli, p_alpha, accuracy_cost, ellipse_z_phi,
-    ellipse_bands, summary
+    ellipse_bands, friction_zc, generalized_isostaticity, friction_scaling, friction_snapshot, summary
 
 
 rule all:
@@ -81,7 +82,7 @@ rule ensemble_phic:
 # Priorities make the run depth first: once a phi_c chunk is done, its Delta phi ladders, the
 # merges and the figure data that wait on them start before further phi_c chunks, so the long
 # chains (Hertzian ladders -> moduli and accuracy_cost) do not end the run alone on one core.
-PRIORITY = dict(dphi=10, merge=20, data=30)
+PRIORITY = dict(dphi=10, merge=20, data=30, friction=-10)
 
 
 rule ensemble_dphi:
@@ -176,6 +177,37 @@ rule merge_ellipse_ensemble:
     script: "jamrepro/pipeline/merge.py"
 
 
+rule friction_compression:
+    """Frictional discs (mu, alpha) from dilute random starts compressed quasi-statically through the
+    pressure ladder (protocols.frictional); every packing's network, ranks and response measured."""
+    output: f"{R}/ensembles/friction/frictional_compression/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    params:
+        n=lambda w: int(w.n), alpha=lambda w: float(w.alpha), mu=lambda w: float(w.mu),
+        seed0=lambda w: int(w.seed0), seed1=lambda w: int(w.seed1), pressure=config["friction"]["pressure"],
+        compression=config["friction"]["compression"],
+    threads: 1
+    # independent of every frictionless chain: they fill cores the long chains leave idle
+    priority: PRIORITY["friction"]
+    resources:
+        mem_mb=lambda w: 500 + int(w.n),
+        runtime=lambda w: 10 + int(w.n) // 4,
+    log: f"{R}/logs/friction_compression/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/friction_compression/friction_frictional_compression_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
+    script: "jamrepro/pipeline/friction_compression.py"
+
+
+rule merge_friction_ensemble:
+    """Chunks of one frictional ensemble into one file (as merge_ensemble)."""
+    input: lambda w: plan.chunks(config, "friction", w.system, float(w.alpha), int(w.n), int(w.p), mu=float(w.mu))
+    output: f"{R}/ensembles/merged/friction/frictional_compression/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
+    threads: 1
+    priority: PRIORITY["merge"]
+    resources: mem_mb=1000, runtime=30
+    log: f"{R}/logs/merge_friction_ensemble/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.log"
+    benchmark: f"{R}/benchmarks/merge_friction_ensemble/merged-friction_frictional_compression_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
+    script: "jamrepro/pipeline/merge.py"
+
+
 rule merge_ensemble:
     """Chunks of one ensemble into one file, streamed chunk by chunk (never all in memory)."""
     input: lambda w: plan.chunks(config, w.kind, w.system, float(w.alpha), int(w.n), int(w.p), w.proto)
@@ -190,9 +222,12 @@ rule merge_ensemble:
 
 def figure_data_params(fig):
     return dict(figure=fig, scale=config["scale"], n_boot=config["n_boot"],
-                protocols=json.dumps(config["phi_c_protocols"], sort_keys=True),
+                # the frictional figures' ensembles name their compression as their protocol
+                protocols=json.dumps({**config["phi_c_protocols"],
+                                      plan.FRICTION_PROTOCOL: config["friction"]["compression"]}, sort_keys=True),
                 groups=json.dumps({k: dataclasses.asdict(r) for k, r in GROUPS[fig].items()}, sort_keys=True),
-                settings=json.dumps(config[fig], sort_keys=True),
+                settings=json.dumps({**config[fig], "friction": config["friction"]} if fig in plan.FRICTION_FIGURES
+                                    else config[fig], sort_keys=True),
                 # accuracy_cost re-runs other figures' analyses on subsets: it needs their settings
                 context=json.dumps({"config": dict(config), "paper": PAPER} if fig == "accuracy_cost" else {},
                                    sort_keys=True))
@@ -308,6 +343,42 @@ rule ellipse_bands:
         png=report(f"{FIG}/ellipse_bands.png", category="figures", caption="report/ellipse_bands.rst"),
     log: f"{R}/logs/ellipse_bands.log"
     script: "figures/ellipse_bands.py"
+
+
+rule friction_zc:
+    input: nc=f"{R}/friction_zc.nc"
+    output:
+        pdf=f"{FIG}/friction_zc.pdf",
+        png=report(f"{FIG}/friction_zc.png", category="figures", caption="report/friction_zc.rst"),
+    log: f"{R}/logs/friction_zc.log"
+    script: "figures/friction_zc.py"
+
+
+rule generalized_isostaticity:
+    input: nc=f"{R}/generalized_isostaticity.nc"
+    output:
+        pdf=f"{FIG}/generalized_isostaticity.pdf",
+        png=report(f"{FIG}/generalized_isostaticity.png", category="figures", caption="report/generalized_isostaticity.rst"),
+    log: f"{R}/logs/generalized_isostaticity.log"
+    script: "figures/generalized_isostaticity.py"
+
+
+rule friction_scaling:
+    input: nc=f"{R}/friction_scaling.nc"
+    output:
+        pdf=f"{FIG}/friction_scaling.pdf",
+        png=report(f"{FIG}/friction_scaling.png", category="figures", caption="report/friction_scaling.rst"),
+    log: f"{R}/logs/friction_scaling.log"
+    script: "figures/friction_scaling.py"
+
+
+rule friction_snapshot:
+    input: nc=f"{R}/friction_snapshot.nc"
+    output:
+        pdf=f"{FIG}/friction_snapshot.pdf",
+        png=report(f"{FIG}/friction_snapshot.png", category="figures", caption="report/friction_snapshot.rst"),
+    log: f"{R}/logs/friction_snapshot.log"
+    script: "figures/friction_snapshot.py"
 
 
 rule summary:

@@ -194,3 +194,41 @@ ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands 
     - {omega_s_min: 0.0, omega_s_max: 0.1, reason: "the upper end halved"}
     - {omega_s_min: 0.0, omega_s_max: 0.45, reason: "up to the largest eps, where the bands merge"}
     - {omega_s_min: 0.03, omega_s_max: 0.2, reason: "the smallest eps left out"}
+friction:                 # frictional discs (issue 16, review Sec. 4): one ensemble per (alpha, mu), made once and shared by the four friction figures
+  system: 2d-bi
+  n: 512                  # paper: "N of a few hundred" and more (the methods note's N = 256-1024)
+  packings: 16            # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps)
+  pressure: [1.0e-6, 3.16e-6, 1.0e-5, 3.16e-5, 1.0e-4, 3.16e-4, 1.0e-3, 3.16e-3, 1.0e-2]   # Somfai 2007's range, two per decade
+  alpha: 2.5              # Hertz-Mindlin (F_n ~ delta^(3/2), k_t / k_n = 2(1 - nu)/(2 - nu), nu = 1/4)
+  mu: [0.0, 0.001, 0.01, 0.03, 0.1, 0.3, 1.0, 10.0, 1000.0]
+  linear_alpha: 2.0       # linear normal law: z - z_J ~ P^(1/2) (methods note A1)
+  linear_mu: [0.0, 1.0]
+  compression: {phi_start: 0.7, max_step: 0.002, p_rtol: 0.05, max_target_steps: 3000000}   # protocols.frictional.CompressionProtocol; max_target_steps: FIRE steps per target before it is recorded unreached
+friction_chunk_work: 1024  # frictional chunks: clip(friction_chunk_work // N, 1, 100) seeds
+friction_zc:              # review Fig. 17a: z_J(mu), phi_J(mu) from P -> 0
+  fit_max_pressure: 1.0e-4
+  small_mu: 0.001
+  large_mu: 1000.0
+  window_reason: "z = z_J + c P^(1/3) (Hertz; P^(1/2) linear) is the leading term near P = 0 (Somfai 2007 fit P = 1e-6 ... 1e-2): the lowest two decades, P <= 1e-4; phi_J from phi = phi_J + c P^(2/3). Disclosed: single walks at N = 128 (mu = 1e-3, 0.1, 1, 1e3, both laws) were run to time the protocol before this was written; their z_J (3.97, 3.6, 3.03, 3.01) were seen"
+  alternative_windows:
+    - {max_pressure: 3.16e-5, reason: "the upper end half a decade nearer P = 0"}
+    - {max_pressure: 3.16e-4, reason: "the upper end half a decade further"}
+    - {max_pressure: 1.0e-4, min_pressure: 3.0e-6, reason: "the lowest pressure left out (the hardest to reach)"}
+generalized_isostaticity:  # review Fig. 18 and Appendix Table 1
+  reference_mu: 0.1       # the mu whose lowest-pressure distance to n_m = z - 3 is reported (mobilized and non-mobilized contacts both common)
+friction_scaling:         # review Figs. 17b, 19
+  alpha: 2.5
+  linear_alpha: 2.0
+  fit_max_pressure: 1.0e-4
+  min_excess: 0.01        # omega* and G/K are fitted against z - 3 (or the distance to the GI line) above this (about two contacts in 2/N' at N = 512)
+  omega_range: [1.0e-3, 10.0]
+  bins_per_decade: 6
+  window_reason: "beta from z = z_J(mu) + c(mu) P^beta with one beta for every mu over the lowest two decades (P <= 1e-4, the leading term near P = 0); omega* and G/K against z - 3 over every (mu > 0, P) point with z - 3 above one contact per N'. Disclosed: the timing walks of friction_zc were seen"
+  alternative_windows:
+    - {max_pressure: 3.16e-5, reason: "the upper end half a decade nearer P = 0"}
+    - {max_pressure: 3.16e-4, reason: "the upper end half a decade further"}
+    - {max_pressure: 1.0e-4, min_pressure: 3.0e-6, reason: "the lowest pressure left out"}
+friction_snapshot:        # review Fig. 16: part of a low-pressure packing at mu = 10
+  mu: 10.0
+  pressure: 1.0e-5
+  seed: 0

@@ -2,7 +2,8 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
 required: [scale, tol, n_boot, chunk_work, ellipse_chunk_work, systems, phi_c_protocol, phi_c_protocols, phic_protocols, phic_width, dz_sqrt, gr_divergence, dos, moduli,
-           p_alpha, accuracy_cost, ellipse_z_phi, ellipse_bands]
+           p_alpha, accuracy_cost, ellipse_z_phi, ellipse_bands, friction, friction_chunk_work, friction_zc,
+           generalized_isostaticity, friction_scaling, friction_snapshot]
 additionalProperties: false     # a misspelt key is an error, not silently ignored
 properties:
   scale: {type: string, pattern: "^[a-z0-9][a-z0-9_-]*$",
@@ -11,6 +12,67 @@ properties:
   n_boot: {type: integer, minimum: 100}
   chunk_work: {type: integer, minimum: 16}
   ellipse_chunk_work: {type: integer, minimum: 16}
+  friction_chunk_work: {type: integer, minimum: 16}
+  friction:
+    type: object
+    required: [system, n, packings, pressure, alpha, mu, linear_alpha, linear_mu, compression]
+    additionalProperties: false
+    properties:
+      system: {type: string}
+      n: {type: integer, minimum: 16}
+      packings: {type: integer, minimum: 2}
+      pressure: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.1}, minItems: 3}
+      alpha: {type: number, exclusiveMinimum: 1}
+      mu: {type: array, items: {type: number, minimum: 0}, minItems: 3}
+      linear_alpha: {type: number, exclusiveMinimum: 1}
+      linear_mu: {type: array, items: {type: number, minimum: 0}, minItems: 1}
+      compression:
+        type: object
+        required: [phi_start, max_step, p_rtol, max_target_steps]
+        additionalProperties: false
+        properties:
+          phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.8}
+          max_step: {type: number, exclusiveMinimum: 0, maximum: 0.05}
+          p_rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
+          max_target_steps: {type: integer, minimum: 1000}
+  friction_zc:
+    type: object
+    required: [fit_max_pressure, small_mu, large_mu, window_reason, alternative_windows]
+    additionalProperties: false
+    properties:
+      fit_max_pressure: {type: number, exclusiveMinimum: 0}
+      small_mu: {type: number, exclusiveMinimum: 0}
+      large_mu: {type: number, exclusiveMinimum: 0}
+      window_reason: {type: string, minLength: 20}
+      alternative_windows: {$ref: "#/$defs/friction_windows"}
+  generalized_isostaticity:
+    type: object
+    required: [reference_mu]
+    additionalProperties: false
+    properties:
+      reference_mu: {type: number, exclusiveMinimum: 0}
+  friction_scaling:
+    type: object
+    required: [alpha, linear_alpha, fit_max_pressure, min_excess, omega_range, bins_per_decade, window_reason,
+               alternative_windows]
+    additionalProperties: false
+    properties:
+      alpha: {type: number, exclusiveMinimum: 1}
+      linear_alpha: {type: number, exclusiveMinimum: 1}
+      fit_max_pressure: {type: number, exclusiveMinimum: 0}
+      min_excess: {type: number, minimum: 0}
+      omega_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+      bins_per_decade: {type: integer, minimum: 2}
+      window_reason: {type: string, minLength: 20}
+      alternative_windows: {$ref: "#/$defs/friction_windows"}
+  friction_snapshot:
+    type: object
+    required: [mu, pressure, seed]
+    additionalProperties: false
+    properties:
+      mu: {type: number, exclusiveMinimum: 0}
+      pressure: {type: number, exclusiveMinimum: 0}
+      seed: {type: integer, minimum: 0}
   dphi_chunk_divisor:     # alpha -> k: Delta phi chunks of C(N) / k packings (plan.chunk_size)
     type: object
     additionalProperties: {type: integer, minimum: 1}
@@ -306,6 +368,16 @@ properties:
           alpha: {type: number, exclusiveMinimum: 1}
           packings: {type: array, items: {type: integer, minimum: 2}, minItems: 2}
 $defs:
+  friction_windows:       # alternative pressure windows of the friction fits
+    type: array
+    items:
+      type: object
+      required: [max_pressure, reason]
+      additionalProperties: false
+      properties:
+        max_pressure: {type: number, exclusiveMinimum: 0}
+        min_pressure: {type: number, minimum: 0}
+        reason: {type: string, minLength: 10}
   pressures:              # a pressure ladder P0 (eps d_small^-d), increasing
     type: array
     items: {type: number, exclusiveMinimum: 0}

@@ -59,6 +59,9 @@ def test_misspelt_keys_are_rejected_by_name(path, typo):
     (lambda c: c["moduli"]["relaxed"].update(system="3d-bi"), "moduli.relaxed.system names system '3d-bi'"),
     (lambda c: c["moduli"]["relaxed"].update(pressure=[1e-3, 1e-4, 1e-2, 1e-1]), "moduli.relaxed.pressure must increase"),
     (lambda c: c["moduli"]["relaxed"]["collapse"].update(alpha=1.5), "collapse.alpha 1.5 must be one of"),
+    (lambda c: c["friction"].update(mu=[0.1, 1.0, 10.0]), "friction.mu must hold 0"),
+    (lambda c: c["friction_snapshot"].update(mu=3.0), "friction_snapshot.mu = 3.0 must be one of friction.mu"),
+    (lambda c: c["friction"].update(pressure=[1e-3, 1e-4, 1e-2]), "friction.pressure must increase"),
 ])
 def test_cross_field_rules_fail_at_parse_time(edit, match):
     cfg = _load("quick")
@@ -152,3 +155,25 @@ def test_relaxed_cell_ensembles_are_planned_once_and_shared():
     assert p_ref.chunks(cfg) == mod[f"relaxed|2d-bi|2.5|{rel['n']}"].chunks(cfg)
     assert plan.producer("prelax") == "ensemble_prelax"
     assert all(c.rule == "ensemble_prelax" and "/prelax/" in c.path for c in p_ref.chunks(cfg))
+
+
+def test_frictional_ensembles_are_made_once_shared_and_run_no_frictionless_code():
+    """The four friction figures read one merged ensemble per (alpha, mu) (the snapshot's and the
+    small-mu ones among friction_zc's); no frictionless figure depends on a friction job and no
+    friction figure on a frictionless one (a scene simulates only what it calls for)."""
+    cfg = _load("quick")
+    groups = plan.groups(cfg)
+    zc = {r.path for r in groups["friction_zc"].values()}
+    assert zc == {r.path for r in groups["generalized_isostaticity"].values()}
+    assert zc < {r.path for r in groups["friction_scaling"].values()}
+    assert {r.path for r in groups["friction_snapshot"].values()} <= zc
+    assert len(zc) == len(cfg["friction"]["mu"])
+    for fig in plan.FIGURES:
+        rules = {rule for rule, _ in plan.figure_jobs(cfg, fig)}
+        friction_rules = {"friction_compression", "merge_friction_ensemble"}
+        if fig in plan.FRICTION_FIGURES:
+            assert rules - {f"{fig}_data"} <= friction_rules, (fig, rules)
+        else:
+            assert not rules & friction_rules, fig
+    (c,) = [c for c in plan.figure_chunks(cfg, "friction_snapshot")][:1]
+    assert c.rule == "friction_compression" and "_m10_a2.5_N128_" in c.path and c.mu == 10.0

@@ -15,7 +15,8 @@ from conftest import background_workflow
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost",
-           "ellipse_z_phi", "ellipse_bands"]
+           "ellipse_z_phi", "ellipse_bands", "friction_zc", "generalized_isostaticity", "friction_scaling",
+           "friction_snapshot"]
 
 # Checks that deviate from the published value at quick scale for a physical reason, with the
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.
@@ -83,6 +84,13 @@ KNOWN_DEVIATIONS = {
         "read as an edge at count 1; every other gap of the 60 spectra lies at a predicted count (the quartic "
         "band's top at N'(6 - z)/2 - 1, the rotational band's top N_c - 2N' + 1 above it). The rule was changed "
         "once after seeing data (from the largest gap, which read merged bands as mismatches) and is not changed again"),
+    ("generalized_isostaticity", "friction_gi_distance"): (
+        (0.3, 0.75),
+        "(z - 3) - n_m = 0.51 [0.40, 0.61] at mu = 0.1, P = 1e-5, N = 128 against Shundyak's approach to the line "
+        "(0 as P -> 0 for slowly compressed packings): with this protocol the last FIRE relaxation unloads contacts "
+        "that slid, just inside their cones (17 % of the contacts at mu = 1e-3, 14 % at 0.1 lie 1e-9 ... 1e-3 from "
+        "the cone: friction_mobilization_gap), so they do not count as mobilized and n_m stays well below z - 3; "
+        "the packings are static and obey n_m <= z - 3 (0 violations)"),
     ("phic_protocols", "phic_history_shift"): (
         (-0.002, 0.015),
         "history matters at N <= 256: quenches from above jamming jam 0.0025-0.010 higher than O'Hern's "
@@ -181,9 +189,11 @@ FITTED = {"phic_width": ("phic_width_omega", "phi_star_2d", "phi_star_3d"),
                       "u_perp_compression_shear_difference", "p_alpha_relaxed_width_slope",
                       "u_par_shear_relaxed_dz_exponent", "u_perp_shear_relaxed_dz_exponent"),
           "ellipse_z_phi": ("ellipse_zj_onset_exponent",),
-          "ellipse_bands": ("ellipse_omega_s_exponent",)}
+          "ellipse_bands": ("ellipse_omega_s_exponent",),
+          "friction_zc": ("friction_zj_small_mu", "friction_zj_large_mu"),
+          "friction_scaling": ("friction_dz_exponent_hertz", "friction_dz_exponent_linear")}
 WINDOW_FIELDS = {"reason", "points", "used", "same_as_central", "min_dphi_n2", "max_dphi", "fit_min_dphi_n2",
-                 "h_min", "h_max", "n_min", "n_max", "min_dz_n", "max_pressure", "min_pn2", "onset_min", "onset_max", "omega_s_min", "omega_s_max"}
+                 "h_min", "h_max", "n_min", "n_max", "min_dz_n", "max_pressure", "min_pressure", "min_pn2", "onset_min", "onset_max", "omega_s_min", "omega_s_max"}
 
 
 @pytest.mark.parametrize("fig", sorted(FITTED))

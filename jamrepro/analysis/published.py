@@ -326,3 +326,72 @@ TABLE["ellipse_omega_star_dz_slope"] = Published(
     + SILBERT_2005 + " (omega* ~ Delta z for spheres)", 0.15,
     "a scaling statement without a published error; omega* by the half-plateau rule of review Fig. 8 on a coarse "
     "finite-N translational DOS", "V-q")
+
+# --- frictional discs (issue 16, review Sec. 4, Figs. 16-19 and the Appendix) ---
+SILBERT_2002 = "L. E. Silbert, D. Ertas, G. S. Grest, T. C. Halsey, D. Levine, PRE 65, 031304 (2002)"
+SOMFAI_2007 = "E. Somfai, M. van Hecke, W. G. Ellenbroek, K. Shundyak, W. van Saarloos, PRE 75, 020301 (2007)"
+SHUNDYAK_2007 = "K. Shundyak, M. van Hecke, W. van Saarloos, PRE 75, 010301 (2007)"
+HENKES_2010 = "S. Henkes, M. van Hecke, W. van Saarloos, EPL 90, 14003 (2010)"
+MCNAMARA_2004 = "S. McNamara, H. Herrmann, PRE 70, 061303 (2004)"
+TABLE["friction_zj_small_mu"] = Published(
+    "friction_zj_small_mu", "z_J(mu = 1e-3) - z_c(mu = 0), both from P -> 0 with the same code, N and protocol", 0.0,
+    None, "2D frictional discs", SILBERT_2002 + "; " + SOMFAI_2007 + " (z_J(mu) is smooth at mu -> 0)", 0.05,
+    "the issue's allowance: a smooth limit means z_J(1e-3) lies within 0.05 of the frictionless z_c", "M")
+TABLE["friction_zj_large_mu"] = Published(
+    "friction_zj_large_mu", "z_J at mu = 1e3 (P -> 0)", 3.0, None, "2D frictional discs",
+    SOMFAI_2007 + "; " + SHUNDYAK_2007 + " (z_J -> d + 1 for mu -> infinity)", 0.1,
+    "the issue's allowance +-0.1 around the counting limit d + 1 = 3", "M")
+TABLE["friction_zj_increases"] = Published(
+    "friction_zj_increases", "adjacent mu pairs (increasing mu) where z_J rises beyond both 95 % intervals", 0.0, None,
+    "2D frictional discs", SILBERT_2002 + "; " + SOMFAI_2007 + " (z_J decreases monotonically with mu)", 0.5,
+    "a count: zero rises allowed", "M", "sanity")
+TABLE["friction_phij_increases"] = Published(
+    "friction_phij_increases", "adjacent mu pairs (increasing mu) where phi_J rises beyond both 95 % intervals", 0.0,
+    None, "2D frictional discs", SILBERT_2002 + "; " + SOMFAI_2007 + " (phi_J decreases with mu)", 0.5,
+    "a count: zero rises allowed", "M", "sanity")
+TABLE["friction_gi_violations"] = Published(
+    "friction_gi_violations", "static packings with 2 N_c - N_m < 3 N' - 2 (more sliding contacts than a stable "
+    "backbone can carry: n_m > z - 3 up to the finite-N terms)", 0.0, None, "2D frictional discs",
+    MCNAMARA_2004 + "; " + SHUNDYAK_2007, 0.5,
+    "an exact inequality per packing: force and torque balance of N' discs (3N' - 2 independent equations) need at "
+    "least as many free contact forces", "V", "sanity")
+TABLE["friction_gi_distance"] = Published(
+    "friction_gi_distance", "(z - 3) - n_m at the lowest pressure, mu = the figure's slowest-compressed reference", 0.0,
+    None, "2D frictional discs", SHUNDYAK_2007 + " (slowly compressed packings approach n_m = z - 3 as P -> 0)", 0.1,
+    "the line itself as the target (+-0.1, about six contacts per 128 discs): how close a protocol's packings come "
+    "depends on how they are made (review Sec. 4), so a miss is a statement about the protocol", "M")
+TABLE["friction_self_stress_missing"] = Published(
+    "friction_self_stress_missing", "static packings under pressure whose frictional equilibrium matrix (3N' rows, "
+    "2 N_c - N_m free forces) has no self-stress", 0.0, None, "2D frictional discs",
+    "review Appendix, Table 1 (the counting of force unknowns and balance equations)", 0.5,
+    "an exact count: the contact forces of a static packing under pressure balance at zero external load", "V", "sanity")
+TABLE["friction_dz_exponent_hertz"] = Published(
+    "friction_dz_exponent_hertz", "beta in z - z_J ~ P^beta, Hertz-Mindlin contacts", 1.0 / 3.0, None,
+    "2D frictional discs, Hertzian normal force", SOMFAI_2007 + "; review Fig. 17b", 0.05,
+    "the issue's +-0.05 (Hertz: z - z_J ~ Delta phi^(1/2), P ~ Delta phi^(3/2))", "M")
+TABLE["friction_dz_exponent_linear"] = Published(
+    "friction_dz_exponent_linear", "beta in z - z_J ~ P^beta, linear normal contacts", 0.5, None,
+    "2D frictional discs, linear normal force", SOMFAI_2007 + " (Hooke contacts: P ~ Delta phi)", 0.05,
+    "the same allowance as for Hertz; with P ~ Delta phi the exponent is 1/2 (methods note A1)", "M")
+TABLE["friction_omega_star_elastic"] = Published(
+    "friction_omega_star_elastic", "slope of log omega* against log(z - 3), mobilized contacts elastic", 1.0, None,
+    "2D frictional discs", SOMFAI_2007 + "; " + HENKES_2010, 0.15,
+    "the issue's +-0.15 for a linear scaling without a published error", "M")
+TABLE["friction_omega_star_slipping"] = Published(
+    "friction_omega_star_slipping", "slope of log omega* against log((z - 3) - n_m), mobilized contacts slipping",
+    1.0, None, "2D frictional discs", HENKES_2010, 0.15,
+    "the issue's +-0.15: omega* linear in the distance to the generalized isostaticity line", "V-q")
+TABLE["friction_g_over_k_exponent"] = Published(
+    "friction_g_over_k_exponent", "slope of log(G/K) against log(z - 3), mobilized contacts elastic", 1.0, None,
+    "2D frictional discs", SOMFAI_2007 + "; review Fig. 19", 0.15,
+    "the issue's +-0.15 for a linear relation without a published error", "M")
+TABLE["friction_snapshot_static"] = Published(
+    "friction_snapshot_static", "criteria the snapshot packing fails (target pressure reached; static: forces, "
+    "torques, kinetic energy, Coulomb cones)", 0.0, None, "2D frictional discs, mu = 10",
+    "review Fig. 16 (a static frictional packing)", 0.5, "a count: the packing drawn must be static", "V", "sanity")
+TABLE["friction_mobilization_gap"] = Published(
+    "friction_mobilization_gap", "fraction of contacts with 1e-9 < 1 - |f_t|/(mu f_n) < 1e-3 (between the fully "
+    "mobilized peak and the elastic contacts)", 0.0, None, "2D frictional discs",
+    SHUNDYAK_2007 + " (the distribution of xi has a delta peak at 1, apart from the rest)", 0.05,
+    "reported: whether the mobilized contacts stand apart depends on how the last relaxation unloads them", "M",
+    "report")

@@ -384,7 +384,7 @@ def merge_chunks(paths, out) -> Path:
         raise ValueError("merge_chunks needs at least one chunk")
     out = Path(out)
     same = ("dimension", "alpha", "eps", "size_distribution", "protocol", "tolerance", "phi_c_protocol",
-            "phi_c_protocol_parameters", "aspect_excess")
+            "phi_c_protocol_parameters", "aspect_excess", "mu")
     with atomic_path(out) as tmp:
         with _open_chunk(paths[0]) as first, netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
             dst.set_auto_mask(False)             # raw values: NaN stays NaN, fill values are not applied

@@ -120,3 +120,113 @@ def mobilized_gap(net: FrictionalNetwork) -> tuple[float, float]:
     cut = np.log10(MOBILIZED_THRESHOLD)
     below, above = v[v < cut], v[v >= cut]
     return (float(below.max()) if below.size else np.nan, float(above.min()) if above.size else np.nan)
+
+
+@dataclass(frozen=True)
+class EquilibriumRanks:
+    """Ranks of the equilibrium matrix of one backbone (review Appendix, Table 1).
+
+    The matrix maps contact forces to the net force (and torque) on every backbone disc:
+    frictionless, 2N' rows by N_c normal forces; frictional, 3N' rows (forces and torques) by 2N_c
+    (f_n, f_t); generalized, the same rows by 2N_c - N_m (a mobilized contact's f_t = +-mu f_n is
+    tied to its f_n).  Self-stresses (force networks in equilibrium at zero load) are columns less
+    rank; a packing under pressure carries at least one.
+
+    Args: frictionless, frictional, generalized: the ranks; n_prime, n_contacts, n_mobilized.
+    """
+
+    frictionless: int
+    frictional: int
+    generalized: int
+    n_prime: int
+    n_contacts: int
+    n_mobilized: int
+
+    @property
+    def self_stresses_frictionless(self) -> int:
+        return self.n_contacts - self.frictionless
+
+    @property
+    def self_stresses_frictional(self) -> int:
+        return 2 * self.n_contacts - self.frictional
+
+    @property
+    def self_stresses_generalized(self) -> int:
+        return 2 * self.n_contacts - self.n_mobilized - self.generalized
+
+
+def _rank(a: np.ndarray) -> int:
+    if a.size == 0:
+        return 0
+    s = np.linalg.svd(a, compute_uv=False)
+    return int(np.sum(s > 1e-10 * s[0])) if s.size and s[0] > 0 else 0
+
+
+def equilibrium_ranks(p: FrictionalPacking, net: FrictionalNetwork) -> EquilibriumRanks:
+    """The :class:`EquilibriumRanks` of a packing's backbone (dense SVD: N' of a few hundred).
+
+    Args: p, the packing; net, its :func:`frictional_network`.
+    """
+    c = net.contacts
+    keep = ~net.rattler
+    idx = np.cumsum(keep) - 1
+    b = net.backbone
+    ci, cj = idx[c.i[b]], idx[c.j[b]]
+    nvec, tvec = c.normal[b], c.tangent[b]
+    n1, m = int(keep.sum()), int(b.sum())
+    A = np.zeros((3 * n1, 2 * m))
+    cols = np.arange(m)
+    for a in range(2):
+        A[2 * cj + a, cols] += nvec[:, a]
+        A[2 * ci + a, cols] -= nvec[:, a]
+        A[2 * cj + a, m + cols] += tvec[:, a]
+        A[2 * ci + a, m + cols] -= tvec[:, a]
+    A[2 * n1 + ci, m + cols] -= p.radii[c.i[b]]
+    A[2 * n1 + cj, m + cols] -= p.radii[c.j[b]]
+    mob = net.mobilized[b]
+    gen = A[:, :m].copy()
+    sign = np.sign(c.f_t[b])
+    gen[:, mob] += p.mu * sign[mob] * A[:, m:][:, mob] if np.isfinite(p.mu) else 0.0
+    gen = np.concatenate([gen, A[:, m:][:, ~mob]], axis=1)
+    return EquilibriumRanks(_rank(A[:2 * n1, :m]), _rank(A), _rank(gen), n1, m, int(mob.sum()))
+
+
+@dataclass(frozen=True)
+class FrictionalResponse:
+    """Linear response of a frictional packing, with mobilized contacts elastic or slipping.
+
+    Args: omega: the non-zero frequencies of the dynamical matrix (rotations scaled by the
+    orientation length); n_zero: its zero modes; K, G: bulk and shear moduli (eps/d_small^2; NaN
+    where the response is singular); slipping: whether mobilized contacts had k_t = 0.
+    """
+
+    omega: np.ndarray
+    n_zero: int
+    K: float
+    G: float
+    slipping: bool
+
+
+def frictional_response(p: FrictionalPacking, net: FrictionalNetwork, slipping: bool) -> FrictionalResponse:
+    """Modes and moduli of the frictional dynamical matrix (``model.frictional.contact_blocks``).
+
+    Args: p, a relaxed packing; net, its :func:`frictional_network` (its mobilized contacts);
+    slipping: give mobilized contacts k_t = 0 (Henkes, van Hecke, van Saarloos, EPL 90, 14003 (2010)).
+    """
+    from ..model.frictional import slipping_model
+    from ..model.pair_identity import pair_keys
+    from .contacts import contact_network
+    from .hessian import SingularResponseError
+    from .modes import vibrational_modes
+    from .moduli import elastic_moduli
+
+    mob = net.contacts.i[net.mobilized], net.contacts.j[net.mobilized]
+    model = slipping_model(pair_keys(mob[0], mob[1], p.n)) if slipping else FRICTIONAL
+    cn = contact_network(p, model)
+    modes = vibrational_modes(p, cn, model=model)
+    try:
+        m = elastic_moduli(p, cn, model=model)
+        K, G = float(m["K"]), float(m["G"])
+    except (SingularResponseError, ValueError):
+        K = G = float("nan")
+    return FrictionalResponse(modes.omega, modes.n_zero, K, G, slipping)

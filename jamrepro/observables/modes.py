@@ -53,17 +53,18 @@ def participation_ratio(vectors: np.ndarray, dim: int, layout: DofLayout | None 
 
 
 def vibrational_modes(p, net: ContactNetwork | None = None, n_low: int | None = None,
-                      rel_tol: float = 1e-10) -> Modes:
+                      rel_tol: float = 1e-10, model=None) -> Modes:
     """All modes by dense ``eigh`` when d N' <= DENSE_MAX_DOF and ``n_low`` is None; otherwise
     the ``n_low`` lowest by sparse shift-invert Lanczos (``eigsh`` around a small negative shift,
     which keeps the factorization regular despite the zero modes).
 
     Args: p, a model state (a Packing, EllipsePacking, ...); net, its ContactNetwork; n_low, the
     number of low modes (None: all);
-    rel_tol, the zero-mode threshold relative to the largest eigenvalue.  Returns: :class:`Modes`.
+    rel_tol, the zero-mode threshold relative to the largest eigenvalue; model, default p.model
+    (a variant of it: the slipping frictional matrix).  Returns: :class:`Modes`.
     """
-    net = net or contact_network(p)
-    H = dynamical_matrix(p, net)
+    net = net or contact_network(p, model)
+    H = dynamical_matrix(p, net, model=model)
     n_dof, d = H.shape[0], p.dim
     if n_dof < 2 * d:
         raise ValueError("packing has no rigid backbone (all particles are rattlers); it is not jammed")
@@ -84,7 +85,7 @@ def vibrational_modes(p, net: ContactNetwork | None = None, n_low: int | None = 
     lam, vec = lam[n_zero:], vec[:, n_zero:]
     if lam.size and lam[0] < 0:
         raise ValueError(f"negative eigenvalue {lam[0]:.3g} beyond round-off: packing is not at a minimum")
-    layout = backbone_layout(p, net)
+    layout = backbone_layout(p, net, model)
     rot = (vec[layout.n_translation:] ** 2).sum(axis=0) if layout.n_orientation else np.zeros(lam.size)
     return Modes(np.sqrt(lam), participation_ratio(vec, d, layout), n_zero, layout.n_particles, n_low is None, rot)
 

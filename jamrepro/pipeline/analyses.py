@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ..analysis import (accuracy_cost, dos, dz_sqrt, ellipses, gr, moduli, moduli_relaxed, p_alpha, phic_protocols,
+from ..analysis import (accuracy_cost, dos, dz_sqrt, ellipses, friction, gr, moduli, moduli_relaxed, p_alpha, phic_protocols,
                         phic_width)
 from ..analysis.published import published
 from ..analysis.tables import at_targets, usable
@@ -274,9 +274,26 @@ def ellipse_bands_data(refs, ens, settings, n_boot, context=None):
     return ellipses.analyze_bands(by_eps, packs, settings, n_boot)
 
 
+def _friction_data(analysis):
+    """A frictional figure's data rule: its ensembles (labels "<alpha>|<mu>") into ``analysis``.
+
+    Args: analysis, one of ``analysis.friction``'s analyze_* functions.  Returns: the
+    (refs, ens, settings, n_boot, context) -> (dataset, checks) function the data rule calls.
+    """
+    def data(refs, ens, settings, n_boot, context=None):
+        meta = {k: (float(r.alpha), float(r.mu)) for k, r in refs.items()}
+        return analysis(ens, meta, settings, n_boot, settings["friction"]["pressure"])
+    data.__doc__ = f"Figure data through ``analysis.friction.{analysis.__name__}`` (see :func:`_friction_data`)."
+    return data
+
+
 ANALYSES = {"phic_width": phic_width_data, "phic_protocols": phic_protocols_data, "dz_sqrt": dz_sqrt_data, "gr_divergence": gr_divergence_data,
             "dos": dos_data, "moduli": moduli_data, "p_alpha": p_alpha_data, "accuracy_cost": accuracy_cost_data,
-            "ellipse_z_phi": ellipse_z_phi_data, "ellipse_bands": ellipse_bands_data}
+            "ellipse_z_phi": ellipse_z_phi_data, "ellipse_bands": ellipse_bands_data,
+            "friction_zc": _friction_data(friction.analyze_zc),
+            "generalized_isostaticity": _friction_data(friction.analyze_gi),
+            "friction_scaling": _friction_data(friction.analyze_scaling),
+            "friction_snapshot": _friction_data(friction.analyze_snapshot)}
 
 #: published reference lines each figure draws: variable name -> published-table key (scalar),
 #: {dimension: key} for a line per system, or (value, long name, citation) for a value outside the table

@@ -8,7 +8,8 @@ side by side in one directory and never overwrite each other's ensembles, result
   chunk   results/<scale>/ensembles/{kind}/{protocol}/{system}_a{alpha:g}_N{n}_s{a}-{b}.nc    (kind: phic, dphi, dphi-tol<t>, prelax)
   merged  results/<scale>/ensembles/merged/{kind}/{protocol}/{system}_a{alpha:g}_N{n}_p{k}.nc (the first k seeds)
 Ellipse ensembles (kinds ellipse-phic, ellipse-pressure) carry their aspect ratio in the stem,
-{system}_e{aspect_excess:g}_a{alpha:g}_N{n}.
+{system}_e{aspect_excess:g}_a{alpha:g}_N{n}; frictional ones (kind friction, protocol
+frictional_compression) their friction coefficient, {system}_m{mu:g}_a{alpha:g}_N{n}.
 (protocol: a key of ``config["phi_c_protocols"]``; every figure but phic_protocols reads ``config["phi_c_protocol"]``;
  prelax: the phi_c packings brought to each pressure of :func:`pressures` in a relaxed cell)
   record  results/<scale>/benchmarks/{rule}/{job}.tsv
@@ -21,7 +22,11 @@ from dataclasses import dataclass, replace
 from ..protocols.jamming import walk_alpha
 
 FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "moduli", "p_alpha", "accuracy_cost",
-           "ellipse_z_phi", "ellipse_bands"]
+           "ellipse_z_phi", "ellipse_bands", "friction_zc", "generalized_isostaticity", "friction_scaling",
+           "friction_snapshot"]
+#: the frictional figures and the protocol of their ensembles (kind "friction", ``protocols.frictional``)
+FRICTION_FIGURES = ("friction_zc", "generalized_isostaticity", "friction_scaling", "friction_snapshot")
+FRICTION_PROTOCOL = "frictional_compression"
 
 
 def root(config: dict) -> str:
@@ -45,10 +50,13 @@ def chunk_size(config: dict, n, kind: str = "phic", alpha: float = 2.0) -> int:
         holds its seeds (the Hernian ladders cost 20-50 times the harmonic ones per packing), and
         a relaxed-cell chunk of an N listed in ``prelax_chunk_divisor`` (N -> k) likewise (fewer
         packings at the collapse's small sizes); ellipse chunks hold
-        clip(ellipse_chunk_work // N, 4, 100) (their walk costs ~10 times the discs').
+        clip(ellipse_chunk_work // N, 4, 100) (their walk costs ~10 times the discs'), frictional
+        ones clip(friction_chunk_work // N, 1, 100) (one compression through the whole pressure ladder per seed).
     """
     if kind.startswith("ellipse"):
         return max(4, min(100, int(config["ellipse_chunk_work"]) // int(n)))
+    if kind == "friction":
+        return max(1, min(100, int(config["friction_chunk_work"]) // int(n)))
     c = max(4, min(100, int(config["chunk_work"]) // int(n)))
     if kind.startswith("dphi"):
         key, by, what = float(alpha), "dphi_chunk_divisor", f"alpha = {float(alpha):g}"
@@ -100,6 +108,7 @@ class ChunkRef:
         protocol: the phi_c protocol, a key of ``config["phi_c_protocols"]``.
         source: seeds (a, b) of the phi_c chunk a Delta phi chunk is cut from (None: its own seeds).
         aspect_excess: a/b - 1 of an ellipse ensemble (kinds "ellipse-phic", "ellipse-pressure"; None: spheres).
+        mu: friction coefficient of a frictional ensemble (kind "friction"; None: frictionless).
     """
 
     kind: str
@@ -113,6 +122,7 @@ class ChunkRef:
     protocol: str
     source: tuple[int, int] | None = None
     aspect_excess: float | None = None
+    mu: float | None = None
 
     @property
     def packings(self) -> int:
@@ -165,14 +175,16 @@ def phic_chunk_path(config: dict, protocol: str, system: str, alpha: float, n, s
     return f"{root(config)}/ensembles/phic/{protocol}/{system}_a{walked:g}_N{int(n)}_s{a}-{b}.nc"
 
 
-def stem(system: str, alpha, n, aspect_excess: float | None = None) -> str:
-    """File stem of an ensemble: "{system}_a{alpha:g}_N{n}", ellipses "{system}_e{aspect_excess:g}_a{alpha:g}_N{n}"."""
+def stem(system: str, alpha, n, aspect_excess: float | None = None, mu: float | None = None) -> str:
+    """File stem of an ensemble: "{system}_a{alpha:g}_N{n}", ellipses "{system}_e{aspect_excess:g}_a{alpha:g}_N{n}",
+    frictional discs "{system}_m{mu:g}_a{alpha:g}_N{n}"."""
     shape = "" if aspect_excess is None else f"_e{float(aspect_excess):g}"
+    shape += "" if mu is None else f"_m{float(mu):g}"
     return f"{system}{shape}_a{float(alpha):g}_N{int(n)}"
 
 
 def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None,
-               aspect_excess: float | None = None) -> list[ChunkRef]:
+               aspect_excess: float | None = None, mu: float | None = None) -> list[ChunkRef]:
     """Canonical chunks covering the first ``packings`` seeds (rounded up to whole chunks).
 
     Args:
@@ -184,25 +196,27 @@ def chunk_refs(config: dict, kind: str, system: str, alpha, n, packings, protoco
         packings: seeds wanted (the first ones).
         protocol: a key of ``config["phi_c_protocols"]`` (default ``config["phi_c_protocol"]``).
         aspect_excess: a/b - 1 of an ellipse ensemble (None: spheres).
+        mu: friction coefficient of a frictional ensemble (None: frictionless).
     Returns: the :class:`ChunkRef` of each chunk, seeds [a, a + C) (file names in the module docstring).
     """
     c = chunk_size(config, n, kind, alpha)
     dim = int(config["systems"][system]["dim"])
-    protocol = protocol or config["phi_c_protocol"]
+    protocol = protocol or (FRICTION_PROTOCOL if kind == "friction" else config["phi_c_protocol"])
     out = []
     ex = None if aspect_excess is None else float(aspect_excess)
+    fm = None if mu is None else float(mu)
     for a in range(0, int(packings), c):
         src = phic_seeds(config, n, a) if kind.startswith("dphi") or kind == "prelax" else (a, a + c)
         out.append(ChunkRef(kind, system, dim, float(alpha), int(n), a, a + c,
-                            f"{root(config)}/ensembles/{kind}/{protocol}/{stem(system, alpha, n, ex)}_s{a}-{a + c}.nc",
-                            protocol, None if src == (a, a + c) else src, ex))
+                            f"{root(config)}/ensembles/{kind}/{protocol}/{stem(system, alpha, n, ex, fm)}"
+                            f"_s{a}-{a + c}.nc", protocol, None if src == (a, a + c) else src, ex, fm))
     return out
 
 
 def chunks(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None,
-           aspect_excess: float | None = None) -> list[str]:
+           aspect_excess: float | None = None, mu: float | None = None) -> list[str]:
     """The paths of :func:`chunk_refs` (Snakemake inputs).  Args as :func:`chunk_refs`."""
-    return [c.path for c in chunk_refs(config, kind, system, alpha, n, packings, protocol, aspect_excess)]
+    return [c.path for c in chunk_refs(config, kind, system, alpha, n, packings, protocol, aspect_excess, mu)]
 
 
 @dataclass(frozen=True)
@@ -219,6 +233,7 @@ class EnsembleRef:
         path: the merged file.
         protocol: the phi_c protocol, a key of ``config["phi_c_protocols"]``.
         aspect_excess: a/b - 1 of an ellipse ensemble (None: spheres).
+        mu: friction coefficient of a frictional ensemble (None: frictionless).
     """
 
     kind: str
@@ -230,6 +245,7 @@ class EnsembleRef:
     path: str
     protocol: str
     aspect_excess: float | None = None
+    mu: float | None = None
 
     @classmethod
     def from_dict(cls, d: dict) -> "EnsembleRef":
@@ -249,16 +265,18 @@ class EnsembleRef:
     @property
     def merge_rule(self) -> str:
         """The rule that merges its chunks."""
+        if self.mu is not None:
+            return "merge_friction_ensemble"
         return "merge_ensemble" if self.aspect_excess is None else "merge_ellipse_ensemble"
 
     def chunks(self, config: dict) -> list[ChunkRef]:
         """The chunks merged into this ensemble."""
         return chunk_refs(config, self.kind, self.system, self.alpha, self.n, self.packings, self.protocol,
-                          self.aspect_excess)
+                          self.aspect_excess, self.mu)
 
 
 def merged(config: dict, kind: str, system: str, alpha, n, packings, protocol: str | None = None,
-           aspect_excess: float | None = None) -> EnsembleRef:
+           aspect_excess: float | None = None, mu: float | None = None) -> EnsembleRef:
     """The :class:`EnsembleRef` of the first ``packings`` seeds of an ensemble (whole chunks).
 
     Args:
@@ -270,14 +288,16 @@ def merged(config: dict, kind: str, system: str, alpha, n, packings, protocol: s
         packings: seeds wanted (rounded up to whole chunks).
         protocol: a key of ``config["phi_c_protocols"]`` (default ``config["phi_c_protocol"]``).
         aspect_excess: a/b - 1 of an ellipse ensemble (None: spheres).
+        mu: friction coefficient of a frictional ensemble (None: frictionless).
     Returns: the EnsembleRef (path ``results/<scale>/ensembles/merged/...``, see the module docstring).
     """
     k = covered(config, n, packings, kind, alpha)
-    protocol = protocol or config["phi_c_protocol"]
+    protocol = protocol or (FRICTION_PROTOCOL if kind == "friction" else config["phi_c_protocol"])
     ex = None if aspect_excess is None else float(aspect_excess)
-    path = f"{root(config)}/ensembles/merged/{kind}/{protocol}/{stem(system, alpha, n, ex)}_p{k}.nc"
+    fm = None if mu is None else float(mu)
+    path = f"{root(config)}/ensembles/merged/{kind}/{protocol}/{stem(system, alpha, n, ex, fm)}_p{k}.nc"
     return EnsembleRef(kind, system, int(config["systems"][system]["dim"]), float(alpha), int(n), k, path, protocol,
-                       ex)
+                       ex, fm)
 
 
 def dz_alphas(dz: dict, system: str) -> list[float]:
@@ -414,6 +434,7 @@ def groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
                     **pa_relaxed},
         "accuracy_cost": acc,
         **ellipse_groups(config),
+        **friction_groups(config),
     }
 
 
@@ -429,6 +450,22 @@ def ellipse_groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
         out[fig] = {f"{x:g}": merged(config, kind, e["system"], 2.0, e["n"], e["packings"], aspect_excess=x)
                     for x in e["aspect_excess"]}
     return out
+
+
+def friction_groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
+    """The frictional figures' merged ensembles, labels "<alpha:g>|<mu:g>": one ensemble per
+    (alpha, mu) of the ``friction`` block, shared by the four figures (the scaling figure adds the
+    linear law's mu; the snapshot reads one).  Args: config.  Returns: {figure: {label: EnsembleRef}}.
+    """
+    f = config["friction"]
+
+    def ref(alpha, mu):
+        return merged(config, "friction", f["system"], alpha, f["n"], f["packings"], mu=mu)
+    hertz = {f"{float(f['alpha']):g}|{float(m):g}": ref(f["alpha"], m) for m in f["mu"]}
+    linear = {f"{float(f['linear_alpha']):g}|{float(m):g}": ref(f["linear_alpha"], m) for m in f["linear_mu"]}
+    snap = config["friction_snapshot"]["mu"]
+    return {"friction_zc": hertz, "generalized_isostaticity": hertz, "friction_scaling": {**hertz, **linear},
+            "friction_snapshot": {f"{float(f['alpha']):g}|{float(snap):g}": ref(f["alpha"], snap)}}
 
 
 def ellipse_pressures(config: dict, n: int, aspect_excess: float) -> list[float]:
@@ -461,7 +498,8 @@ def producer(kind: str) -> str:
         or "ellipse_pressure".
     """
     return {"phic": "ensemble_phic", "dphi": "ensemble_dphi", "prelax": "ensemble_prelax",
-            "ellipse-phic": "ellipse_phic", "ellipse-pressure": "ellipse_pressure"}.get(kind, "ensemble_dphi_tol")
+            "ellipse-phic": "ellipse_phic", "ellipse-pressure": "ellipse_pressure",
+            "friction": "friction_compression"}.get(kind, "ensemble_dphi_tol")
 
 
 def figure_chunks(config: dict, fig: str) -> list[ChunkRef]:
@@ -476,7 +514,7 @@ def figure_chunks(config: dict, fig: str) -> list[ChunkRef]:
     for ref in groups(config)[fig].values():
         for c in ref.chunks(config):
             out[c.job] = c
-            if c.kind not in ("phic", "ellipse-phic"):
+            if c.kind not in ("phic", "ellipse-phic", "friction"):
                 out[c.phic().job] = c.phic()
     return [out[k] for k in sorted(out)]
 
@@ -627,6 +665,29 @@ def check_config(config: dict) -> None:
                          f"aspect_excess (its phi_c chunks), got {eb['system']}, {eb['n']}, {eb['aspect_excess']}")
     if float(eb["omega_s_pressure"]) not in {float(v) for v in eb["pressure"]}:
         raise ValueError(f"config: ellipse_bands.omega_s_pressure {eb['omega_s_pressure']} must be one of its pressures")
+    fr = config["friction"]
+    need("friction.system", [fr["system"]])
+    sysdef = config["systems"][fr["system"]]
+    if sysdef["dim"] != 2 or sysdef["size_distribution"] != "bidisperse":
+        raise ValueError(f"config: friction.system must be a 2D bidisperse system (frictional discs), got {sysdef}")
+    increasing("friction.pressure", fr["pressure"])
+    increasing("friction.mu", fr["mu"])
+    mus = {float(m) for m in fr["mu"]}
+    if 0.0 not in mus:
+        raise ValueError("config: friction.mu must hold 0 (the frictionless z_c friction_zc compares with)")
+    for key, val in (("friction_zc.small_mu", config["friction_zc"]["small_mu"]),
+                     ("friction_zc.large_mu", config["friction_zc"]["large_mu"]),
+                     ("generalized_isostaticity.reference_mu", config["generalized_isostaticity"]["reference_mu"]),
+                     ("friction_snapshot.mu", config["friction_snapshot"]["mu"])):
+        if float(val) not in mus:
+            raise ValueError(f"config: {key} = {val} must be one of friction.mu {sorted(mus)}")
+    snap = config["friction_snapshot"]
+    if float(snap["pressure"]) not in {float(v) for v in fr["pressure"]} or not 0 <= snap["seed"] < fr["packings"]:
+        raise ValueError(f"config: friction_snapshot.pressure must be one of friction.pressure and its seed below "
+                         f"friction.packings, got {snap['pressure']}, {snap['seed']}")
+    if float(config["friction_scaling"]["alpha"]) != float(fr["alpha"]) or \
+            float(config["friction_scaling"]["linear_alpha"]) != float(fr["linear_alpha"]):
+        raise ValueError("config: friction_scaling.alpha and linear_alpha must be friction.alpha and linear_alpha")
 
 
 def unknown_keys(config: dict, schema: dict) -> None:
@@ -712,7 +773,9 @@ def fit_windows(config: dict) -> dict[str, dict]:
                                   "reason": pa_rel["window_reason"]}
         alternatives("p_alpha.relaxed", pa_rel)
     for fig, keys in (("ellipse_z_phi", ("onset_min", "onset_max")),
-                      ("ellipse_bands", ("gap_ratio", "omega_s_pressure", "omega_s_min", "omega_s_max"))):
+                      ("ellipse_bands", ("gap_ratio", "omega_s_pressure", "omega_s_min", "omega_s_max")),
+                      ("friction_zc", ("fit_max_pressure",)),
+                      ("friction_scaling", ("fit_max_pressure", "min_excess"))):
         out[fig] = {"values": {k: config[fig][k] for k in keys}, "reason": config[fig]["window_reason"]}
         alternatives(fig, config[fig])
     return out

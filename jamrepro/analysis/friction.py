@@ -1,0 +1,474 @@
+"""Figures "friction_zc", "generalized_isostaticity", "friction_scaling" and "friction_snapshot":
+frictional discs near jamming (review Sec. 4, Figs. 16-19, 21 and the Appendix's Table 1).
+
+Every ensemble is one (alpha, mu) of the protocol "frictional_compression" (``protocols.frictional``):
+a quasi-static compression from a dilute random state through a pressure ladder, the same seeds for
+every mu, so tables are (seed, mu, pressure) and bootstraps resample seeds whole (paired across mu).
+Only packings that reached their target and are static by every criterion enter; how many were left
+out is recorded.  z is counted on the backbone with the frictional rattler rule (< 2 contacts), at
+mu = 0 with the frictionless one (< 3: a frictionless disc needs three contacts).
+
+z_J(mu) and phi_J(mu) are the P -> 0 limits of the fits z = z_J + c P^beta and phi = phi_J + c P^(1/(alpha-1))
+over P <= fit_max_pressure, with beta the scaling the literature uses (1/3 for Hertz, 1/2 for linear
+contacts: z - z_J ~ Delta phi^(1/2), P ~ Delta phi^(alpha-1)); friction_scaling then fits beta free.
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .checks import make_check
+from .fits import bootstrap_joint
+from .tables import slope
+
+RATTLER_RULE = "fewer than 2 force-carrying contacts, removed iteratively (mu = 0: fewer than 3)"
+PROTOCOL = ("frictional_compression: random start at phi = 0.70, affine steps <= 2e-3 (cut tenfold after an "
+            "overshoot, grown 1.5x after a static trial), FIRE-damped relaxation of translations, rotations and "
+            "tangential springs at fixed box, decompression to within 5 % of each target")
+
+
+#: long names and units of the coordinates the frictional datasets use
+COORDS = {"seed": ("random seed of the start", "1"), "mu": ("friction coefficient", "1"),
+          "pressure": ("target pressure", "eps/d_small^2"), "mu_friction": ("friction coefficient (mu > 0)", "1"),
+          "mu_hertz": ("friction coefficient, Hertzian ensembles", "1"),
+          "mu_linear": ("friction coefficient, linear ensembles", "1"),
+          "seed_hertz": ("random seed, Hertzian ensembles", "1"), "seed_linear": ("random seed, linear ensembles", "1")}
+
+
+def _labelled(data: xr.Dataset) -> xr.Dataset:
+    """``data`` with long names and units on every coordinate of :data:`COORDS` it has."""
+    for c in data.coords:
+        if c in COORDS:
+            data[c].attrs.update(long_name=COORDS[c][0], units=COORDS[c][1])
+    return data
+
+
+def law_beta(alpha: float) -> float:
+    """The P exponent of z - z_J for the normal law F_n ~ delta^(alpha - 1): (1/2)/(alpha - 1)."""
+    return 0.5 / (alpha - 1.0)
+
+
+def _table(ds: xr.Dataset, var: str, seeds: np.ndarray, pressures: np.ndarray) -> np.ndarray:
+    """(seed, pressure) table of ``var`` over usable packings (NaN where a packing is left out)."""
+    out = np.full((seeds.size, pressures.size), np.nan)
+    ok = (ds["reached"].values == 1) & (ds["static"].values == 1)
+    s = ds["seed"].values
+    t = ds["target_pressure"].values
+    v = ds[var].values
+    for k in np.flatnonzero(ok):
+        a = np.searchsorted(seeds, s[k])
+        b = int(np.argmin(np.abs(np.log(pressures / t[k]))))
+        if a < seeds.size and seeds[a] == s[k]:
+            out[a, b] = v[k]
+    return out
+
+
+def tables(ens: dict, meta: dict, pressures, var_of=None) -> dict:
+    """Per-ensemble (seed, pressure) tables of z, phi, P, n_m and the rest.
+
+    Args: ens, label -> merged friction ensemble; meta, label -> (alpha, mu); pressures, the ladder;
+    var_of, optional label -> {name: variable} overrides (z at mu = 0 uses the frictionless rule).
+    Returns: {label: {name: (S, T) array}}, the common seeds, and the count of packings left out.
+    """
+    pressures = np.asarray(pressures, float)
+    seeds = np.unique(np.concatenate([ds["seed"].values for ds in ens.values()]))
+    out = {}
+    left_out = 0
+    names = ("z", "phi", "pressure", "n_m", "n_prime", "n_contacts", "n_mobilized", "isostatic_excess",
+             "rank_frictional", "rank_generalized", "rank_frictionless", "K_elastic", "G_elastic", "K_slipping",
+             "G_slipping", "z_frictionless_rule")
+    for label, ds in ens.items():
+        alpha, mu = meta[label]
+        tab = {n: _table(ds, n, seeds, pressures) for n in names}
+        if mu == 0.0:
+            tab["z"] = tab["z_frictionless_rule"]
+        out[label] = tab
+        left_out += int(np.sum((ds["reached"].values != 1) | (ds["static"].values != 1)))
+    return out, seeds, left_out
+
+
+def limit_fit(P: np.ndarray, y: np.ndarray, beta: float) -> tuple[float, float]:
+    """(y_0, c) of y = y_0 + c P^beta by least squares over the finite entries (NaN if < 2 points).
+
+    Args: P (T,) pressures; y (T,) values; beta, the exponent.
+    """
+    ok = np.isfinite(y)
+    if ok.sum() < 2:
+        return np.nan, np.nan
+    A = np.stack([np.ones(ok.sum()), P[ok] ** beta], axis=1)
+    coef, *_ = np.linalg.lstsq(A, y[ok], rcond=None)
+    return float(coef[0]), float(coef[1])
+
+
+def _mean(t: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return np.nanmean(t, axis=0) if np.any(np.isfinite(t)) else np.full(t.shape[1], np.nan)
+
+
+def _limits(stack: np.ndarray, P: np.ndarray, mask: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """P -> 0 limits of every mu of a (S, M, T) stack over the pressures in ``mask``; beta (M,)."""
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        m = np.nanmean(stack, axis=0)
+    return np.array([limit_fit(P[mask], m[k, mask], beta[k])[0] for k in range(m.shape[0])])
+
+
+def _windowed(settings: dict, P: np.ndarray, estimate, central: np.ndarray, key: str):
+    """Point estimates on each alternative pressure window: (systematic, window records)."""
+    recs, shifts = [], []
+    for w in settings.get("alternative_windows", []):
+        mask = (P <= w["max_pressure"] * (1 + 1e-9)) & (P >= w.get("min_pressure", 0.0) * (1 - 1e-9))
+        used = int(mask.sum()) >= 3 and not np.array_equal(mask, central)
+        val = float(estimate(mask)) if int(mask.sum()) >= 2 else np.nan
+        recs.append({**w, key: val, "points": int(mask.sum()), "used": bool(used and np.isfinite(val))})
+        if recs[-1]["used"]:
+            shifts.append(val)
+    return recs, shifts
+
+
+def _increases(est: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> int:
+    """Adjacent pairs (in increasing mu) where the next value's interval lies wholly above the last's."""
+    return int(sum(lo[k + 1] > hi[k] for k in range(est.size - 1) if np.isfinite(lo[k + 1]) and np.isfinite(hi[k])))
+
+
+def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) -> tuple[xr.Dataset, list[dict]]:
+    """Figure friction_zc (review Fig. 17a): z_J and phi_J against mu.
+
+    Args: ens, label -> merged ensemble; meta, label -> (alpha, mu) (one alpha); settings, the
+    ``friction_zc`` block (fit_max_pressure, alternative_windows, small_mu, large_mu); n_boot;
+    pressures, the ladder.  Returns: (dataset over mu, pressure, seed; checks friction_zj_small_mu,
+    friction_zj_large_mu, friction_zj_increases, friction_phij_increases).
+    """
+    labels = sorted(ens, key=lambda k: meta[k][1])
+    alpha = meta[labels[0]][0]
+    mus = np.array([meta[k][1] for k in labels])
+    P = np.asarray(pressures, float)
+    tabs, seeds, left_out = tables({k: ens[k] for k in labels}, meta, P)
+    z = np.stack([tabs[k]["z"] for k in labels], axis=1)          # (S, M, T)
+    phi = np.stack([tabs[k]["phi"] for k in labels], axis=1)
+    mask = P <= settings["fit_max_pressure"] * (1 + 1e-9)
+    bz = np.full(mus.size, law_beta(alpha))
+    bphi = np.full(mus.size, 1.0 / (alpha - 1.0))
+
+    def stat(t):
+        return np.concatenate([_limits(t[:, 0], P, mask, bz), _limits(t[:, 1], P, mask, bphi)])
+
+    both = np.stack([z, phi], axis=1)                               # (S, 2, M, T)
+    est, lo, hi, _ = bootstrap_joint(both, stat, n_boot)
+    m = mus.size
+    zj, zlo, zhi = est[:m], lo[:m], hi[:m]
+    pj, plo, phi_hi = est[m:], lo[m:], hi[m:]
+    regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": int(ens[labels[0]].sizes["particle"]),
+              "packings_per_mu": int(seeds.size), "fit": f"z = z_J + c P^{law_beta(alpha):.4g} over P <= "
+              f"{settings['fit_max_pressure']:g}", "rattlers": RATTLER_RULE, "protocol": PROTOCOL,
+              "packings_left_out": left_out}
+    checks = []
+    k0, k1 = int(np.flatnonzero(mus == 0.0)[0]), int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["small_mu"]))))
+
+    def diff_stat(t):
+        lim = _limits(t, P, mask, bz)
+        return lim[k1] - lim[k0]
+    d_est, d_lo, d_hi, _ = bootstrap_joint(z, diff_stat, n_boot)
+    recs, shifts = _windowed(settings, P, lambda w: np.subtract(*_limits(z, P, w, bz)[[k1, k0]]), mask, "difference")
+    sys_d = max((abs(s - d_est) for s in shifts), default=0.0)
+    checks.append(make_check("friction_zj_small_mu", float(d_est), float(d_lo), float(d_hi),
+                             {**regime, "mu": float(mus[k1]), "reference_mu": 0.0}, tol_systematic=sys_d, windows=recs,
+                             note=f"z_J(mu={mus[k1]:g}) = {zj[k1]:.4f} [{zlo[k1]:.4f}, {zhi[k1]:.4f}], z_c(mu=0) = "
+                                  f"{zj[k0]:.4f} [{zlo[k0]:.4f}, {zhi[k0]:.4f}]; paired seeds"))
+    kl = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["large_mu"]))))
+    recs, shifts = _windowed(settings, P, lambda w: _limits(z, P, w, bz)[kl], mask, "z_J")
+    with np.errstate(invalid="ignore"):
+        z_low = np.nanmean(z[:, :, int(np.argmin(P))], axis=0)
+        n_low = np.nanmean(np.stack([tabs[k]["n_prime"] for k in labels], axis=1)[:, :, int(np.argmin(P))], axis=0)
+    bound = (3.0 * n_low - 1.0) / n_low          # 2 N_c >= 3 N' - 2 + 1: the frictional isostatic z at finite N'
+    checks.append(make_check("friction_zj_large_mu", float(zj[kl]), float(zlo[kl]), float(zhi[kl]),
+                             {**regime, "mu": float(mus[kl])},
+                             tol_systematic=max((abs(s - zj[kl]) for s in shifts), default=0.0), windows=recs,
+                             note=f"z at the lowest pressure {P.min():g}: {z_low[kl]:.4f} (finite-N' isostatic bound "
+                                  f"{bound[kl]:.4f}); the P -> 0 fit extrapolates below it (z flattens at P N^2 << 1, "
+                                  "a finite-size floor as for frictionless discs)"))
+    nz, nphi = _increases(zj, zlo, zhi), _increases(pj, plo, phi_hi)
+    checks.append(make_check("friction_zj_increases", float(nz), float(nz), float(nz), {**regime, "mu": list(mus)},
+                             note="z_J over mu: " + ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, zj))))
+    checks.append(make_check("friction_phij_increases", float(nphi), float(nphi), float(nphi),
+                             {**regime, "mu": list(mus)},
+                             note="phi_J over mu: " + ", ".join(f"{u:g}: {v:.4f}" for u, v in zip(mus, pj))))
+    data = xr.Dataset(
+        {"z": (("seed", "mu", "pressure"), z, {"long_name": "backbone contact number", "units": "1"}),
+         "phi": (("seed", "mu", "pressure"), phi, {"long_name": "packing fraction, rattlers included", "units": "1"}),
+         "z_j": (("mu",), zj, {"long_name": "z_J, the P -> 0 limit of z", "units": "1"}),
+         "z_j_low": (("mu",), zlo, {"long_name": "z_J, 2.5 % bootstrap quantile", "units": "1"}),
+         "z_j_high": (("mu",), zhi, {"long_name": "z_J, 97.5 % bootstrap quantile", "units": "1"}),
+         "phi_j": (("mu",), pj, {"long_name": "phi_J, the P -> 0 limit of phi", "units": "1"}),
+         "phi_j_low": (("mu",), plo, {"long_name": "phi_J, 2.5 % bootstrap quantile", "units": "1"}),
+         "phi_j_high": (("mu",), phi_hi, {"long_name": "phi_J, 97.5 % bootstrap quantile", "units": "1"}),
+         "in_fit": (("pressure",), mask, {"long_name": "pressure inside the P -> 0 fit window", "units": "1"}),
+         "z_lowest_pressure": (("mu",), z_low, {"long_name": "seed-mean z at the lowest pressure", "units": "1"}),
+         "published_mu": (("published_point",), [0.1, 0.5, 1.0],
+                          {"long_name": "mu of the published 2D z_J points (approximate)", "units": "1"}),
+         "published_z_j": (("published_point",), [3.5, 3.2, 3.1],
+                           {"long_name": "published 2D z_J(mu), approximate (Somfai 2007; Shundyak 2007; status M?)",
+                            "units": "1"})},
+        coords={"seed": seeds, "mu": mus, "pressure": P})
+    data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE, alpha=alpha)
+    return _labelled(data), checks
+
+
+def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) -> tuple[xr.Dataset, list[dict]]:
+    """Figure generalized_isostaticity (review Fig. 18, Appendix Table 1): n_m against z per mu and
+    pressure, the line n_m = z - 3, and the equilibrium matrix's ranks.
+
+    Args as :func:`analyze_zc`; settings, the ``generalized_isostaticity`` block (reference_mu).
+    Returns: (dataset over mu, pressure, seed; checks friction_gi_violations,
+    friction_self_stress_missing, friction_gi_distance).
+    """
+    labels = sorted(ens, key=lambda k: meta[k][1])
+    alpha = meta[labels[0]][0]
+    mus = np.array([meta[k][1] for k in labels])
+    P = np.asarray(pressures, float)
+    tabs, seeds, left_out = tables({k: ens[k] for k in labels}, meta, P)
+
+    def stack(name):
+        return np.stack([tabs[k][name] for k in labels], axis=1)
+    z, nm = stack("z"), stack("n_m")
+    excess = stack("isostatic_excess")
+    n1, nc, nmob = stack("n_prime"), stack("n_contacts"), stack("n_mobilized")
+    r_f, r_g, r_0 = stack("rank_frictional"), stack("rank_generalized"), stack("rank_frictionless")
+    ss_gen = 2 * nc - nmob - r_g
+    friction = mus > 0
+    ok = np.isfinite(excess[:, friction])
+    violations = int(np.sum(excess[:, friction][ok] < 0))
+    missing = int(np.sum(ss_gen[:, friction][ok] < 1))
+    regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": int(ens[labels[0]].sizes["particle"]),
+              "packings": int(ok.sum()), "mu": [float(m) for m in mus[friction]], "rattlers": RATTLER_RULE,
+              "protocol": PROTOCOL, "packings_left_out": left_out}
+    checks = [make_check("friction_gi_violations", float(violations), float(violations), float(violations), regime,
+                         note="per packing: 2 N_c - N_m >= 3 N' - 2 on the backbone (smallest excess "
+                              f"{np.nanmin(excess[:, friction]):.0f})"),
+              make_check("friction_self_stress_missing", float(missing), float(missing), float(missing), regime,
+                         note="generalized self-stresses 2 N_c - N_m - rank; rank of the frictional matrix equals "
+                              f"3N' - 2 in {int(np.sum(r_f[:, friction][ok] == 3 * n1[:, friction][ok] - 2))} of "
+                              f"{int(ok.sum())} packings")]
+    kr = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["reference_mu"]))))
+    low = int(np.argmin(P))
+    dist = (z - 3.0) - nm                                               # (S, M, T)
+
+    def d_stat(t):
+        with np.errstate(invalid="ignore"):
+            return float(np.nanmean(t[:, kr, low]))
+    d_est, d_lo, d_hi, _ = bootstrap_joint(dist, d_stat, n_boot)
+    with np.errstate(invalid="ignore"):
+        per_mu = np.nanmean(dist[:, :, low], axis=0)
+    checks.append(make_check("friction_gi_distance", d_est, float(d_lo), float(d_hi),
+                             {**regime, "mu": float(mus[kr]), "pressure": float(P[low])},
+                             note="(z - 3) - n_m at the lowest pressure per mu: " +
+                                  ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, per_mu) if u > 0)))
+    lu = [ens[k]["mobilization"].values.ravel() for k in labels]
+    edges = np.linspace(-17.0, 0.0, 69)
+    logs = [np.log10(np.maximum(1.0 - x[np.isfinite(x)], 1e-17)) for x in lu]
+    hist = np.stack([np.histogram(v, edges)[0] for v in logs])
+    # the gap Shundyak 2007 see (a delta peak at xi = 1): contacts within 1e-9 ... 1e-3 of the cone
+    near = [np.mean((v > -9.0) & (v < -3.0)) if v.size else np.nan for v in logs]
+    kg = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["reference_mu"]))))
+    checks.append(make_check("friction_mobilization_gap", float(near[kg]), float(near[kg]), float(near[kg]),
+                             {**regime, "mu": float(mus[kg])},
+                             note="fraction of contacts with 1e-9 < 1 - xi < 1e-3 per mu: " +
+                                  ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, near) if u > 0) +
+                                  "; FIRE's last steps unload contacts that slid by a little (no gap at 1e-6 with this "
+                                  "protocol at small mu)"))
+    data = xr.Dataset(
+        {"z": (("seed", "mu", "pressure"), z, {"long_name": "backbone contact number", "units": "1"}),
+         "n_m": (("seed", "mu", "pressure"), nm, {"long_name": "fully mobilized contacts per non-rattler", "units": "1"}),
+         "isostatic_excess": (("seed", "mu", "pressure"), excess,
+                              {"long_name": "2 N_c - N_m - (3 N' - 2)", "units": "1"}),
+         "n_prime": (("seed", "mu", "pressure"), n1, {"long_name": "non-rattlers N'", "units": "1"}),
+         "n_contacts": (("seed", "mu", "pressure"), nc, {"long_name": "backbone contacts N_c", "units": "1"}),
+         "n_mobilized": (("seed", "mu", "pressure"), nmob, {"long_name": "mobilized backbone contacts N_m", "units": "1"}),
+         "rank_frictionless": (("seed", "mu", "pressure"), r_0,
+                               {"long_name": "rank of the 2N' x N_c equilibrium matrix (normal forces)", "units": "1"}),
+         "rank_frictional": (("seed", "mu", "pressure"), r_f,
+                             {"long_name": "rank of the 3N' x 2N_c equilibrium matrix (forces and torques)", "units": "1"}),
+         "rank_generalized": (("seed", "mu", "pressure"), r_g,
+                              {"long_name": "rank with mobilized f_t = +-mu f_n", "units": "1"}),
+         "gi_distance": (("mu",), per_mu, {"long_name": "(z - 3) - n_m at the lowest pressure, seed mean", "units": "1"}),
+         "log_unmobilization_count": (("mu", "log_bin"), hist,
+                                      {"long_name": "histogram of log10(1 - |f_t|/(mu f_n)) over contacts", "units": "1"}),
+         "log_bin_edges": (("log_edge",), edges, {"long_name": "log10(1 - xi) bin edges", "units": "1"})},
+        coords={"seed": seeds, "mu": mus, "pressure": P})
+    data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE, alpha=alpha, mobilized_threshold=1e-6)
+    return _labelled(data), checks
+
+
+def _free_beta(z: np.ndarray, P: np.ndarray, mask: np.ndarray) -> float:
+    """beta of z = z_J(mu) + c(mu) P^beta, one beta for every mu of a (S, M, T) stack: the beta that
+    minimizes the summed residual of the per-mu linear fits (golden search on [0.05, 1.5])."""
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        m = np.nanmean(z, axis=0)[:, mask]
+    x = P[mask]
+
+    def cost(beta):
+        s = 0.0
+        for row in m:
+            ok = np.isfinite(row)
+            if ok.sum() < 3:
+                continue
+            A = np.stack([np.ones(ok.sum()), x[ok] ** beta], axis=1)
+            res = np.linalg.lstsq(A, row[ok], rcond=None)[1]
+            s += float(res[0]) if res.size else 0.0
+        return s
+    from scipy.optimize import minimize_scalar
+    r = minimize_scalar(cost, bounds=(0.05, 1.5), method="bounded", options={"xatol": 1e-5})
+    return float(r.x)
+
+
+def _omega_star(ens: dict, labels, seeds, P, kind: str, edges) -> np.ndarray:
+    """omega* (review Fig. 8 rule) of the pooled spectra of each (mu, pressure), usable packings only."""
+    from ..observables.modes import density_of_states, omega_star
+    out = np.full((len(labels), P.size), np.nan)
+    for a, k in enumerate(labels):
+        ds = ens[k]
+        ok = (ds["reached"].values == 1) & (ds["static"].values == 1)
+        t = ds["target_pressure"].values
+        w = ds[f"omega_{kind}"].values
+        for b, p in enumerate(P):
+            rows = np.flatnonzero(ok & np.isclose(t, p, rtol=1e-6))
+            if rows.size:
+                spec = [x[np.isfinite(x)] for x in w[rows]]
+                out[a, b] = omega_star(edges, density_of_states(spec, edges))
+    return out
+
+
+def analyze_scaling(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) -> tuple[xr.Dataset, list[dict]]:
+    """Figure friction_scaling (review Figs. 17b, 19): z - z_J against P for Hertzian and linear
+    contacts, omega* against z - 3 (mobilized contacts elastic) and against (z - 3) - n_m (slipping),
+    G/K against z - 3.
+
+    Args as :func:`analyze_zc` (both alphas); settings, the ``friction_scaling`` block (alpha,
+    linear_alpha, fit_max_pressure, omega_range, bins_per_decade, min_excess, alternative_windows).
+    Returns: (dataset; checks friction_dz_exponent_hertz, friction_dz_exponent_linear,
+    friction_omega_star_elastic, friction_omega_star_slipping, friction_g_over_k_exponent).
+    """
+    P = np.asarray(pressures, float)
+    mask = P <= settings["fit_max_pressure"] * (1 + 1e-9)
+    checks, data_vars = [], {}
+    N = int(next(iter(ens.values())).sizes["particle"])
+    for alpha, key in ((settings["alpha"], "friction_dz_exponent_hertz"),
+                       (settings["linear_alpha"], "friction_dz_exponent_linear")):
+        labels = sorted((k for k in ens if meta[k][0] == alpha), key=lambda k: meta[k][1])
+        mus = np.array([meta[k][1] for k in labels])
+        tabs, seeds, left_out = tables({k: ens[k] for k in labels}, meta, P)
+        z = np.stack([tabs[k]["z"] for k in labels], axis=1)
+        est, lo, hi, _ = bootstrap_joint(z, lambda t: _free_beta(t, P, mask), n_boot)
+        recs, shifts = _windowed(settings, P, lambda w: _free_beta(z, P, w), mask, "beta")
+        regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": N, "packings_per_mu": int(seeds.size),
+                  "mu": [float(m) for m in mus], "fit": f"z = z_J(mu) + c(mu) P^beta, one beta, P <= "
+                  f"{settings['fit_max_pressure']:g}", "protocol": PROTOCOL, "packings_left_out": left_out}
+        checks.append(make_check(key, est, float(lo), float(hi), regime,
+                                 tol_systematic=max((abs(s - est) for s in shifts), default=0.0), windows=recs))
+        tag = "hertz" if alpha == settings["alpha"] else "linear"
+        data_vars[f"z_{tag}"] = ((f"seed_{tag}", f"mu_{tag}", "pressure"), z,
+                                 {"long_name": f"backbone contact number, alpha = {alpha:g}", "units": "1"})
+        data_vars[f"beta_{tag}"] = ((), est, {"long_name": f"fitted beta of z - z_J ~ P^beta, alpha = {alpha:g}",
+                                              "units": "1"})
+        zj = _limits(z, P, mask, np.full(mus.size, est))
+        data_vars[f"z_j_{tag}"] = ((f"mu_{tag}",), zj, {"long_name": "z_J of the free-beta fit", "units": "1"})
+        data_vars[f"mu_{tag}"] = ((f"mu_{tag}",), mus, {"long_name": "friction coefficient", "units": "1"})
+        if tag == "hertz":
+            h_labels, h_mus, h_tabs, h_seeds = labels, mus, tabs, seeds
+    # omega* and G/K on the Hertzian ensembles, mu > 0
+    fr = [k for k, m in zip(h_labels, h_mus) if m > 0]
+    edges = np.geomspace(*settings["omega_range"], int(round(settings["bins_per_decade"] *
+                                                              np.log10(settings["omega_range"][1] /
+                                                                       settings["omega_range"][0]))) + 1)
+    z = np.stack([h_tabs[k]["z"] for k in fr], axis=1)
+    nm = np.stack([h_tabs[k]["n_m"] for k in fr], axis=1)
+    gk = np.stack([h_tabs[k]["G_elastic"] / h_tabs[k]["K_elastic"] for k in fr], axis=1)
+    with np.errstate(invalid="ignore"):
+        zbar, nbar, gkbar = np.nanmean(z, axis=0), np.nanmean(nm, axis=0), np.nanmean(gk, axis=0)
+    w_el = _omega_star(ens, fr, h_seeds, P, "elastic", edges)
+    w_sl = _omega_star(ens, fr, h_seeds, P, "slipping", edges)
+    regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": settings["alpha"], "N": N,
+              "mu": [float(meta[k][1]) for k in fr], "protocol": PROTOCOL,
+              "omega_star_rule": "D falls to half its maximum, scanning down (review Fig. 8), spectra pooled per (mu, P)",
+              "min_excess": settings["min_excess"]}
+
+    def loglog(x, y, key, note):
+        ok = np.isfinite(x) & np.isfinite(y) & (x > settings["min_excess"]) & (y > 0)
+        pts = np.stack([np.log(x[ok]), np.log(y[ok])], axis=1)
+        if ok.sum() < 3:
+            checks.append(make_check(key, np.nan, np.nan, np.nan, {**regime, "points": int(ok.sum())}, note=note))
+            return np.nan
+        est, lo, hi, _ = bootstrap_joint(pts, lambda t: slope(np.exp(t[:, 0]), np.exp(t[:, 1])), n_boot)
+        checks.append(make_check(key, float(est), float(lo), float(hi), {**regime, "points": int(ok.sum())},
+                                 note=note + "; the interval resamples (mu, P) points, which share packings"))
+        return est
+    loglog(zbar - 3.0, w_el, "friction_omega_star_elastic", "omega* of the elastic matrix against z - 3")
+    loglog(zbar - 3.0 - nbar, w_sl, "friction_omega_star_slipping",
+           "omega* of the slipping matrix against the distance (z - 3) - n_m to the generalized isostaticity line")
+    loglog(zbar - 3.0, gkbar, "friction_g_over_k_exponent", "G/K (elastic) against z - 3, seed means per (mu, P)")
+    mu_f = np.array([meta[k][1] for k in fr])
+    data_vars.update({
+        "z_mean": (("mu_friction", "pressure"), zbar, {"long_name": "seed-mean z, Hertz, mu > 0", "units": "1"}),
+        "n_m_mean": (("mu_friction", "pressure"), nbar, {"long_name": "seed-mean n_m", "units": "1"}),
+        "g_over_k": (("mu_friction", "pressure"), gkbar, {"long_name": "seed-mean G/K, mobilized contacts elastic",
+                                                          "units": "1"}),
+        "omega_star_elastic": (("mu_friction", "pressure"), w_el,
+                               {"long_name": "omega*, mobilized contacts elastic", "units": "sqrt(eps/m)/d_small"}),
+        "omega_star_slipping": (("mu_friction", "pressure"), w_sl,
+                                {"long_name": "omega*, mobilized contacts slipping", "units": "sqrt(eps/m)/d_small"}),
+        "mu_friction": (("mu_friction",), mu_f, {"long_name": "friction coefficient", "units": "1"}),
+        "in_fit": (("pressure",), mask, {"long_name": "pressure inside the fit window", "units": "1"})})
+    data = xr.Dataset(data_vars, coords={"pressure": P})
+    for tag, sd in (("hertz", h_seeds), ("linear", seeds)):
+        data = data.assign_coords({f"seed_{tag}": sd})
+    data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE)
+    return _labelled(data), checks
+
+
+def analyze_snapshot(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) -> tuple[xr.Dataset, list[dict]]:
+    """Figure friction_snapshot (review Fig. 16): one low-pressure packing at the figure's mu.
+
+    Args as :func:`analyze_zc`; settings, the ``friction_snapshot`` block (mu, pressure, seed).
+    Returns: (the packing's discs and contacts; check friction_snapshot_static).
+    """
+    (label,) = list(ens)
+    ds = ens[label]
+    alpha, mu = meta[label]
+    t = ds["target_pressure"].values
+    rows = np.flatnonzero((ds["seed"].values == settings["seed"]) & np.isclose(t, settings["pressure"], rtol=1e-6))
+    if not rows.size:
+        raise ValueError(f"friction_snapshot: no packing of seed {settings['seed']} at P = {settings['pressure']:g}")
+    e = ds.isel(packing=int(rows[0]))
+    ci, cj = e["contact_i"].values, e["contact_j"].values
+    keep = ci >= 0
+    n = ds.sizes["particle"]
+    contacts_per = np.bincount(ci[keep], minlength=n) + np.bincount(cj[keep], minlength=n)
+    mob = (1.0 - e["mobilization"].values[keep]) < 1e-6
+    failed = int(e["static"].values != 1) + int(e["reached"].values != 1)
+    regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": n, "mu": mu,
+              "pressure": float(e["pressure"].values), "seed": int(settings["seed"]), "protocol": PROTOCOL}
+    checks = [make_check("friction_snapshot_static", float(failed), float(failed), float(failed), regime,
+                         note=f"max |F|/<f_n> {float(e['static_force'].values):.2e}, max |T|/(R <f_n>) "
+                              f"{float(e['static_torque'].values):.2e} (target {float(e['static_target'].values):.2e}), "
+                              f"KE/N {float(e['kinetic_energy'].values):.1e}, z {float(e['z'].values):.3f}, "
+                              f"{int(mob.sum())} mobilized contacts")]
+    zs = float(e["z"].values)
+    checks.append(make_check("friction_zj_large_mu", zs, zs, zs, {**regime, "check": "snapshot packing"},
+                             note="z of the one packing drawn (backbone, frictional rattler rule) at its low pressure: "
+                                  "near the large-mu z_J = 3 (a single packing: no interval beyond the value)"))
+    data = xr.Dataset(
+        {"position": (("particle", "dim"), e["position"].values, {"long_name": "disc centres", "units": "d_small"}),
+         "radius": (("particle",), ds["radius"].values, {"long_name": "disc radii", "units": "d_small"}),
+         "is_rattler": (("particle",), e["is_rattler"].values, {"long_name": "rattler (< 2 contacts)", "units": "1"}),
+         "contacts_per_disc": (("particle",), contacts_per, {"long_name": "force-carrying contacts", "units": "1"}),
+         "contact_i": (("contact",), ci[keep], {"long_name": "first disc", "units": "1"}),
+         "contact_j": (("contact",), cj[keep], {"long_name": "second disc", "units": "1"}),
+         "f_n": (("contact",), e["f_n"].values[keep], {"long_name": "normal force", "units": "eps/d_small"}),
+         "mobilized": (("contact",), mob.astype(np.int8), {"long_name": "fully mobilized (1 - xi < 1e-6)", "units": "1"}),
+         "box_length": (("dim",), e["box_length"].values, {"long_name": "box edges", "units": "d_small"})})
+    data.attrs.update(protocol=PROTOCOL, mu=mu, alpha=alpha, pressure=float(e["pressure"].values),
+                      seed=int(settings["seed"]))
+    return data, checks
