@@ -62,6 +62,8 @@ def ladder_len(cfg, kind, system, alpha, n, aspect_excess=None):
     ``ellipse-pressure``; an ellipse chunk's aspect excess is ``aspect_excess``)."""
     if kind == "ellipse-pressure":
         return len(plan.ellipse_pressures(cfg, n, aspect_excess))
+    if kind == "friction":
+        return len(cfg["friction"]["pressure"])
     if kind == "prelax":
         return len(plan.pressures(cfg, system, alpha, n))
     return len(cfg["dz_sqrt"]["delta_phi"]) if kind.startswith("dphi-tol") else len(plan.ladder(cfg, system, alpha, n))
@@ -82,7 +84,7 @@ def chunk_model(cfgs):
                 continue
             with xr.open_dataset(made) as ds:
                 per /= len(json.loads(ds.attrs["parameters"])["values"])
-        pts[("dphi" if c.kind.startswith("dphi") else c.kind, c.dim, c.alpha, c.aspect_excess)].append((c.n, per))
+        pts[("dphi" if c.kind.startswith("dphi") else c.kind, c.dim, c.alpha, _shape(c))].append((c.n, per))
     model = {}
     for key, v in pts.items():
         ns, per = np.array(sorted(set(v))).T
@@ -93,6 +95,11 @@ def chunk_model(cfgs):
         at = {int(n): float(np.mean(per[ns == n])) for n in set(ns)}
         model[key] = (lc, x, at)
     return model
+
+
+def _shape(c):
+    """The chunk model's fourth key: an ellipse chunk's aspect excess, a frictional one's mu (None: spheres)."""
+    return c.aspect_excess if c.aspect_excess is not None else c.mu
 
 
 def per_packing(model_entry, n):
@@ -110,13 +117,13 @@ def estimate(cfg, model, rule, job, quick_rec, rss_max):
     rec = record(cfg, rule, job)
     if rec is not None:
         return rec[0], rec[1], True
-    if rule.startswith("ensemble"):
+    if rule.startswith("ensemble") or rule in ("ellipse_phic", "ellipse_pressure", "friction_compression"):
         c = chunks_by_job(cfg)[job]
         base = "dphi" if c.kind.startswith("dphi") else c.kind
-        key = (base, c.dim, c.alpha, c.aspect_excess)
-        if key not in model:        # the nearest measured alpha (spheres) or aspect excess (ellipses)
+        key = (base, c.dim, c.alpha, _shape(c))
+        if key not in model:        # the nearest measured alpha (spheres), aspect excess (ellipses) or mu
             key = min((k for k in model if k[0] == base and k[1] == c.dim),
-                      key=lambda k: abs(k[2] - c.alpha) + abs((k[3] or 0) - (c.aspect_excess or 0)))
+                      key=lambda k: abs(k[2] - c.alpha) + abs((k[3] or 0) - (_shape(c) or 0)))
         per = per_packing(model[key], c.n) * (1 if base in WALKS else
                                               ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
         return per * c.packings, rss_max, False
@@ -127,7 +134,7 @@ def figure_cost(cfg, model, fig, quick_cfg, rss_max, only=None):
     """(CPU s, of which measured, peak MB) of a figure at config ``cfg`` (or of the one job ``only``)."""
     def quick_rec(rule, job):
         # scale the quick record of the corresponding job
-        if rule == "merge_ensemble":
+        if rule in ("merge_ensemble", "merge_friction_ensemble"):
             q = [record(quick_cfg, r, j) for r, j in plan.figure_jobs(quick_cfg, fig) if r == rule]
             q = [x for x in q if x]
             vol = lambda c: sum(r.n * r.packings for r in plan.groups(c)[fig].values())
