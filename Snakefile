@@ -38,7 +38,7 @@ wildcard_constraints:
     seed1="[0-9]+",
     tol="[0-9.e+-]+",
     kind="phic|dphi|dphi-tol[0-9.e+-]+|prelax|ellipse-phic|ellipse-pressure",
-    mu="[0-9.e+-]+",
+    mu="[0-9.e+-]+|inf",
     eps="[0-9.]+",
     proto="[a-z0-9_.]+",
     p="[0-9]+",

@@ -23,7 +23,7 @@ phic_protocols:           # review Sec. 3.1 footnote: does history matter for fr
   system: 2d-bi
   alpha: 2.0
   packings: {64: 64, 256: 16}    # N -> seeds, the same seeds for every protocol (halved at N = 128, 256 on 2026-12-18: the CI machine had become 1.5x slower; N = 128 at paper scale only since 2026-12-20)
-  protocols: [ohern, quench_decompress, quench0.84, quench0.90]   # ohern_cycle (a sanity check, exactly reversible) at paper scale only since 2026-12-20 (CI budget)
+  protocols: [ohern, quench_decompress, quench0.84]   # ohern_cycle (a sanity check, exactly reversible) at paper scale only since 2026-12-20 (CI budget); quench0.90 too, the same day (37 CPU s: the friction figures)
   reference: ohern        # each other protocol is compared with it seed by seed
   delta_phi: [1.0e-2, 1.0e-1]
 phic_width:
@@ -35,7 +35,7 @@ phic_width:
     - {n_max: {2d-bi: 128, 3d-mono: 256}, reason: "the largest size left out (the fewest packings)"}
   alpha: 2.0
   packings:               # N -> packings per size
-    2d-bi:   {16: 100, 32: 300, 64: 200, 128: 128, 256: 64}   # N = 16 is below n_min (plotted, not fitted): 400 -> 100 on 2026-12-20 (CI budget)
+    2d-bi:   {16: 100, 32: 200, 64: 128, 128: 64, 256: 32}   # N = 16 is below n_min (plotted, not fitted): 400 -> 100 on 2026-12-20 (CI budget); N = 32 ... 256 from 300, 200, 128, 64 the same day (CI budget, the friction figures: 118 CPU s)
     3d-mono: {64: 64, 128: 32, 256: 16, 512: 8}   # N < 64 crystallizes often (monodisperse); halved on 2026-12-20 (CI budget)
 dz_sqrt:
   alphas: [2.0, 2.5]
@@ -203,14 +203,14 @@ ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands 
 friction:                 # frictional discs (issue 16, review Sec. 4): one ensemble per (alpha, mu), made once and shared by the four friction figures
   system: 2d-bi
   n: 128                  # quick: a compression through the ladder costs 2-20 s per seed at N = 128 (Hertz); N = 512 at paper scale
-  packings: 4             # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps)
-  pressure: [1.0e-5, 3.16e-5, 1.0e-4, 3.16e-4, 1.0e-3]   # visited in this order by one compression per seed
+  packings: 3             # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps); 4 -> 3 on 2026-12-20 (CI budget)
+  pressure: [1.0e-5, 3.16e-5, 1.0e-4, 1.0e-3]   # visited in this order by one compression per seed (3.16e-4 left out: CI budget)
   alpha: 2.5              # Hertz-Mindlin (F_n ~ delta^(3/2), k_t / k_n = 2(1 - nu)/(2 - nu), nu = 1/4)
   mu: [0.0, 0.001, 0.1, 1.0, 10.0, 1000.0]
   linear_alpha: 2.0       # linear normal law: z - z_J ~ P^(1/2) (methods note A1)
   linear_mu: [0.0, 1.0]
-  compression: {phi_start: 0.7, max_step: 0.002, p_rtol: 0.05, max_target_steps: 1000000}   # protocols.frictional.CompressionProtocol; max_target_steps: FIRE steps per target before it is recorded unreached (quick: 1e6, ~10 s at N = 128; a creeping target at mu >= 10 ran 3e6 steps, 27 s, and was not reached either)
-friction_chunk_work: 256  # frictional chunks: clip(friction_chunk_work // N, 1, 100) seeds
+  compression: {phi_start: 0.7, max_step: 0.002, p_rtol: 0.05, max_target_steps: 500000}   # protocols.frictional.CompressionProtocol; max_target_steps: FIRE steps per target before it is recorded unreached (quick: 5e5, ~6 s at N = 128 (CI budget); the reached quick targets took at most 4.0e5 on 2026-12-20, a creeping target at mu >= 10 ran 3e6 steps and was not reached either)
+friction_chunk_work: 384  # frictional chunks: clip(friction_chunk_work // N, 1, 100) seeds (quick: all 3 seeds in one chunk)
 friction_zc:              # review Fig. 17a: z_J(mu), phi_J(mu) from P -> 0
   fit_max_pressure: 1.0e-3
   small_mu: 0.001

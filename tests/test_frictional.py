@@ -14,7 +14,7 @@ from jamrepro.model.frictional import (FRICTIONAL, FrictionalPacking, Tangential
 from jamrepro.model.packing import Packing
 from jamrepro.model.particle_model import assemble_hessian
 from jamrepro.geometry.contacts import find_contacts
-from jamrepro.observables.friction import frictional_network
+from jamrepro.observables.friction import equilibrium_ranks, frictional_network, frictional_response
 from jamrepro.protocols.frictional import CompressionProtocol, compress_to_pressures
 from jamrepro.solvers import fire
 from jamrepro.solvers.minimize import minimize
@@ -214,7 +214,10 @@ def test_mu_infinite_never_slides():
     recs = compress_to_pressures(32, np.inf, [1e-4], seed=2)
     net = frictional_network(recs[0].packing)
     assert recs[0].reached and recs[0].static.static
-    assert np.all(net.xi == 0.0) and net.n_mobilized == 0
+    # a static packing at mu = inf carries tangential forces no finite cone of mu = 1 would allow
+    # (7 times the normal force on one contact, seed 2), and still balances every force and torque
+    assert np.max(np.abs(net.contacts.f_t) / net.contacts.f_n) > 1.0
+    assert equilibrium_ranks(recs[0].packing, net).residual < 1e-8
 
 
 def test_history_is_carried_across_a_neighbor_list_rebuild():
@@ -296,6 +299,28 @@ def test_compression_reaches_static_packings_that_obey_generalized_isostaticity(
     assert all(np.array_equal(a.packing.positions, b.packing.positions) for a, b in zip(recs, again))
 
 
+def test_equilibrium_matrix_and_response_of_real_packings():
+    """The measured contact forces are a self-stress of the equilibrium matrix (its signs), the
+    frictional rank is 3N' - 2 (rigid backbone), the counting holds, and letting the mobilized
+    contacts slip (k_t = 0) can only soften the packing: K and G never rise."""
+    recs = compress_to_pressures(64, 0.3, [1e-5], seed=4)
+    p = recs[0].packing
+    net = frictional_network(p)
+    r = equilibrium_ranks(p, net)
+    assert r.residual < 1e-8
+    assert r.frictional == 3 * r.n_prime - 2
+    assert r.frictionless <= min(r.n_contacts, 2 * r.n_prime - 2)
+    assert r.self_stresses_generalized >= 1 and net.isostatic_excess >= 0
+    assert net.n_mobilized > 0
+    el, sl = frictional_response(p, net, False), frictional_response(p, net, True)
+    assert el.n_zero == 2                          # the two translations only
+    assert sl.K <= el.K * (1 + 1e-9) and sl.G <= el.G * (1 + 1e-9)
+    assert sl.G < el.G                              # the mobilized contacts did carry shear stiffness
+    # flipping the sign of the tangential forces breaks the balance: the check can fail
+    bad = net.contacts._replace(f_t=-net.contacts.f_t)
+    assert equilibrium_ranks(p, replace(net, contacts=bad)).residual > 1e-3
+
+
 def test_bad_inputs_name_the_parameter():
     with pytest.raises(ValueError, match="mu"):
         random_frictional(16, 0.8, -0.1, seed=0)
@@ -305,3 +330,5 @@ def test_bad_inputs_name_the_parameter():
         compress_to_pressures(16, 0.1, [1e-3, 1e-4], seed=0)
     with pytest.raises(ValueError, match="max_step"):
         CompressionProtocol(max_step=0.0)
+    with pytest.raises(ValueError, match="step_cut"):
+        CompressionProtocol(step_cut=1.5)

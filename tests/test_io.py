@@ -128,7 +128,7 @@ def test_paper_plan_is_consistent():
         for fig, grp in plan.groups(cfg).items():
             for ref in grp.values():
                 assert ref.packings % plan.chunk_size(cfg, ref.n, ref.kind, ref.alpha) == 0
-                assert ref.path.endswith(f"{plan.stem(ref.system, ref.alpha, ref.n, ref.aspect_excess)}_p{ref.packings}.nc")
+                assert ref.path.endswith(f"{plan.stem(ref.system, ref.alpha, ref.n, ref.aspect_excess, ref.mu)}_p{ref.packings}.nc")
                 if ref.kind == "dphi":
                     assert plan.ladder(cfg, ref.system, ref.alpha, ref.n), (fig, ref)
                 if fig in ("moduli", "p_alpha"):

@@ -84,6 +84,14 @@ KNOWN_DEVIATIONS = {
         "read as an edge at count 1; every other gap of the 60 spectra lies at a predicted count (the quartic "
         "band's top at N'(6 - z)/2 - 1, the rotational band's top N_c - 2N' + 1 above it). The rule was changed "
         "once after seeing data (from the largest gap, which read merged bands as mismatches) and is not changed again"),
+    ("friction_zc", "friction_zj_isostatic_bound"): (
+        (1, 4),
+        "the P -> 0 limits of z = z_J + c P^(1/3) at N = 128 lie below the finite-N' isostatic count for mu = 0 "
+        "(3.92 against 2(2N' - 1)/N' = 3.98) and mu >= 10 (2.95-2.96 against (3N' - 1)/N' = 2.99), although every "
+        "packing lies above it (z = 3.06 at P = 1e-5, mu = 1e3): z flattens toward the count at small P N^2 (as for "
+        "frictionless discs, Goodrich 2012), which the large-N fit form does not know. friction_zj_small_mu compares "
+        "two limits of the same form (like with like); friction_zj_large_mu's band 3 +- 0.1 holds both the limit "
+        "and the lowest-pressure z"),
     ("generalized_isostaticity", "friction_gi_distance"): (
         (0.3, 0.75),
         "(z - 3) - n_m = 0.51 [0.40, 0.61] at mu = 0.1, P = 1e-5, N = 128 against Shundyak's approach to the line "
@@ -167,7 +175,8 @@ def test_checks(workflow, fig):
             assert c["status"] in ("pass", "inconclusive"), (c["key"], c["regime"].get("system"), c)
     # every figure runs at least one real comparison with a published value (accuracy_cost: with
     # the central-limit slope, its diagnostic), with a finite interval
-    kinds = ("diagnostic",) if fig == "accuracy_cost" else ("published",)
+    # (friction_snapshot draws one packing: its check is that the packing is static, a sanity count)
+    kinds = {"accuracy_cost": ("diagnostic",), "friction_snapshot": ("sanity",)}.get(fig, ("published",))
     assert [c for c in checks if c["kind"] in kinds and None not in c["ci95"]]
     identities = [c for c in checks if c["kind"] in ("consistency", "sanity") and not
                   (KNOWN_DEVIATIONS.get((fig, c["key"], c["regime"].get("check"))) or KNOWN_DEVIATIONS.get((fig, c["key"])))]

@@ -21,6 +21,9 @@ from .checks import make_check
 from .fits import bootstrap_joint
 from .tables import slope
 
+#: the force and torque imbalance |A f| / |f| above which a packing's contact forces are no self-stress
+#: (a static packing has ~1e-10; a sign error in the equilibrium matrix gives O(1))
+RESIDUAL_MAX = 1e-6
 RATTLER_RULE = "fewer than 2 force-carrying contacts, removed iteratively (mu = 0: fewer than 3)"
 PROTOCOL = ("frictional_compression: random start at phi = 0.70, affine steps <= 2e-3 (cut tenfold after an "
             "overshoot, grown 1.5x after a static trial), FIRE-damped relaxation of translations, rotations and "
@@ -44,7 +47,10 @@ def _labelled(data: xr.Dataset) -> xr.Dataset:
 
 
 def law_beta(alpha: float) -> float:
-    """The P exponent of z - z_J for the normal law F_n ~ delta^(alpha - 1): (1/2)/(alpha - 1)."""
+    """The P exponent of z - z_J for the normal law F_n ~ delta^(alpha - 1): (1/2)/(alpha - 1).
+
+    Args: alpha, the normal law's exponent (> 1).
+    """
     return 0.5 / (alpha - 1.0)
 
 
@@ -76,12 +82,13 @@ def tables(ens: dict, meta: dict, pressures, var_of=None) -> dict:
     left_out = 0
     names = ("z", "phi", "pressure", "n_m", "n_prime", "n_contacts", "n_mobilized", "isostatic_excess",
              "rank_frictional", "rank_generalized", "rank_frictionless", "K_elastic", "G_elastic", "K_slipping",
-             "G_slipping", "z_frictionless_rule")
+             "G_slipping", "z_frictionless_rule", "equilibrium_residual", "n_prime_frictionless_rule")
     for label, ds in ens.items():
         alpha, mu = meta[label]
         tab = {n: _table(ds, n, seeds, pressures) for n in names}
         if mu == 0.0:
             tab["z"] = tab["z_frictionless_rule"]
+            tab["n_prime"] = tab["n_prime_frictionless_rule"]
         out[label] = tab
         left_out += int(np.sum((ds["reached"].values != 1) | (ds["static"].values != 1)))
     return out, seeds, left_out
@@ -127,9 +134,12 @@ def _windowed(settings: dict, P: np.ndarray, estimate, central: np.ndarray, key:
     return recs, shifts
 
 
-def _increases(est: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> int:
-    """Adjacent pairs (in increasing mu) where the next value's interval lies wholly above the last's."""
-    return int(sum(lo[k + 1] > hi[k] for k in range(est.size - 1) if np.isfinite(lo[k + 1]) and np.isfinite(hi[k])))
+def _increases(est: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """Adjacent pairs (in increasing mu) where the next value's interval lies wholly above the last's
+    (NaN where any value or interval is missing: a count over missing data must not pass)."""
+    if not (np.all(np.isfinite(est)) and np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        return np.nan
+    return float(sum(lo[k + 1] > hi[k] for k in range(est.size - 1)))
 
 
 def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) -> tuple[xr.Dataset, list[dict]]:
@@ -181,13 +191,20 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     with np.errstate(invalid="ignore"):
         z_low = np.nanmean(z[:, :, int(np.argmin(P))], axis=0)
         n_low = np.nanmean(np.stack([tabs[k]["n_prime"] for k in labels], axis=1)[:, :, int(np.argmin(P))], axis=0)
-    bound = (3.0 * n_low - 1.0) / n_low          # 2 N_c >= 3 N' - 2 + 1: the frictional isostatic z at finite N'
     checks.append(make_check("friction_zj_large_mu", float(zj[kl]), float(zlo[kl]), float(zhi[kl]),
                              {**regime, "mu": float(mus[kl])},
                              tol_systematic=max((abs(s - zj[kl]) for s in shifts), default=0.0), windows=recs,
-                             note=f"z at the lowest pressure {P.min():g}: {z_low[kl]:.4f} (finite-N' isostatic bound "
-                                  f"{bound[kl]:.4f}); the P -> 0 fit extrapolates below it (z flattens at P N^2 << 1, "
-                                  "a finite-size floor as for frictionless discs)"))
+                             note=f"z at the lowest pressure {P.min():g}: {z_low[kl]:.4f} against the finite-N' "
+                                  f"isostatic count {(3.0 * n_low[kl] - 1.0) / n_low[kl]:.4f} "
+                                  "(friction_zj_isostatic_bound)"))
+    # the finite-N' isostatic counts z_J cannot lie below: frictionless 2(2N' - 1)/N', frictional (3N' - 1)/N'
+    bound = np.where(mus == 0.0, 2.0 * (2.0 * n_low - 1.0) / n_low, (3.0 * n_low - 1.0) / n_low)
+    below = [f"{u:g}: {v:.4f} [{a:.4f}, {b:.4f}] < {c:.4f}" for u, v, a, b, c in zip(mus, zj, zlo, zhi, bound) if b < c]
+    n_below = float(len(below)) if np.all(np.isfinite(zhi)) else np.nan
+    checks.append(make_check("friction_zj_isostatic_bound", n_below, n_below, n_below, {**regime, "mu": list(mus)},
+                             note="z_J whose whole interval lies below the finite-N' isostatic count: " +
+                                  ("; ".join(below) or "none") + f"; z at P = {P.min():g}: " +
+                                  ", ".join(f"{u:g}: {v:.4f}" for u, v in zip(mus, z_low))))
     nz, nphi = _increases(zj, zlo, zhi), _increases(pj, plo, phi_hi)
     checks.append(make_check("friction_zj_increases", float(nz), float(nz), float(nz), {**regime, "mu": list(mus)},
                              note="z_J over mu: " + ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, zj))))
@@ -238,18 +255,21 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     ss_gen = 2 * nc - nmob - r_g
     friction = mus > 0
     ok = np.isfinite(excess[:, friction])
-    violations = int(np.sum(excess[:, friction][ok] < 0))
-    missing = int(np.sum(ss_gen[:, friction][ok] < 1))
+    violations = float(np.sum(excess[:, friction][ok] < 0)) if ok.any() else np.nan
+    resid = stack("equilibrium_residual")[:, friction][ok]
+    unbalanced = float(np.sum(resid > RESIDUAL_MAX)) if ok.any() else np.nan
     regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": int(ens[labels[0]].sizes["particle"]),
               "packings": int(ok.sum()), "mu": [float(m) for m in mus[friction]], "rattlers": RATTLER_RULE,
               "protocol": PROTOCOL, "packings_left_out": left_out}
-    checks = [make_check("friction_gi_violations", float(violations), float(violations), float(violations), regime,
-                         note="per packing: 2 N_c - N_m >= 3 N' - 2 on the backbone (smallest excess "
-                              f"{np.nanmin(excess[:, friction]):.0f})"),
-              make_check("friction_self_stress_missing", float(missing), float(missing), float(missing), regime,
-                         note="generalized self-stresses 2 N_c - N_m - rank; rank of the frictional matrix equals "
-                              f"3N' - 2 in {int(np.sum(r_f[:, friction][ok] == 3 * n1[:, friction][ok] - 2))} of "
-                              f"{int(ok.sum())} packings")]
+    checks = [make_check("friction_gi_violations", violations, violations, violations, regime,
+                         note="per packing: 2 N_c - N_m >= 3 N' - 1 on the backbone (smallest excess "
+                              f"{np.nanmin(excess[:, friction]) if ok.any() else np.nan:.0f})"),
+              make_check("friction_self_stress_missing", unbalanced, unbalanced, unbalanced, regime,
+                         note=f"packings whose measured contact forces leave |A f| / |f| > {RESIDUAL_MAX:g} (largest "
+                              f"{np.max(resid) if resid.size else np.nan:.2e}); generalized self-stresses "
+                              f"2 N_c - N_m - rank >= {np.nanmin(ss_gen[:, friction]) if ok.any() else np.nan:.0f}; "
+                              f"rank of the frictional matrix equals 3N' - 2 in "
+                              f"{int(np.sum(r_f[:, friction][ok] == 3 * n1[:, friction][ok] - 2))} of {int(ok.sum())}")]
     kr = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["reference_mu"]))))
     low = int(np.argmin(P))
     dist = (z - 3.0) - nm                                               # (S, M, T)
@@ -264,7 +284,13 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
                              {**regime, "mu": float(mus[kr]), "pressure": float(P[low])},
                              note="(z - 3) - n_m at the lowest pressure per mu: " +
                                   ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, per_mu) if u > 0)))
-    lu = [ens[k]["mobilization"].values.ravel() for k in labels]
+    lu = []
+    for k in labels:
+        ds = ens[k]
+        use = (ds["reached"].values == 1) & (ds["static"].values == 1)
+        mob = ds["mobilization"].values[use]
+        back = (ds["contact_i"].values[use] >= 0)
+        lu.append(mob[back])
     edges = np.linspace(-17.0, 0.0, 69)
     logs = [np.log10(np.maximum(1.0 - x[np.isfinite(x)], 1e-17)) for x in lu]
     hist = np.stack([np.histogram(v, edges)[0] for v in logs])
@@ -319,6 +345,8 @@ def _free_beta(z: np.ndarray, P: np.ndarray, mask: np.ndarray) -> float:
             res = np.linalg.lstsq(A, row[ok], rcond=None)[1]
             s += float(res[0]) if res.size else 0.0
         return s
+    if not any(np.isfinite(row).sum() >= 3 for row in m):
+        return np.nan
     from scipy.optimize import minimize_scalar
     r = minimize_scalar(cost, bounds=(0.05, 1.5), method="bounded", options={"xatol": 1e-5})
     return float(r.x)
@@ -456,9 +484,8 @@ def analyze_snapshot(ens: dict, meta: dict, settings: dict, n_boot: int, pressur
                               f"KE/N {float(e['kinetic_energy'].values):.1e}, z {float(e['z'].values):.3f}, "
                               f"{int(mob.sum())} mobilized contacts")]
     zs = float(e["z"].values)
-    checks.append(make_check("friction_zj_large_mu", zs, zs, zs, {**regime, "check": "snapshot packing"},
-                             note="z of the one packing drawn (backbone, frictional rattler rule) at its low pressure: "
-                                  "near the large-mu z_J = 3 (a single packing: no interval beyond the value)"))
+    checks.append(make_check("friction_snapshot_z", zs, zs, zs, regime,
+                             note="z of the one packing drawn (backbone, frictional rattler rule), beside d + 1 = 3"))
     data = xr.Dataset(
         {"position": (("particle", "dim"), e["position"].values, {"long_name": "disc centres", "units": "d_small"}),
          "radius": (("particle",), ds["radius"].values, {"long_name": "disc radii", "units": "d_small"}),

@@ -350,21 +350,31 @@ TABLE["friction_phij_increases"] = Published(
     None, "2D frictional discs", SILBERT_2002 + "; " + SOMFAI_2007 + " (phi_J decreases with mu)", 0.5,
     "a count: zero rises allowed", "M", "sanity")
 TABLE["friction_gi_violations"] = Published(
-    "friction_gi_violations", "static packings with 2 N_c - N_m < 3 N' - 2 (more sliding contacts than a stable "
-    "backbone can carry: n_m > z - 3 up to the finite-N terms)", 0.0, None, "2D frictional discs",
+    "friction_gi_violations", "static packings with 2 N_c - N_m < 3 N' - 1 (more sliding contacts than a stable "
+    "backbone under pressure can carry: n_m > z - 3 up to the finite-N terms)", 0.0, None, "2D frictional discs",
     MCNAMARA_2004 + "; " + SHUNDYAK_2007, 0.5,
-    "an exact inequality per packing: force and torque balance of N' discs (3N' - 2 independent equations) need at "
-    "least as many free contact forces", "V", "sanity")
+    "an exact inequality per packing: force and torque balance of N' discs (3N' - 2 independent equations) and one "
+    "self-stress need at least 3N' - 1 free contact-force components", "V", "sanity")
 TABLE["friction_gi_distance"] = Published(
     "friction_gi_distance", "(z - 3) - n_m at the lowest pressure, mu = the figure's slowest-compressed reference", 0.0,
     None, "2D frictional discs", SHUNDYAK_2007 + " (slowly compressed packings approach n_m = z - 3 as P -> 0)", 0.1,
     "the line itself as the target (+-0.1, about six contacts per 128 discs): how close a protocol's packings come "
     "depends on how they are made (review Sec. 4), so a miss is a statement about the protocol", "M")
 TABLE["friction_self_stress_missing"] = Published(
-    "friction_self_stress_missing", "static packings under pressure whose frictional equilibrium matrix (3N' rows, "
-    "2 N_c - N_m free forces) has no self-stress", 0.0, None, "2D frictional discs",
-    "review Appendix, Table 1 (the counting of force unknowns and balance equations)", 0.5,
-    "an exact count: the contact forces of a static packing under pressure balance at zero external load", "V", "sanity")
+    "friction_self_stress_missing", "static packings whose measured contact forces (f_n, f_t) are not a self-stress of "
+    "the frictional equilibrium matrix (3N' force and torque rows by 2 N_c columns): |A f| / |f| > 1e-6", 0.0, None,
+    "2D frictional discs", "review Appendix, Table 1 (the counting of force unknowns and balance equations)", 0.5,
+    "an exact property: the contact forces of a static packing balance on every disc at zero external load", "V",
+    "sanity")
+TABLE["friction_zj_isostatic_bound"] = Published(
+    "friction_zj_isostatic_bound", "mu whose z_J interval lies wholly below the finite-N' isostatic count (2(2N' - 1)/N' "
+    "frictionless, (3N' - 1)/N' frictional)", 0.0, None, "2D frictional discs",
+    GOODRICH_2012 + " (the isostatic count at finite N')", 0.5,
+    "a count: no static packing lies below its isostatic count, so an extrapolated z_J that does is an artefact of the "
+    "fit form", "V", "sanity")
+TABLE["friction_snapshot_z"] = Published(
+    "friction_snapshot_z", "z of the snapshot packing (mu = 10, lowest pressure)", 3.0, None, "2D frictional discs",
+    SOMFAI_2007 + " (z_J -> d + 1 at large mu)", 0.1, "reported beside d + 1: one packing, no interval", "M", "report")
 TABLE["friction_dz_exponent_hertz"] = Published(
     "friction_dz_exponent_hertz", "beta in z - z_J ~ P^beta, Hertz-Mindlin contacts", 1.0 / 3.0, None,
     "2D frictional discs, Hertzian normal force", SOMFAI_2007 + "; review Fig. 17b", 0.05,

@@ -16,8 +16,8 @@ import numpy as np
 import xarray as xr
 
 from ..model.frictional import MINDLIN_RATIO
-from ..observables.friction import (RATTLER_RULES, equilibrium_ranks, frictional_network, frictional_response,
-                                    mobilized_gap)
+from ..observables.friction import (RATTLER_RULES, NegativeEigenvalueError, equilibrium_ranks, frictional_network,
+                                    frictional_response, mobilized_gap)
 from ..protocols.frictional import PROTOCOL, CompressionProtocol, compress_to_pressures
 from .provenance import provenance
 
@@ -42,7 +42,8 @@ SCALARS = {
     "n_contacts": ("backbone contacts N_c, frictional rule", "1"),
     "n_mobilized": ("fully mobilized backbone contacts N_m", "1"),
     "n_m": ("fully mobilized contacts per non-rattler, N_m / N'", "1"),
-    "isostatic_excess": ("2 N_c - N_m - (3 N' - 2): unknowns less equations", "1"),
+    "isostatic_excess": ("2 N_c - N_m - (3 N' - 1): free force components less what a static backbone needs", "1"),
+    "equilibrium_residual": ("|A f| / |f|: force and torque imbalance of the measured contact forces", "1"),
     "z_frictionless_rule": ("contact number of the backbone, rattler rule < 3 contacts", "1"),
     "n_prime_frictionless_rule": ("non-rattlers N', rule < 3 contacts", "1"),
     "gap_below": ("largest log10(1 - xi) below the mobilization threshold", "1"),
@@ -56,6 +57,9 @@ SCALARS = {
     "G_slipping": ("shear modulus, mobilized contacts slipping (k_t = 0)", "eps/d_small^2"),
     "zero_modes_elastic": ("zero modes of the dynamical matrix, mobilized contacts elastic", "1"),
     "zero_modes_slipping": ("zero modes of the dynamical matrix, mobilized contacts slipping", "1"),
+    "response_elastic": ("linear response computed (1), no backbone (0) or a negative eigenvalue (-1), elastic", "1"),
+    "response_slipping": ("linear response computed (1), no backbone (0) or a negative eigenvalue (-1), slipping",
+                          "1"),
 }
 ARRAYS = {
     "position": (("packing", "particle", "dim"), "disc centres", "d_small"),
@@ -89,16 +93,30 @@ def _row(rec, n: int, seed: int, wall: float) -> dict:
                isostatic_excess=net.isostatic_excess, z_frictionless_rule=three.z,
                n_prime_frictionless_rule=three.n_prime, gap_below=below, gap_above=above,
                rank_frictionless=ranks.frictionless, rank_frictional=ranks.frictional,
-               rank_generalized=ranks.generalized)
+               rank_generalized=ranks.generalized, equilibrium_residual=ranks.residual)
     omegas = {}
     for kind, slip in (("elastic", False), ("slipping", True)):
-        try:
-            r = frictional_response(p, net, slip)
+        status = 1
+        if slip and net.n_mobilized == 0 and out["response_elastic"] == 1:
+            # no mobilized contact: the slipping matrix is the elastic one (same modes and moduli)
+            out.update({"K_slipping": out["K_elastic"], "G_slipping": out["G_elastic"],
+                        "zero_modes_slipping": out["zero_modes_elastic"], "response_slipping": 1})
+            omegas["slipping"] = omegas["elastic"]
+            continue
+        if net.n_prime < 2:
+            status = 0                                   # no rigid backbone
+        else:
+            try:
+                r = frictional_response(p, net, slip)
+            except NegativeEigenvalueError:
+                status = -1                              # recorded, and counted by the analyses
+        if status == 1:
             out.update({f"K_{kind}": r.K, f"G_{kind}": r.G, f"zero_modes_{kind}": r.n_zero})
             omegas[kind] = r.omega
-        except ValueError:           # no rigid backbone
+        else:
             out.update({f"K_{kind}": np.nan, f"G_{kind}": np.nan, f"zero_modes_{kind}": -1})
             omegas[kind] = np.zeros(0)
+        out[f"response_{kind}"] = status
     c = net.contacts
     m = 3 * n
     ci = np.full(m, -1, np.int64)

@@ -3,7 +3,11 @@ history, and the :data:`FRICTIONAL` model bundle the minimizer, Hessian and modu
 
 Degrees of freedom (``DofLayout(N, 2, 1, l)``): q = [x_0, y_0, ..., x_{N-1}, y_{N-1} |
 theta_0 ... theta_{N-1}], theta the rotation angle of each disc (radians).  The orientation length
-l = sqrt(<R^2>/2) is a disc's radius of gyration (moment of inertia m l^2 = m R^2/2 on average).
+l = sqrt(<R^2>/2) is a disc's radius of gyration (moment of inertia m l^2 = m R^2/2 on average; every disc
+gets the same m l^2, not its own m R_i^2/2: the relaxation path, and so which static state it finds, is
+the protocol's, not Newtonian dynamics).  The lever arm of the slip is each disc's radius R_i, as in
+Cundall & Strack: a rigid rotation dphi of an overlapping pair then slips by (r - sigma) dphi =
+-sigma delta dphi, a spurious load of the order of the overlap (not removed here).
 
 Contact law (review Sec. 4; Cundall & Strack, Geotechnique 29, 47 (1979)).  For a pair i < j with
 sigma = R_i + R_j, branch vector r = x_j - x_i (minimum image), n = r/|r|, t = z x n = (-n_y, n_x)
@@ -101,16 +105,20 @@ class TangentialHistory:
 
     @classmethod
     def empty(cls, q: np.ndarray) -> "TangentialHistory":
-        """No springs, anchored at q (3N,)."""
+        """No springs, anchored at q.  Args: q (3N,) coordinates."""
         z = np.zeros(0)
         return cls(np.zeros(0, np.int64), z, z.copy(), np.array(q, dtype=np.float64))
 
     def copy(self) -> "TangentialHistory":
+        """An independent copy (minimize advances the one it is given)."""
         return TangentialHistory(self.keys.copy(), self.xi.copy(), self.kt.copy(), self.anchor.copy())
 
     def reslot(self, new_keys: np.ndarray) -> None:
         """Move the springs onto the slots ``new_keys`` (a rebuilt list), in place; pairs that left
-        the list lose their spring (they were not in contact: a contact lies inside the list)."""
+        the list lose their spring (they were not in contact: a contact lies inside the list).
+
+        Args: new_keys (m,) int64 pair keys of the new slots.
+        """
         if new_keys.shape == self.keys.shape and np.array_equal(new_keys, self.keys):
             return
         self.xi = carry(self.xi, self.keys, new_keys)
@@ -118,7 +126,10 @@ class TangentialHistory:
         self.keys = np.array(new_keys, dtype=np.int64)
 
     def for_pairs(self, pi: np.ndarray, pj: np.ndarray, n: int) -> "TangentialHistory":
-        """Itself, slotted to the pairs (pi, pj) (re-slotted in place when they differ)."""
+        """Itself, slotted to the pairs (pi, pj) (re-slotted in place when they differ).
+
+        Args: pi, pj (m,) pairs i < j; n, the number of discs.
+        """
         self.reslot(pair_keys(pi, pj, n))
         return self
 
@@ -360,6 +371,17 @@ class FrictionalPacking:
         return replace(self, positions=self.positions * s, box=self.box.scaled(s), history=h)
 
 
+def generalized_isostatic_count(n_prime: int) -> int:
+    """Free contact-force components a static periodic backbone of N' discs under pressure needs:
+    3N' - 2 independent balance equations (forces and torques, less the two global translations)
+    plus one self-stress (the load-bearing network itself), 3N' - 1.  A mobilized contact has one
+    free component (f_t = +-mu f_n), any other two: 2 N_c - N_m >= 3N' - 1 (n_m <= z - 3 at large N).
+
+    Args: n_prime, the backbone's discs N'.  Returns: 3N' - 1.
+    """
+    return 3 * int(n_prime) - 1
+
+
 def friction_params(p: FrictionalPacking) -> FrictionParams:
     """The :class:`FrictionParams` of a state.  Args: p, the FrictionalPacking."""
     return FrictionParams(p.radii, p.box.lengths, float(p.box.tilt[0]), p.alpha, p.eps, p.mu, p.kappa)
@@ -409,7 +431,10 @@ class FrictionalContacts(NamedTuple):
         return np.stack([-self.normal[:, 1], self.normal[:, 0]], axis=1)
 
     def mobilization(self, mu: float) -> np.ndarray:
-        """xi = |f_t| / (mu f_n) per contact (0 for mu = inf; 1 for mu = 0, where every contact slides)."""
+        """xi = |f_t| / (mu f_n) per contact (0 for mu = inf; 1 for mu = 0, where every contact slides).
+
+        Args: mu, the friction coefficient of the packing.  Returns: (c,).
+        """
         if mu == 0.0:
             return np.ones(self.size)
         cap = mu * self.f_n
@@ -512,20 +537,20 @@ def _matched_forces(p, c) -> FrictionalContacts:
 
 
 def typical_stiffness(p, c) -> float:
-    """k_n(<delta>) sigma^2 at the mean overlap and mean diameter (eps)."""
+    """k_n(<delta>) sigma^2 at the mean overlap and mean diameter (eps).  Args: p, the state; c, its Contacts."""
     sig = 2.0 * float(np.mean(p.radii))
     return pair_stiffness(float(np.mean(c.delta)), sig, p.alpha, p.eps, 0.0) * sig ** 2
 
 
 def energy_zero(p) -> float:
-    """E/N below which a state counts as unjammed, (eps/alpha) OVERLAP_ZERO^alpha (as for discs)."""
+    """E/N below which a state counts as unjammed, (eps/alpha) OVERLAP_ZERO^alpha (as for discs).  Args: p, the state."""
     return p.eps / p.alpha * OVERLAP_ZERO ** p.alpha
 
 
 #: Frictional soft discs through the model seam (module docstring).  Rattlers: fewer than 2
 #: contacts (a frictional disc with two opposed contacts inside both cones is stable); a periodic
-#: packing of N' discs needs (3N' - 2 + 1)/2 contacts (two unknowns per contact against three
-#: equations per disc, less the two global translations, plus the pressure), rounded up.
+#: packing of N' discs needs generalized_isostatic_count(N') / 2 contacts when none is mobilized,
+#: rounded up.
 FRICTIONAL = ParticleModel(
     name="frictional_discs",
     force_kernel=energy_forces,
@@ -542,7 +567,7 @@ FRICTIONAL = ParticleModel(
     contact_blocks=contact_blocks,
     stress_sum=stress_sum,
     min_contacts=lambda dim: 2,
-    isostatic_count=lambda n_prime, dim: (3 * n_prime - dim + 1 + 1) // 2,
+    isostatic_count=lambda n_prime, dim: (generalized_isostatic_count(n_prime) + 1) // 2,
     energy_zero=energy_zero,
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,

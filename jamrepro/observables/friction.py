@@ -10,8 +10,9 @@ Coulomb projection sliding contacts end at the cone to ~1e-10, so the histogram 
 a gap at the threshold: :data:`MOBILIZED_GAP` reports it).  Generalized isostaticity (Shundyak et al.
 PRE 75, 010301 (2007)): unknowns 2 per contact less one per mobilized contact, equations 3 per disc,
 so a stable 2D packing has n_m <= z - 3 (n_m, mobilized contacts per non-rattler disc; McNamara &
-Herrmann PRE 70, 061303 (2004)), with finite-size corrections: 3N' - 2 equations (the two global
-translations are not constrained), so exactly N_m <= 2 N_c - 3 N' + 2 on the backbone.
+Herrmann PRE 70, 061303 (2004)), with finite-size corrections: 3N' - 2 independent equations (the
+two global translations are not constrained) and one self-stress under pressure, so exactly
+N_m <= 2 N_c - (3N' - 1) on the backbone (``model.frictional.generalized_isostatic_count``).
 """
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ import numpy as np
 
 from ..geometry.contacts import rattler_mask
 from ..geometry.neighbors import NeighborList
-from ..model.frictional import FRICTIONAL, FrictionalContacts, FrictionalPacking, frictional_contacts
+from ..model.frictional import (FRICTIONAL, FrictionalContacts, FrictionalPacking, frictional_contacts,
+                                generalized_isostatic_count)
 
 #: a contact is fully mobilized when 1 - |f_t|/(mu f_n) is below this
 MOBILIZED_THRESHOLD = 1e-6
@@ -79,9 +81,10 @@ class FrictionalNetwork:
 
     @property
     def isostatic_excess(self) -> int:
-        """2 N_c - N_m - (3 N' - 2): unknowns less equations; a stable backbone has it >= 0
-        (module docstring), the generalized isostatic one 0."""
-        return 2 * self.n_contacts - self.n_mobilized - (3 * self.n_prime - 2)
+        """2 N_c - N_m - (3 N' - 1): free force components less what a static backbone under
+        pressure needs (``model.frictional.generalized_isostatic_count``); >= 0 for every static
+        packing, 0 at generalized isostaticity."""
+        return 2 * self.n_contacts - self.n_mobilized - generalized_isostatic_count(self.n_prime)
 
     def log_unmobilization(self) -> np.ndarray:
         """log10(1 - xi) of every backbone contact, floored at -17 (xi = 1 to the last bit)."""
@@ -115,7 +118,10 @@ def frictional_network(p: FrictionalPacking, rule: str = "frictional", pairs=Non
 
 def mobilized_gap(net: FrictionalNetwork) -> tuple[float, float]:
     """The gap of log10(1 - xi) at the threshold: (largest value below log10(MOBILIZED_THRESHOLD),
-    smallest above), over backbone contacts; (nan, nan) where a side is empty."""
+    smallest above), over backbone contacts; (nan, nan) where a side is empty.
+
+    Args: net, a :func:`frictional_network`.
+    """
     v = net.log_unmobilization()
     cut = np.log10(MOBILIZED_THRESHOLD)
     below, above = v[v < cut], v[v >= cut]
@@ -132,7 +138,10 @@ class EquilibriumRanks:
     tied to its f_n).  Self-stresses (force networks in equilibrium at zero load) are columns less
     rank; a packing under pressure carries at least one.
 
-    Args: frictionless, frictional, generalized: the ranks; n_prime, n_contacts, n_mobilized.
+    Args: frictionless, frictional, generalized: the ranks; n_prime, n_contacts, n_mobilized;
+    residual: |A f| / |f| for the packing's own contact forces f = (f_n, f_t): they are a
+    self-stress of the backbone, so this is the force and torque imbalance (round-off and the
+    relaxation's residual for a static packing; a sign error in A would make it O(1)).
     """
 
     frictionless: int
@@ -141,6 +150,7 @@ class EquilibriumRanks:
     n_prime: int
     n_contacts: int
     n_mobilized: int
+    residual: float = float("nan")
 
     @property
     def self_stresses_frictionless(self) -> int:
@@ -188,7 +198,15 @@ def equilibrium_ranks(p: FrictionalPacking, net: FrictionalNetwork) -> Equilibri
     sign = np.sign(c.f_t[b])
     gen[:, mob] += p.mu * sign[mob] * A[:, m:][:, mob] if np.isfinite(p.mu) else 0.0
     gen = np.concatenate([gen, A[:, m:][:, ~mob]], axis=1)
-    return EquilibriumRanks(_rank(A[:2 * n1, :m]), _rank(A), _rank(gen), n1, m, int(mob.sum()))
+    f = np.concatenate([c.f_n[b], c.f_t[b]])
+    residual = float(np.linalg.norm(A @ f) / np.linalg.norm(f)) if m else np.nan
+    return EquilibriumRanks(_rank(A[:2 * n1, :m]), _rank(A), _rank(gen), n1, m, int(mob.sum()), residual)
+
+
+class NegativeEigenvalueError(ValueError):
+    """The frictional dynamical matrix has a negative eigenvalue beyond round-off (it leaves out the
+    tangential force's geometric stiffness, so a static packing is not guaranteed to give a positive
+    one)."""
 
 
 @dataclass(frozen=True)
@@ -212,6 +230,7 @@ def frictional_response(p: FrictionalPacking, net: FrictionalNetwork, slipping: 
 
     Args: p, a relaxed packing; net, its :func:`frictional_network` (its mobilized contacts);
     slipping: give mobilized contacts k_t = 0 (Henkes, van Hecke, van Saarloos, EPL 90, 14003 (2010)).
+    Raises NegativeEigenvalueError where the matrix has a negative eigenvalue, ValueError without a backbone.
     """
     from ..model.frictional import slipping_model
     from ..model.pair_identity import pair_keys
@@ -223,7 +242,12 @@ def frictional_response(p: FrictionalPacking, net: FrictionalNetwork, slipping: 
     mob = net.contacts.i[net.mobilized], net.contacts.j[net.mobilized]
     model = slipping_model(pair_keys(mob[0], mob[1], p.n)) if slipping else FRICTIONAL
     cn = contact_network(p, model)
-    modes = vibrational_modes(p, cn, model=model)
+    try:
+        modes = vibrational_modes(p, cn, model=model)
+    except ValueError as err:
+        if "negative eigenvalue" in str(err):
+            raise NegativeEigenvalueError(str(err)) from None
+        raise
     try:
         m = elastic_moduli(p, cn, model=model)
         K, G = float(m["K"]), float(m["G"])

@@ -92,8 +92,14 @@ class CompressionProtocol:
             raise ValueError(f"max_step must lie in (0, 0.05], got {self.max_step!r}")
         if not 0.0 < self.p_rtol < 0.5:
             raise ValueError(f"p_rtol must lie in (0, 0.5), got {self.p_rtol!r}")
-        if not (self.force_tol > 0 and self.ke_tol > 0 and self.max_trials >= 1 and self.max_steps >= 1):
-            raise ValueError("force_tol, ke_tol must be > 0 and max_trials, max_steps >= 1")
+        if not (self.force_tol > 0 and self.ke_tol > 0 and self.max_trials >= 1 and self.max_steps >= 1
+                and self.max_target_steps >= 1):
+            raise ValueError("force_tol, ke_tol must be > 0 and max_trials, max_steps, max_target_steps >= 1")
+        if not (self.unload_factor > 1.0 and 0.0 < self.step_cut < 1.0 and self.step_growth >= 1.0
+                and 0.0 < self.min_step < self.max_step):
+            raise ValueError("unload_factor must be > 1, step_cut in (0, 1), step_growth >= 1 and "
+                             f"min_step in (0, max_step), got {self.unload_factor}, {self.step_cut}, "
+                             f"{self.step_growth}, {self.min_step}")
 
 
 @dataclass(frozen=True)
@@ -273,11 +279,11 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
             approach += 1
             if res.jammed or lo.jammed or step < proto.max_step:   # the plain approach: PHI_CEILING
                 k += 1
-            if steps > proto.max_target_steps:
-                break
             pr = res.pressure if res.jammed else 0.0
             if res.converged and res.jammed and abs(pr / target - 1.0) <= proto.p_rtol:
                 kept = res
+                break
+            if steps > proto.max_target_steps:
                 break
             if not res.converged:
                 step *= proto.step_cut     # a slow creep near jamming: not a static state to go on from
