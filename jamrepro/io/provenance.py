@@ -61,7 +61,7 @@ def provenance(parameters: dict, references: list[str] | None = None) -> dict:
         "creation_time": now,
         "parameters": json.dumps(parameters, sort_keys=True, default=float),
         "history": f"{now}: written by jamrepro {version} (git {commit})",
-        "source": f"jamrepro {version}: numerical simulation of soft frictionless particles (git {commit})",
+        "source": f"jamrepro {version}: numerical simulation of soft particles, frictionless and frictional (git {commit})",
         "references": "; ".join(refs),
         "units_convention": UNITS_CONVENTION,
     }
