@@ -6,8 +6,11 @@ reproduced the fc54a13 bits with unchanged code (LAPACK/SuperLU-level results, o
 Newton steps, moved by 1e-29 to 1e-15, and through the phi_c search's Newton steps two packings
 moved), and the Hernian path of ``extra_arrays`` changed by design (the continuation of
 ``solvers.minimize``).  Bits are a property of the code *and* the library builds, so the files
-pin both: in another environment (other numpy, scipy, numba or llvmlite versions) the test is
-skipped with the versions named; regenerate the files there to use it.
+pin both: in another environment (other numpy, scipy, numba or llvmlite versions, or another host
+CPU: numba compiles for the host's instruction set, and on 2026-12-21 a znver4 host moved the
+double-double polish by 1e-29 and two phi_c searches into other basins with the code of e9f5411
+unchanged) the test is skipped with the versions named; regenerate the files there to use it.
+Regenerated on 2026-12-21 with the code of e9f5411 on that host.
 
 One count differs, pinned exactly: the FIRE steps of the phi_c search, whose bracketing trials
 stop as soon as their energy is below the band (issue 12) instead of creeping on to two decades
@@ -30,10 +33,11 @@ spec.loader.exec_module(make_reference)
 
 def _environment() -> dict:
     import llvmlite
+    import llvmlite.binding
     import numba
     import scipy
     return {"numpy": np.__version__, "scipy": scipy.__version__, "numba": numba.__version__,
-            "llvmlite": llvmlite.__version__}
+            "llvmlite": llvmlite.__version__, "cpu": llvmlite.binding.get_host_cpu_name()}
 
 
 PINNED = json.loads((DATA / "reference_env.json").read_text())
@@ -44,8 +48,8 @@ pytestmark = pytest.mark.skipif(
 
 
 #: the one case whose phi_c search now takes fewer FIRE steps (31980 at fc54a13; 33804 and 30207
-#: on the 2026-12-18 install, reference_env.json)
-PHIC_FIRE_STEPS_NOW = {(2, 2.5, 64, 0): 30207}
+#: on the 2026-12-18 install; 31980 and 29818 on the znver4 host of reference_env.json)
+PHIC_FIRE_STEPS_NOW = {(2, 2.5, 64, 0): 29818}
 
 
 @pytest.fixture(autouse=True)
