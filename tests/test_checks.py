@@ -25,17 +25,41 @@ def test_a_nonfinite_value_fails():
     assert band_status(float("nan"), 0.4, 0.6, 0.5, 0.1) == "fail"
 
 
-def test_tolerance_is_the_published_error_combined_with_the_measured_systematic():
+def test_the_band_is_the_published_error_and_the_systematic_widens_the_measured_interval():
     c = make_check("dz_exponent", 0.51, 0.49, 0.53, {"system": "x"}, tol_systematic=0.04,
-                   windows=[{"window": "a", "value": 0.51}, {"window": "b", "value": 0.55}])
-    assert c["tol_published"] == 0.03 and c["tol_systematic"] == 0.04
-    assert c["tolerance"] == pytest.approx(0.05)
-    assert c["status"] == "pass" and c["kind"] == "published" and len(c["windows"]) == 2
+                   windows=[{"window": "a", "value": 0.51}, {"window": "b", "value": 0.55}],
+                   systematic={"selection": 0.03})
+    assert c["tol_published"] == 0.03 and c["tolerance"] == 0.03           # the band is never widened
+    assert c["tol_systematic"] == 0.04 and c["systematic"]["parts"] == {"windows": 0.04, "selection": 0.03}
+    assert c["systematic"]["total"] == pytest.approx(0.05)
+    assert c["ci95_stat"] == [0.49, 0.53]
+    assert c["ci95"] == pytest.approx([0.51 - np.hypot(0.02, 0.05), 0.51 + np.hypot(0.02, 0.05)])
+    # wider than the band 0.5 +- 0.03: inconclusive, where the old rule (band widened to +-0.058) passed it
+    assert c["status"] == "inconclusive" and c["kind"] == "published" and len(c["windows"]) == 2
     assert c["deviation_over_error"] == pytest.approx(0.01 / 0.03)
-    # the same interval without the systematic straddles 0.5 +- 0.03
-    assert make_check("dz_exponent", 0.52, 0.49, 0.54, {})["status"] == "inconclusive"
+    # an asymmetric interval keeps its shape: each side widened apart
+    a = make_check("dz_exponent", 0.50, 0.49, 0.52, {}, systematic={"estimator": 0.01})
+    assert a["ci95"] == pytest.approx([0.50 - np.hypot(0.01, 0.01), 0.50 + np.hypot(0.02, 0.01)])
+    assert a["status"] == "pass"
+    # without a systematic the interval is the statistical one
+    assert make_check("dz_exponent", 0.52, 0.49, 0.54, {})["ci95"] == [0.49, 0.54]
+    # a systematic can turn a fail into inconclusive but never a fail into a pass
+    far = make_check("dz_exponent", 0.60, 0.58, 0.62, {})
+    assert far["status"] == "fail"
+    assert make_check("dz_exponent", 0.60, 0.58, 0.62, {}, tol_systematic=0.08)["status"] == "inconclusive"
     with pytest.raises(ValueError, match="tol_systematic"):
         make_check("dz_exponent", 0.5, 0.4, 0.6, {}, tol_systematic=-1.0)
+    with pytest.raises(ValueError, match="selection"):
+        make_check("dz_exponent", 0.5, 0.4, 0.6, {}, systematic={"selection": float("nan")})
+
+
+def test_checks_are_counted_by_kind_and_status():
+    from jamrepro.analysis.checks import counts_text, status_counts
+    cs = [make_check("dz_exponent", 0.5, 0.49, 0.51, {}), make_check("dz_exponent", 0.9, 0.89, 0.91, {}),
+          make_check("z_c_2d", 3.99, 3.99, 3.99, {}), make_check("finite_size_nu", 1.0, 0.9, 1.1, {})]
+    counts = status_counts(cs)
+    assert counts == {"published": {"pass": 1, "fail": 1}, "identity": {"pass": 1}, "report": {"report": 1}}
+    assert counts_text(counts) == "published 1 pass / 1 fail; identity 1 pass; report 1 report"
 
 
 def test_report_checks_are_never_judged():
@@ -54,7 +78,11 @@ def test_published_errors_are_the_tolerances_and_kinds_are_known():
     # identities of the contact law are consistency checks at +-0.01, the shear peak a sanity check
     assert TABLE["moduli_P_exponent_a2"].kind == "consistency" and TABLE["moduli_P_exponent_a2"].tolerance == 0.01
     assert TABLE["moduli_G_exponent_a2"].kind == "published"
-    assert TABLE["p_alpha_shear_peak"].kind == "sanity" and TABLE["ci_cost_slope"].kind == "diagnostic"
+    assert TABLE["p_alpha_shear_peak"].kind == "identity" and TABLE["ci_cost_slope"].kind == "diagnostic"
+    # checks that hold by construction are identities, never counted as confirmations of physics
+    for key in ("z_c_2d", "z_c_3d", "moduli_relaxed_G_negative_count_a2", "friction_self_stress_missing",
+                "friction_snapshot_static", "phic_cycle_shift"):
+        assert TABLE[key].kind == "identity", key
 
 
 class _Ds:

@@ -51,5 +51,6 @@ def test_a_saved_record_names_its_commits_and_costs_and_the_table_pairs_the_scal
     assert len(rows) == 3
     assert next(r for r in rows if "dz_collapse_exponent" in r).split("|")[6].strip() == "—"   # no quick value
     dz = next(r for r in rows if r.startswith("| dz_sqrt"))
-    assert "0.47 [0.46, 0.48]" in dz and "0.52 [0.51, 0.53]" in dz and "sys 0.02" in dz
+    # the interval is the statistical one widened by the systematic 0.02 in quadrature
+    assert "0.47 [0.4476, 0.4924] (sys 0.02)" in dz and "0.52 [0.4976, 0.5424]" in dz
     assert next(r for r in rows if r.startswith("| gr_divergence")).endswith("| not yet run |")

@@ -151,11 +151,19 @@ def test_checks(workflow, fig):
     checks = workflow[fig]["checks"]
     assert checks
     for c in checks:
-        for key in ("measured", "ci95", "published", "published_error", "citation", "tolerance", "tol_published",
-                    "tol_systematic", "windows", "kind", "tolerance_reason", "status", "regime"):
+        for key in ("measured", "ci95", "ci95_stat", "systematic", "published", "published_error", "citation",
+                    "tolerance", "tol_published", "tol_systematic", "windows", "kind", "tolerance_reason", "status",
+                    "regime"):
             assert key in c
         assert c["regime"]["phi_c_protocol"]                 # every check names its preparation
-        assert c["tolerance"] == pytest.approx(np.hypot(c["tol_published"], c["tol_systematic"]))
+        assert c["tolerance"] == c["tol_published"]          # the band is the published error, never widened
+        # the measured interval holds the statistical one, widened by the systematic
+        s_tot = c["systematic"]["total"]
+        assert s_tot >= c["tol_systematic"] and s_tot == pytest.approx(
+            np.sqrt(sum(v * v for v in c["systematic"]["parts"].values())))
+        for comb, stat in zip(c["ci95"], c["ci95_stat"]):
+            if comb is not None and stat is not None and np.isfinite(c["measured"]):
+                assert abs(comb - c["measured"]) == pytest.approx(np.hypot(stat - c["measured"], s_tot), abs=1e-12)
         lo, hi = (v if v is not None else s * np.inf for v, s in zip(c["ci95"], (-1, 1)))
         band = (c["published"] - c["tolerance"], c["published"] + c["tolerance"])
         if c["status"] == "pass":                            # the whole interval inside the band
@@ -169,16 +177,16 @@ def test_checks(workflow, fig):
             assert lo <= c["measured"] <= hi, (c["key"], c["measured"])
         elif c["kind"] == "report":
             assert c["status"] == "report"
-        elif c["kind"] in ("consistency", "sanity"):          # identities and necessities never fail,
+        elif c["kind"] in ("consistency", "sanity", "identity"):   # identities and necessities never fail,
             assert c["status"] in ("pass", "inconclusive"), c   # and most of them pass
         else:
             assert c["status"] in ("pass", "inconclusive"), (c["key"], c["regime"].get("system"), c)
     # every figure runs at least one real comparison with a published value (accuracy_cost: with
     # the central-limit slope, its diagnostic), with a finite interval
-    # (friction_snapshot draws one packing: its check is that the packing is static, a sanity count)
-    kinds = {"accuracy_cost": ("diagnostic",), "friction_snapshot": ("sanity",)}.get(fig, ("published",))
+    # (friction_snapshot draws one packing: its check is that the packing is static, an identity)
+    kinds = {"accuracy_cost": ("diagnostic",), "friction_snapshot": ("identity",)}.get(fig, ("published",))
     assert [c for c in checks if c["kind"] in kinds and None not in c["ci95"]]
-    identities = [c for c in checks if c["kind"] in ("consistency", "sanity") and not
+    identities = [c for c in checks if c["kind"] in ("consistency", "sanity", "identity") and not
                   (KNOWN_DEVIATIONS.get((fig, c["key"], c["regime"].get("check"))) or KNOWN_DEVIATIONS.get((fig, c["key"])))]
     if identities:                                           # those not listed as known deviations
         assert sum(c["status"] == "pass" for c in identities) > len(identities) / 2

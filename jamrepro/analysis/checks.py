@@ -1,20 +1,26 @@
-"""A check: a measured value with its bootstrap interval against a published value.
+"""A check: a measured value with its 95 % interval against a published value.
 
-The band is published +- tolerance, with the tolerance the published error (or, where the source
-gives none, the allowance stated with the entry in :mod:`.published`) combined in quadrature with a
-systematic the analysis measured (the spread of the result over its alternative fit windows):
-tolerance = sqrt(tol_published^2 + tol_systematic^2); both parts are recorded.
+The band is the published value +- the published error (or, where the source gives none, the
+allowance stated with the entry in :mod:`.published`): ``tolerance`` = ``tol_published``, never
+widened.  The measured interval carries every uncertainty measured: the statistical 95 %
+interval [low, high] (``ci95_stat``, bootstrap) combined, on each side, in quadrature with the
+systematic s (``systematic``: its parts, the spread over pre-registered windows, selection rules
+and estimators, combined in quadrature),
 
-status:
-* ``pass``          the whole 95 % interval lies inside the band;
-* ``fail``          the whole 95 % interval lies outside it (or the value is not finite);
-* ``inconclusive``  the interval straddles an edge of the band, or is unbounded;
+    ci95 = [value - sqrt((value - low)^2 + s^2),  value + sqrt((high - value)^2 + s^2)] .
+
+status (of ``ci95``, the combined interval):
+* ``pass``          it lies wholly inside the band;
+* ``fail``          it lies wholly outside it (or the value is not finite);
+* ``inconclusive``  it straddles an edge of the band, or is unbounded;
 * ``report``        kind "report": the value is recorded beside the published one, never judged.
 
 kind (from the published entry): ``published`` (a measured or predicted number of the
-literature), ``consistency`` (an identity of the contact law: it can only fail through a bug),
-``sanity`` (a geometric necessity), ``diagnostic`` (a property of the method, not of the physics),
-``report`` (a model comparison reported, not judged).
+literature: the only kind that counts as a confirmation of physics), ``consistency`` (an
+identity of the contact law: it can only fail through a bug), ``sanity`` (a geometric
+necessity), ``identity`` (holds by construction of the method: a bug detector), ``diagnostic``
+(a property of the method, not of the physics), ``report`` (a model comparison reported, not
+judged).
 """
 from __future__ import annotations
 
@@ -23,7 +29,7 @@ import math
 
 from tabulate import tabulate
 
-from .published import published
+from .published import KINDS, published
 
 
 def band_status(value: float, low: float, high: float, centre: float, tolerance: float) -> str:
@@ -40,42 +46,87 @@ def band_status(value: float, low: float, high: float, centre: float, tolerance:
     return "inconclusive"
 
 
+def combined_interval(value: float, low: float, high: float, systematic: float) -> tuple[float, float]:
+    """The statistical interval [low, high] widened on each side by the systematic in quadrature
+    (module docstring); an unbounded side stays unbounded.
+
+    Args: value, the estimate; low, high, its statistical 95 % interval; systematic, s >= 0.
+    """
+    lo = value - math.hypot(value - low, systematic) if math.isfinite(low) else low
+    hi = value + math.hypot(high - value, systematic) if math.isfinite(high) else high
+    return lo, hi
+
+
 def make_check(key: str, value: float, low: float, high: float, regime: dict, note: str = "",
-               tol_systematic: float = 0.0, windows: list | None = None) -> dict:
+               tol_systematic: float = 0.0, windows: list | None = None,
+               systematic: dict | None = None) -> dict:
     """A measured value judged against the published value ``key`` (status as in the module docstring).
 
     Args:
         key: a key of the published table (:func:`~.published.published`).
         value: the measured value, in the units of the published quantity (a non-finite value fails).
-        low, high: its 95 % interval (bootstrap); +-inf where unbounded.
+        low, high: its statistical 95 % interval (bootstrap); +-inf where unbounded.
         regime: where it was measured (system, dim, alpha, N, packings, fit window, rules, ...).
         note: free text (fit method, side results).
-        tol_systematic: the measured systematic (>= 0), e.g. the spread over ``windows``.
+        tol_systematic: the window systematic (>= 0), the spread over ``windows``.
         windows: the pre-registered alternative windows and their results ([{...}, ...]), or None.
-    Returns: dict with key, kind, quantity, measured, ci95 [low, high] (None where not finite),
-        ci_halfwidth, published, published_error, citation, status_of_published_value,
-        tol_published, tol_systematic, tolerance, tolerance_reason, windows, windows_used (how many
-        count toward the systematic: 0 means none did and tol_systematic is 0 for want of a
-        window, not for want of a shift), deviation (measured - published), deviation_over_error
-        (None without a published error), status, passed, regime and note.
+        systematic: further measured systematics by name ({"selection": s, "estimator": s}, each
+            finite and >= 0), combined in quadrature with the window part.
+    Returns: dict with key, kind, quantity, measured, ci95_stat [low, high], ci95 (combined, as the
+        module docstring; None where not finite), ci_halfwidth (statistical), systematic
+        {"total": s, "parts": {name: s}}, published, published_error, citation,
+        status_of_published_value, tol_published and tolerance (both the band half-width),
+        tol_systematic (the window part, kept for readers of that name), tolerance_reason,
+        windows, windows_used (how many count toward the window part: 0 means none did and it
+        is 0 for want of a window, not for want of a shift), deviation (measured - published),
+        deviation_over_error (None without a published error), status, passed, regime and note.
     """
     pub = published(key)
-    if not (math.isfinite(tol_systematic) and tol_systematic >= 0):
-        raise ValueError(f"tol_systematic must be finite and >= 0, got {tol_systematic!r}")
+    parts = {"windows": tol_systematic, **(systematic or {})}
+    for name, s_ in parts.items():
+        if not (isinstance(s_, (int, float)) and math.isfinite(s_) and s_ >= 0):
+            arg = "tol_systematic" if name == "windows" else f"systematic[{name!r}]"
+            raise ValueError(f"{arg} must be finite and >= 0, got {s_!r}")
+    total = math.sqrt(sum(s_ * s_ for s_ in parts.values()))
     dev = value - pub.value
     half = 0.5 * (high - low)
     tol_pub = pub.error if pub.error is not None else pub.tolerance
-    tol = math.hypot(tol_pub, tol_systematic)
-    status = "report" if pub.kind == "report" else band_status(value, low, high, pub.value, tol)
+    lo_c, hi_c = combined_interval(value, low, high, total) if math.isfinite(value) else (low, high)
+    status = "report" if pub.kind == "report" else band_status(value, lo_c, hi_c, pub.value, tol_pub)
+
+    def bounded(v):
+        return v if math.isfinite(v) else None
     return {"key": key, "kind": pub.kind, "quantity": pub.quantity, "measured": value,
-            "ci95": [low if math.isfinite(low) else None, high if math.isfinite(high) else None],
-            "ci_halfwidth": half if math.isfinite(half) else None, "published": pub.value, "published_error": pub.error,
+            "ci95_stat": [bounded(low), bounded(high)], "ci95": [bounded(lo_c), bounded(hi_c)],
+            "ci_halfwidth": half if math.isfinite(half) else None,
+            "systematic": {"total": total, "parts": {k: float(v) for k, v in parts.items()}},
+            "published": pub.value, "published_error": pub.error,
             "citation": pub.citation, "status_of_published_value": pub.status,
-            "tol_published": tol_pub, "tol_systematic": tol_systematic, "tolerance": tol,
+            "tol_published": tol_pub, "tol_systematic": tol_systematic, "tolerance": tol_pub,
             "tolerance_reason": pub.why, "windows": windows or [],
             "windows_used": sum(bool(w.get("used", False)) for w in windows or []), "deviation": dev,
             "deviation_over_error": dev / pub.error if pub.error else None,
             "status": status, "passed": status == "pass", "regime": regime, "note": note}
+
+
+STATUSES = ("pass", "fail", "inconclusive", "report")
+
+
+def status_counts(checks: list[dict]) -> dict[str, dict[str, int]]:
+    """How many checks of each kind have each status: {kind: {status: n}} (kinds and statuses in
+    the order of ``published.KINDS`` and :data:`STATUSES`, absent ones left out).
+
+    Args: checks, records of :func:`make_check`.
+    """
+    out: dict[str, dict[str, int]] = {}
+    for c in checks:
+        out.setdefault(c["kind"], dict.fromkeys(STATUSES, 0))[c["status"]] += 1
+    return {k: {s_: n for s_, n in out[k].items() if n} for k in KINDS if k in out}
+
+
+def counts_text(counts: dict[str, dict[str, int]]) -> str:
+    """'published 3 pass / 1 fail / 4 inconclusive; identity 2 pass' of :func:`status_counts`."""
+    return "; ".join(f"{k} " + " / ".join(f"{n} {s_}" for s_, n in v.items()) for k, v in counts.items())
 
 
 def _fmt(v) -> str:
@@ -94,8 +145,10 @@ def check_rows(checks: list[dict]) -> list[dict]:
         pub = f"{c['published']:.4g}" + (f" ± {c['published_error']:.3g}" if c["published_error"] is not None else "")
         rows.append({"check": c["key"] + (f" ({reg['check']})" if reg.get("check") else ""),
                      "system": f"{reg.get('system', '')} alpha={reg.get('alpha', '')}",
-                     "measured [95% CI]": f"{_fmt(c['measured'])} [{_fmt(c['ci95'][0])}, {_fmt(c['ci95'][1])}]",
-                     "published": pub, "tolerance": f"±{c['tolerance']:.3g}", "kind": c.get("kind", ""),
+                     "measured [95% CI, stat + sys]": f"{_fmt(c['measured'])} [{_fmt(c['ci95'][0])}, "
+                                                      f"{_fmt(c['ci95'][1])}]",
+                     "systematic": f"{c['systematic']['total']:.2g}",
+                     "published": pub, "band": f"±{c['tolerance']:.3g}", "kind": c.get("kind", ""),
                      "status": c["status"],
                      "source": c["citation"], "note": c["note"]})
     return rows

@@ -3,7 +3,8 @@
 Each entry: value, error (as published; None where the source gives none), system, citation,
 tolerance (equal to the error where one is published; otherwise the stated allowance for a
 theoretical value, with why), and kind (``analysis.checks``: published, consistency, sanity,
-diagnostic, report).  A check widens the tolerance only by a systematic it measured.
+identity, diagnostic, report).  The tolerance is the band; a measured systematic widens the
+measured interval, never the band.
 Status marks how the number was verified (``../shared/references/published_values.md``):
 V verified in a retrieved source, V-q trend verified/number from memory, M memory, M? uncertain.
 """
@@ -33,7 +34,8 @@ class Published:
             theoretical value (before the measured systematic is combined with it).
         why: the reason for that tolerance.
         status: how the number was verified (V, V-q, M, M?; module docstring).
-        kind: "published", "consistency", "sanity", "diagnostic" or "report" (``analysis.checks``).
+        kind: "published", "consistency", "sanity", "identity", "diagnostic" or "report"
+            (``analysis.checks``).
     """
 
     key: str
@@ -56,7 +58,7 @@ class Published:
 
 
 #: kinds of check (``analysis.checks``)
-KINDS = ("published", "consistency", "sanity", "diagnostic", "report")
+KINDS = ("published", "consistency", "sanity", "identity", "diagnostic", "report")
 
 TABLE = {p.key: p for p in [
     Published("phic_width_omega", "Omega in W(N) ~ N^-Omega, width of P(phi_c)", 0.5, None,
@@ -92,10 +94,10 @@ TABLE = {p.key: p for p in [
               OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.01,
               "O'Hern's measured value and error; at Delta phi = 1e-6 z sits at the isostatic count "
               "2d - 2(d-1)/N' by construction of a minimized packing, so this confirms the contact "
-              "counting (rattler removal, backbone) rather than testing the physics", "M?", "consistency"),
+              "counting (rattler removal, backbone) rather than testing the physics", "M?", "identity"),
     Published("z_c_3d", "z_c at jamming (rattlers excluded), 3D, measured at O'Hern's N", 5.97, 0.03, "3D",
               OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.03,
-              "as in 2D: by construction near the isostatic count", "M?", "consistency"),
+              "as in 2D: by construction near the isostatic count", "M?", "identity"),
     Published("isostatic_deficit_count", "jammed packings with fewer contacts than d(N'-1)+1 (hypostatic), "
               "at any Delta phi, counted exactly", 0.0, None, "2D and 3D, periodic boxes", GOODRICH_2012, 0.5,
               "a rigid packing under periodic boundaries needs N_c >= d(N'-1)+1; a minimized state with positive "
@@ -135,7 +137,7 @@ TABLE["phic_cycle_shift"] = Published(
     0.0, None, "2D bidisperse 1:1.4 harmonic, same random seeds", HISTORY, 1e-9,
     "zero by construction under energy minimization: the affine decompression removes every overlap, so no "
     "particle moves until the walk is back at phi_band; a sanity check of the walk (1e-9: the band's width in "
-    "phi is ~1e-8)", "V", "sanity")
+    "phi is ~1e-8)", "V", "identity")
 
 def published(key: str) -> Published:
     """The published value named ``key``.
@@ -206,7 +208,8 @@ for _a in (1.5, 2.0, 2.5):
         f"packings with a negative shear modulus in some direction (lowest eigenvalue of the shear block of B "
         f"below -1e-9 K), alpha = {_a:g}", 0.0, None, "shear-stabilized packings (relaxed cell)",
         DAGOIS_BOHY_2012 + " (an enthalpy minimum over the cell shape is stable to every shear)", 0.5,
-        "an exact count: a minimum of H = U + P V over the cell has B >= 0 on every shear", "V-q", "sanity")
+        "an exact count: a minimum of H = U + P V over the cell has B >= 0 on every shear (the minimizer refuses "
+        "any other state: a bug detector)", "V-q", "identity")
     TABLE[f"moduli_relaxed_isostatic_deficit_count_a{_a:g}"] = Published(
         f"moduli_relaxed_isostatic_deficit_count_a{_a:g}",
         f"shear-stabilized packings with fewer than d(N'-1) + d(d+1)/2 contacts, alpha = {_a:g}", 0.0, None,
@@ -242,7 +245,7 @@ TABLE["p_alpha_shear_peak"] = Published(
     "p_alpha_shear_peak", "position of the maximum of P(alpha) under shear near jamming (radians)",
     math.pi / 2, None, "2D Hertzian discs, z ~ 4.1", ELLENBROEK_2006 + "; review Fig. 14c",
     0.05, "floppy-like sliding puts the peak at pi/2; 0.05 rad is 1.5 histogram bins of width pi/91", "V-q",
-    "sanity")
+    "identity")
 TABLE["p_alpha_width_slope"] = Published(
     "p_alpha_width_slope", "slope of the width w of the shear P(alpha) against Delta z", 1.0, None,
     "2D Hertzian discs", ELLENBROEK_2009 + "; review Eq. (15)", 0.15,
@@ -364,8 +367,8 @@ TABLE["friction_self_stress_missing"] = Published(
     "friction_self_stress_missing", "static packings whose measured contact forces (f_n, f_t) are not a self-stress of "
     "the frictional equilibrium matrix (3N' force and torque rows by 2 N_c columns): |A f| / |f| > 1e-6", 0.0, None,
     "2D frictional discs", "review Appendix, Table 1 (the counting of force unknowns and balance equations)", 0.5,
-    "an exact property: the contact forces of a static packing balance on every disc at zero external load", "V",
-    "sanity")
+    "an exact property: the contact forces of a static packing balance on every disc at zero external load "
+    "(implied by the static criterion: a bug detector)", "V", "identity")
 TABLE["friction_zj_isostatic_bound"] = Published(
     "friction_zj_isostatic_bound", "mu whose z_J interval lies wholly below the finite-N' isostatic count (2(2N' - 1)/N' "
     "frictionless, (3N' - 1)/N' frictional)", 0.0, None, "2D frictional discs",
@@ -398,7 +401,8 @@ TABLE["friction_g_over_k_exponent"] = Published(
 TABLE["friction_snapshot_static"] = Published(
     "friction_snapshot_static", "criteria the snapshot packing fails (target pressure reached; static: forces, "
     "torques, kinetic energy, Coulomb cones)", 0.0, None, "2D frictional discs, mu = 10",
-    "review Fig. 16 (a static frictional packing)", 0.5, "a count: the packing drawn must be static", "V", "sanity")
+    "review Fig. 16 (a static frictional packing)", 0.5, "a count: the packing drawn must be static (the protocol "
+    "accepts no other: a bug detector)", "V", "identity")
 TABLE["friction_mobilization_gap"] = Published(
     "friction_mobilization_gap", "fraction of contacts with 1e-9 < 1 - |f_t|/(mu f_n) < 1e-3 (between the fully "
     "mobilized peak and the elastic contacts)", 0.0, None, "2D frictional discs",

@@ -66,7 +66,11 @@ VARIABLES = {
     "newton_steps": ("Newton polish steps of the final minimization", "1"),
     "wall_time": ("wall time of the final minimization", "s"),
     "wall_time_phi_c": ("wall time of this seed's phi_c search (shared by its packings)", "s"),
-    "converged": ("minimization converged (1) or not (0)", "1"),
+    "converged": ("minimization converged to a stable minimum (1) or not (0)", "1"),
+    "stability_restarts": ("kicks off unstable stationary points (negative or unpredicted zero modes) before the "
+                           "final minimization was accepted (solvers.stability)", "1"),
+    "lowest_eigenvalue": ("lowest eigenvalue of the backbone dynamical matrix beyond the d translations, over "
+                          "the zero-mode threshold 1e-10 |D|_inf (NaN where not tested)", "1"),
     "jammed": ("state has finite energy (1) or relaxed to zero energy (0)", "1"),
     "in_band": ("phi_c search ended in the energy band (1) or across a jump (0)", "1"),
     "seed": ("random seed of the initial positions", "1"),
@@ -90,6 +94,7 @@ def _variables(rec: PackingRecord) -> dict:
         float64_floor=res.floor, convergence_target=res.target, iterations=res.fire_steps,
         newton_steps=res.newton_steps, wall_time=res.wall_time, wall_time_phi_c=rec.wall_time_phi_c,
         converged=int(res.converged), jammed=int(res.jammed), in_band=int(rec.in_band), seed=rec.seed,
+        stability_restarts=res.stability_restarts, lowest_eigenvalue=res.lowest_eigenvalue,
         **({"theta": p.theta} if hasattr(p, "theta") else {}))
 
 

@@ -405,6 +405,7 @@ ELLIPSES = ParticleModel(
     nonlinear=lambda p: p.alpha != 2.0,
     typical_stiffness=typical_stiffness,
     overlap_gradient=_overlap_gradient,
+    quartic_modes=True,     # hypostatic: the quartic modes are held by the pre-stress at p > 0
 )
 
 

@@ -236,6 +236,10 @@ class ParticleModel:
         regularized: ``(state, dreg) -> state``, the state with its pair law regularized below
             the overlap ``dreg`` (``model.potentials``; dreg = 0: the exact law).  Needed
             where ``singular_stiffness`` can be True.
+        quartic_modes: rigid packings of the model may have zero modes of the stiffness part
+            beyond the d translations, stabilized at quartic order or by the pre-stress
+            (hypostatic ellipses): the stability test (``solvers.stability``) then asks for no
+            negative mode only, not for the absence of further zero modes.
     """
 
     name: str
@@ -266,6 +270,7 @@ class ParticleModel:
     overlap_gradient: Callable | None = None
     singular_stiffness: Callable | None = None
     regularized: Callable | None = None
+    quartic_modes: bool = False
 
 
 def assemble_hessian(layout: DofLayout, ci: np.ndarray, cj: np.ndarray, blocks: ContactBlocks):

@@ -98,13 +98,14 @@ def _num(v) -> str:
 
 
 def _cell(c: dict | None) -> str:
-    """'value [lo, hi] ± tol (systematic) status' of one check, or '—'."""
+    """'value [lo, hi] (sys s), band ±tol: status' of one check (the interval stat + sys), or '—'."""
     if c is None:
         return "—"
     lo, hi = c["ci95"]
     lo = "-∞" if lo is None else _num(lo)
-    sys_ = f" (sys {c['tol_systematic']:.2g})" if c.get("tol_systematic") else ""
-    return f"{_num(c['measured'])} [{lo}, {_num(hi)}], ±{c['tolerance']:.2g}{sys_}: {c['status']}"
+    s = c["systematic"]["total"] if "systematic" in c else c.get("tol_systematic", 0.0)
+    sys_ = f" (sys {s:.2g})" if s else ""
+    return f"{_num(c['measured'])} [{lo}, {_num(hi)}]{sys_}, band ±{c['tolerance']:.2g}: {c['status']}"
 
 
 def _key(fig: str, c: dict) -> tuple:

@@ -7,7 +7,7 @@ import pandas as pd
 import xarray as xr
 from tabulate import tabulate
 
-from jamrepro.analysis.checks import check_rows
+from jamrepro.analysis.checks import check_rows, counts_text, status_counts
 from jamrepro.io.atomic import write_text
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
@@ -27,7 +27,7 @@ bench = pd.DataFrame(rows)
 checks = {Path(f).name.removesuffix(".check.json"): json.loads(Path(f).read_text()) for f in sm.input.checks}
 figs = sorted(checks)
 fig_rows, check_table = [], []
-fig_cpu, fig_rss, n_pass, n_tot = [], [], [], []
+fig_cpu, fig_rss, n_pass, n_tot, every = [], [], [], [], []
 for fig in figs:
     deps = set(sm.params.deps[fig])
     sel = bench[bench.job.isin(deps)]
@@ -36,11 +36,15 @@ for fig in figs:
     fig_rss.append(sel.max_rss_mb.max() if len(sel) else np.nan)
     n_pass.append(sum(x["passed"] for x in c))
     n_tot.append(len(c))
-    fig_rows.append([fig, f"{n_pass[-1]} of {n_tot[-1]}", f"{fig_cpu[-1]:.1f}", f"{sel.wall_s.sum():.1f}",
+    every += c
+    fig_rows.append([fig, counts_text(status_counts(c)), f"{fig_cpu[-1]:.1f}", f"{sel.wall_s.sum():.1f}",
                      f"{fig_rss[-1]:.0f}"])
     check_table += [dict(figure=fig, **{k: v for k, v in row.items() if k not in ("source", "note")})
                     for row in check_rows(c)]
-lines = [tabulate(fig_rows, headers=["figure", "checks passed", "CPU s", "wall s", "peak MB"]), "",
+# only kind "published" compares with the literature; identities, sanity counts and consistency checks
+# of the contact law are bug detectors (analysis.checks)
+lines = [tabulate(fig_rows, headers=["figure", "checks by kind and status", "CPU s", "wall s", "peak MB"]), "",
+         "all figures: " + counts_text(status_counts(every)), "",
          tabulate(check_table, headers="keys"), "",
          f"total CPU {bench.cpu_s.sum():.1f} s over {len(bench)} jobs"]
 text = "\n".join(lines)

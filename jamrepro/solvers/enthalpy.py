@@ -46,7 +46,9 @@ from ..geometry.neighbors import pair_list
 from ..model.box import Box
 from ..model.particle_model import ParticleModel, central_affine_field
 from . import fire
-from .minimize import CHUNK, MinimizeResult, NotConvergedError, Measures, _inverse_masses, _scaled_dt, measures
+from .minimize import (CHUNK, MinimizeResult, NotConvergedError, Measures, _inverse_masses, _scaled_dt,
+                       kick_size, measures)
+from .stability import backbone_stability
 from .newton import newton_matrix
 
 log = logging.getLogger(__name__)
@@ -173,7 +175,8 @@ class EnthalpyResult(MinimizeResult):
     Adds to :class:`~.minimize.MinimizeResult` (whose ``energy`` is U):
         pressure_target: P0, eps/d_small^d.  enthalpy: U + P0 V, eps.
         stress_residual: max_ab |sigma_ab - P0 delta_ab| / P0.  stress_target: what it converged to.
-        kicks: stationary points unstable to a cell deformation that the run stepped off.
+        kicks: stationary points unstable to a cell deformation, or in the particle block at the
+            relaxed cell (``solvers.stability``), that the run stepped off.
     """
 
     pressure_target: float = np.nan
@@ -296,16 +299,27 @@ def minimize_enthalpy(packing, pressure: float, tol: float = 1e-12, stress_tol: 
             target, s_target = targets(cs)
             if cs.m.res <= target and cs.stress_residual <= s_target:
                 unstable = _unstable_cell_direction(model, layout, cs, P0, rows, cols)
-                if unstable is None:
+                particles = backbone_stability(model, cs.state, cs.m.contacts, cs.m.fs.rattler) \
+                    if unstable is None else None
+                if unstable is None and particles.stable:
                     converged = True
                     break
-                # a stationary point unstable to a shear of the cell: step off it along the
-                # unstable strain (particles following their non-affine response) and go on
+                # a stationary point unstable to a shear of the cell (or, in the particle block, to
+                # a mode of the backbone at this cell): step off it along the unstable direction and go on
                 kicks += 1
                 if kicks > MAX_KICKS:
-                    msg = f"still unstable to a cell deformation after {MAX_KICKS} kicks"
+                    msg = f"still unstable to a {'cell deformation' if particles is None else 'particle mode'} " \
+                          f"after {MAX_KICKS} kicks"
                     break
-                cs = _kick(model, layout, cs, unstable, rows, cols, with_box)
+                if particles is None:
+                    cs = _kick(model, layout, cs, unstable, rows, cols, with_box)
+                else:
+                    size = kick_size(particles, float(np.mean(model.overlap_length(cs.state, cs.m.contacts))),
+                                     target * cs.m.fbar, kicks)
+                    qk = cs.q + size * particles.mode
+                    cs = _CellState(model.with_coordinates(cs.state, qk), qk, cs.m, cs.stress, cs.stress_residual,
+                                    cs.gradient)
+                    newton = False           # Newton's merit is minimized by the saddle as well
                 pi, pj, x_build, h_build = build(cs.state, cs.q)
                 cs = evaluate(cs.state, cs.q, pi, pj)
                 v[:] = 0.0
@@ -377,7 +391,8 @@ def minimize_enthalpy(packing, pressure: float, tol: float = 1e-12, stress_tol: 
     out = EnthalpyResult(st, U, m.res, m.fmax, m.floor, target, converged, bool(m.contacts.size > 0),
                          fire_steps, newton_steps, builds, time.perf_counter() - t0, cs.stress, msg,
                          pressure_target=P0, enthalpy=U + P0 * st.box.volume,
-                         stress_residual=cs.stress_residual, stress_target=s_target, kicks=kicks)
+                         stress_residual=cs.stress_residual, stress_target=s_target, kicks=kicks,
+                         stable=True if converged else None, stability_restarts=kicks)
     if not converged and raise_on_fail:
         raise NotConvergedError(f"enthalpy minimization did not converge: {msg}; residual {m.res:.3g} "
                                 f"(target {target:.3g}), stress residual {cs.stress_residual:.3g} "

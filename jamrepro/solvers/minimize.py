@@ -19,6 +19,15 @@ model, degrees of freedom from its :class:`~jamrepro.model.particle_model.DofLay
 whose stiffness diverges at contact (alpha < 2, ``ParticleModel.singular_stiffness``) is relaxed
 by a continuation in a regularized law (:func:`_minimize_continued`) and its floor is set by the
 stiffest contact (:func:`float64_floor`).
+
+A converged jammed state must also be a stable minimum (``solvers.stability``: no negative mode
+of the backbone dynamical matrix, and no zero mode beyond the d translations that the model does
+not predict).  A stationary point that fails is kicked along its offending mode (:func:`kick_size`:
+the largest particle displacement one mean overlap, or along a negative mode enough for its force
+to be 100 force targets, doubled and of alternating sign at each further kick), and
+re-minimized without Newton (whose merit |F| is minimized by saddles too), at most
+``MAX_STABILITY_RESTARTS`` times; then it is flagged not converged.  History models (friction)
+are judged by their own static criterion instead.
 """
 from __future__ import annotations
 
@@ -28,11 +37,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..geometry.contacts import Contacts, check_no_coincident, find_contacts
-from ..geometry.neighbors import NeighborList
+from ..geometry.contacts import Contacts, check_no_coincident, find_contacts, rattler_mask
+from ..geometry.neighbors import NeighborList, pair_list
 from ..model.particle_model import OVERLAP_ZERO, DofLayout, ParticleModel
 from . import fire
 from .newton import ForceState, force_state, newton_step
+from .stability import Stability, backbone_stability
 
 EPS_MACH = np.finfo(np.float64).eps
 CRITERIA = ("relative", "absolute")
@@ -49,6 +59,12 @@ ORIENTED_BOUND = np.sqrt(2.0)   # per-particle |(f, tau/l)| over FIRE's max(|f|,
 DREG_STEP = 10.0
 DREG_START = 0.1     # the first stage's dreg, in units of the median overlap
 DREG_MIN_ROUNDING = 1e3
+#: kicks off an unstable stationary point before the minimization is flagged not converged
+MAX_STABILITY_RESTARTS = 5
+#: the first kick's largest particle displacement, in units of the mean overlap sigma delta ...
+KICK_OVERLAP = 1.0
+#: ... and, along a negative mode, at least so far that its force is this many force targets
+KICK_FORCE = 100.0
 
 
 class NotConvergedError(RuntimeError):
@@ -88,6 +104,9 @@ class MinimizeResult:
     stress: np.ndarray = None  # virial stress tensor (d, d), eps/d_small^d; P = trace/d
     message: str = ""
     kinetic_energy: float = 0.0
+    stable: bool | None = None
+    lowest_eigenvalue: float = float("nan")
+    stability_restarts: int = 0
 
     @property
     def pressure(self) -> float:
@@ -199,10 +218,97 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     model = model or packing.model
     kw = dict(tol=tol, criterion=criterion, floor_factor=floor_factor, max_steps=max_steps, newton=newton,
               newton_switch=newton_switch, skin=skin, energy_zero=energy_zero, params=params,
-              raise_on_fail=raise_on_fail, precondition=precondition, model=model)
+              raise_on_fail=False, precondition=precondition, model=model)
+    res = _stable_minimum(_relax(packing, kw), kw)
+    if not res.converged and raise_on_fail:
+        raise NotConvergedError(f"minimization did not converge: {res.message}; residual {res.residual:.3g}, "
+                                f"fmax {res.fmax:.3g}, target {res.target:.3g}")
+    return res
+
+
+def _relax(packing, kw: dict) -> MinimizeResult:
+    """One relaxation to a stationary point at the caller's tolerance (no stability test)."""
+    model = kw["model"]
     if model.singular_stiffness is not None and model.singular_stiffness(packing):
         return _minimize_continued(packing, **kw)
     return _minimize(packing, **kw)
+
+
+def stability_of(model: ParticleModel, state) -> tuple[Stability, float, float]:
+    """The stability test (``solvers.stability``) of a state on its own fresh contact list.
+
+    Args: model; state, a model state.
+    Returns: (:class:`~.stability.Stability`, the mean overlap sigma delta of its contacts, d_small,
+    and their mean force <|f|>, eps/d_small).
+    """
+    q = model.coordinates(state)
+    layout = model.layout(state)
+    pi, pj = pair_list(layout.translations(q), state.box.lengths, state.box.tilt, model.cutoff(state))
+    c = find_contacts(model, state, q, pi, pj)
+    rattler = rattler_mask(c.i, c.j, layout.n_particles, model.min_contacts(layout.dim))
+    if not c.size:
+        return backbone_stability(model, state, c, rattler), 0.0, 0.0
+    return (backbone_stability(model, state, c, rattler), float(np.mean(model.overlap_length(state, c))),
+            float(np.mean(model.contact_force(state, c))))
+
+
+def kick_size(st: Stability, mean_overlap: float, force_target: float, kick: int) -> float:
+    """Largest particle displacement of the ``kick``-th kick (1, 2, ...) off an unstable state.
+
+    KICK_OVERLAP mean overlaps, and along a negative mode at least so far that its force
+    |lambda| s reaches KICK_FORCE times the force target (a kick that FIRE could balance at once
+    leaves it on the saddle); doubled at each further kick, and of alternating sign: the saddles
+    met near J sit where a missing contact is about to close, so that the energy falls along -v
+    while along +v the closing contact walls the mode off and FIRE returns to the saddle.
+
+    Args: st, the state's Stability; mean_overlap, d_small; force_target, the largest |F_i| the
+    minimization accepts, eps/d_small; kick, the kick's number.
+    Returns: the signed size s (the kick is s times the mode), d_small.
+    """
+    lam = abs(min(float(st.lowest[0]), 0.0))
+    s = KICK_OVERLAP * mean_overlap
+    if lam > st.threshold:
+        s = max(s, KICK_FORCE * force_target / lam)
+    return s * 2.0 ** (kick - 1) * (1.0 if kick % 2 else -1.0)
+
+
+def _stable_minimum(res: MinimizeResult, kw: dict) -> MinimizeResult:
+    """``res`` if it is a stable minimum; else kicked off its unstable mode and relaxed without
+    Newton until it is one (module docstring), the work of every try summed and the kicks counted."""
+    model = kw["model"]
+    if model.history or not (res.converged and res.jammed):
+        return res
+    t0 = time.perf_counter() - res.wall_time
+    steps = [0, 0, 0]
+    restarts = 0
+    while True:
+        st, mean_overlap, mean_force = stability_of(model, res.packing)
+        res.lowest_eigenvalue = st.lowest_beyond / st.threshold if st.threshold > 0 else float("nan")
+        if st.stable:
+            res.stable = True
+            break
+        if restarts == MAX_STABILITY_RESTARTS:
+            res.stable, res.converged = False, False
+            res.message = (f"not a stable minimum after {restarts} kicks ({st.n_negative} negative, "
+                           f"{st.n_extra_zero} extra zero modes)")
+            break
+        restarts += 1
+        p = res.packing
+        steps = [steps[0] + res.fire_steps, steps[1] + res.newton_steps, steps[2] + res.list_builds]
+        force_target = res.target * mean_force if kw["criterion"] == "relative" else res.target
+        size = kick_size(st, mean_overlap, force_target, restarts)
+        q = model.coordinates(p) + size * st.mode
+        log.info("unstable stationary point (%d negative, %d extra zero modes, lowest %.3g, threshold %.3g): "
+                 "kick %d of size %.3g", st.n_negative, st.n_extra_zero, st.lowest[0], st.threshold, restarts, size)
+        res = _relax(model.with_coordinates(p, q), {**kw, "newton": False})
+        if not (res.converged and res.jammed):
+            break
+    res.fire_steps += steps[0]
+    res.newton_steps += steps[1]
+    res.list_builds += steps[2]
+    res.stability_restarts = restarts
+    res.wall_time = time.perf_counter() - t0
+    return res
 
 
 def _minimize_continued(packing, **kw) -> MinimizeResult:

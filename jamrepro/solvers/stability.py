@@ -1,0 +1,150 @@
+"""Is a stationary point a stable minimum?  The lowest modes of the backbone dynamical matrix.
+
+A force residual at the float64 floor is reached at saddles as well as at minima (Newton's merit
+|F| vanishes at both).  A state counts as a stable minimum only if its backbone dynamical matrix
+D (``model.particle_model.assemble_hessian`` over contacts between two non-rattlers,
+orientational rows divided by the orientation length l, as in ``observables.hessian``) has
+
+* no eigenvalue below -lambda_0, and
+* for a model whose rigid packings have no zero modes beyond the d global translations
+  (``ParticleModel.quartic_modes`` False: spheres), no further eigenvalue with |lambda| <= lambda_0;
+  a model with quartic modes (hypostatic ellipses, stabilized only by their pre-stress at finite
+  pressure) is tested for positivity, not for their absence,
+
+with the threshold
+
+    lambda_0 = ZERO_MODE_REL * ||D||_inf ,
+
+||D||_inf (the largest absolute row sum, >= lambda_max by Gershgorin) the stiffest scale of the
+packing, ~ 2 z k for contacts of stiffness k.  ZERO_MODE_REL = 1e-10 is the zero-mode rule of
+``observables.hessian.zero_mode_count`` and lies ~1e5 above the float64 rounding of an eigenvalue
+(~ n eps_mach ||D||, n <= 1e4), while the softest mode of a rigid packing near J lies far above it
+(lambda_min ~ k / L^2 for plane waves; the pre-stress lowers it by O(p / k) only).
+
+The lowest ``STABILITY_MODES`` + d eigenvalues come from sparse shift-invert Lanczos about
+sigma = -SHIFT_REL ||D||_inf, D - sigma I factorized once by ``solvers.linear.factorize`` (its
+symmetric ordering; dense ``eigh`` below ``DENSE_DOF`` degrees of freedom).  It
+finds every eigenvalue in [2 sigma - lambda_top, lambda_top] (lambda_top the largest it returns):
+a stationary point with a more negative eigenvalue is one FIRE's descent leaves by itself.
+Frictional packings (history models) are judged by their own static criterion instead
+(``protocols.frictional``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..geometry.contacts import backbone_contacts
+from ..model.particle_model import ParticleModel, assemble_hessian
+from .linear import SingularMatrixError, factorize
+
+#: eigenvalues with |lambda| <= ZERO_MODE_REL ||D||_inf are zero modes (module docstring)
+ZERO_MODE_REL = 1e-10
+#: the shift of the shift-invert Lanczos, relative to ||D||_inf
+SHIFT_REL = 1e-6
+#: eigenvalues sought beyond the d translations
+STABILITY_MODES = 4
+#: below this many backbone degrees of freedom the spectrum is computed densely
+DENSE_DOF = 400
+
+
+@dataclass(frozen=True)
+class Stability:
+    """The stability test of one configuration.
+
+    Args:
+        lowest: the lowest eigenvalues of the backbone dynamical matrix (ascending, the d global
+            translations included), eps/d_small^2 at unit masses.
+        threshold: lambda_0 (same units).
+        n_negative: eigenvalues below -lambda_0.
+        n_extra_zero: eigenvalues with |lambda| <= lambda_0 beyond the d translations.
+        stable: no negative mode and, for a model without quartic modes, no extra zero mode.
+        dim: d, the number of global translations.
+        mode: (n_dof,) the lowest offending mode on the full layout (rattlers 0, orientations in
+            radians), unit max particle displacement; None when stable.
+    """
+
+    lowest: np.ndarray
+    threshold: float
+    n_negative: int
+    n_extra_zero: int
+    stable: bool
+    dim: int
+    mode: np.ndarray | None = None
+
+    @property
+    def lowest_beyond(self) -> float:
+        """The lowest eigenvalue once the d closest to zero (the translations) are set aside (NaN
+        when there are no more)."""
+        rest = np.delete(self.lowest, np.argsort(np.abs(self.lowest))[:self.dim])
+        return float(rest.min()) if rest.size else float("nan")
+
+
+def backbone_stability(model: ParticleModel, state, contacts, rattler: np.ndarray) -> Stability:
+    """The stability test of the module docstring.
+
+    Args:
+        model: the particle model (its ``quartic_modes`` says which zero modes are allowed).
+        state: the model state whose contacts are ``contacts``.
+        contacts: its :class:`~jamrepro.geometry.contacts.Contacts`.
+        rattler: (N,) rattler mask.
+    Returns: :class:`Stability`.  A backbone of fewer than two particles is stable (nothing to test).
+    """
+    layout = model.layout(state)
+    d = layout.dim
+    bb = layout.subset(~rattler)
+    sub, keep = bb
+    if sub.n_particles < 2:
+        return Stability(np.zeros(0), 0.0, 0, 0, True, d)
+    c = contacts.select(backbone_contacts(contacts.i, contacts.j, rattler))
+    H = assemble_hessian(layout, c.i, c.j, model.contact_blocks(state, c))
+    scale = np.where(layout.is_translation(), 1.0, 1.0 / layout.orientation_length)
+    if layout.n_orientation:
+        H = sp.diags(scale) @ H @ sp.diags(scale)
+    H = sp.csc_matrix(H)[keep][:, keep]
+    h_inf = float(abs(H).sum(axis=1).max())
+    lam0 = ZERO_MODE_REL * h_inf
+    n = H.shape[0]
+    k = min(d + STABILITY_MODES, n - 1)
+    if n <= DENSE_DOF:
+        lam, vec = sla.eigh(H.toarray(), subset_by_index=[0, k - 1], driver="evr")
+    else:
+        sigma = -SHIFT_REL * h_inf
+        shifted = (H - sigma * sp.identity(n, format="csc")).tocsc()
+        try:
+            lu = factorize(shifted, symmetric=True)
+        except SingularMatrixError:
+            lu = factorize(shifted, symmetric=False)
+        op = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+        lam, vec = spla.eigsh(H, k=k, sigma=sigma, which="LM", OPinv=op)
+        order = np.argsort(lam)
+        lam, vec = lam[order], vec[:, order]
+    n_neg = int(np.sum(lam < -lam0))
+    n_zero = max(int(np.sum(np.abs(lam) <= lam0)) - d, 0)
+    stable = n_neg == 0 and (model.quartic_modes or n_zero == 0)
+    mode = None
+    if not stable:
+        # the offending mode: the lowest negative one, else the lowest zero mode that is no translation
+        v = vec[:, 0] if n_neg else _non_translation(vec[:, np.abs(lam) <= lam0], sub)
+        full = np.zeros(layout.n_dof)
+        full[keep] = v
+        full *= scale                         # mass-weighted orientation entries l theta -> theta
+        norms = layout.particle_force_norms(full * np.where(layout.is_translation(), 1.0,
+                                                            layout.orientation_length ** 2))
+        mode = full / float(norms.max())
+    return Stability(lam, lam0, n_neg, n_zero, stable, d, mode)
+
+
+def _non_translation(vecs: np.ndarray, layout) -> np.ndarray:
+    """The unit vector of span(vecs) farthest from the d uniform translations of ``layout``."""
+    n_t, d = layout.n_translation, layout.dim
+    T = np.zeros((vecs.shape[0], d))
+    for a in range(d):
+        T[a:n_t:d, a] = 1.0 / np.sqrt(layout.n_particles)
+    rest = vecs - T @ (T.T @ vecs)                 # each zero mode with its translation removed
+    u, s, _ = np.linalg.svd(rest, full_matrices=False)
+    return u[:, 0]
