@@ -238,9 +238,10 @@ for _fig in FIGURES:
         name: f"{_fig}_data"
         input:
             ensembles=[r.path for r in GROUPS[_fig].values()],
-            # accuracy_cost reads the costs of its ensembles from the workflow's benchmark records
+            # the costs of its ensembles, from the workflow's benchmark records (each check's
+            # cpu_s_to_decide; accuracy_cost's knobs)
             benchmarks=[plan.benchmark_path(config, r, j) for r, j in plan.figure_jobs(config, _fig)
-                        if not r.endswith("_data")] if _fig == "accuracy_cost" else [],
+                        if not r.endswith("_data")],
         output:
             nc=f"{R}/{_fig}.nc",
             check=f"{R}/{_fig}.check.json",

@@ -34,7 +34,7 @@ for j, chk in enumerate(checks):
         ax[0, j].plot(pc, ph, "*", ms=14, mfc="w", mec="C3", label="paper (extrapolated)")
         if "paper_band" in ds:
             band = float(ds.paper_band.sel(check_name=chk))
-            ax[0, j].axhline(band, color="C3", lw=0.8, ls="--", label="band: published ⊕ window systematic")
+            ax[0, j].axhline(band, color="C3", lw=0.8, ls="--", label="band: published error (the interval adds the systematic)")
         ax[0, j].axvline(pc, color="C3", lw=0.6, ls=":")
     ax[0, j].set(xscale="log", yscale="log", xlabel="CPU s", ylabel="95 % half-width", title=chk)
     ax[1, j].set(xscale="log", yscale="log", xlabel="CPU s", ylabel="|measured − published|")

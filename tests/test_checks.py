@@ -53,6 +53,23 @@ def test_the_band_is_the_published_error_and_the_systematic_widens_the_measured_
         make_check("dz_exponent", 0.5, 0.4, 0.6, {}, systematic={"selection": float("nan")})
 
 
+def test_packings_to_decide_scale_the_statistical_half_width_at_a_fixed_centre():
+    from jamrepro.analysis.checks import packings_to_decide
+    # 0.52 +- 0.02 (stat) against 0.5 +- 0.03: inside once sqrt(h^2 + s^2) <= 0.01
+    n, why = packings_to_decide(0.52, 0.02, 0.0, 0.5, 0.03, 100)
+    assert n == pytest.approx(400.0) and "inside" in why
+    n, _ = packings_to_decide(0.52, 0.02, 0.006, 0.5, 0.03, 100)
+    assert n == pytest.approx(100 * (0.02 / 0.008) ** 2)
+    # outside: 0.60 against 0.5 +- 0.03, room 0.07
+    assert packings_to_decide(0.60, 0.14, 0.0, 0.5, 0.03, 10)[0] == pytest.approx(40.0)
+    # the systematic alone straddles the edge: never
+    assert packings_to_decide(0.52, 0.001, 0.02, 0.5, 0.03, 10)[0] == float("inf")
+    assert packings_to_decide(0.52, None, 0.0, 0.5, 0.03, 10)[0] is None
+    c = make_check("dz_exponent", 0.52, 0.50, 0.54, {"packings": [60, 40]})
+    assert c["packings_to_decide"] == pytest.approx(400.0)
+    assert make_check("z_c_2d", 3.99, 3.98, 4.0, {"packings": 10})["packings_to_decide"] is None
+
+
 def test_checks_are_counted_by_kind_and_status():
     from jamrepro.analysis.checks import counts_text, status_counts
     cs = [make_check("dz_exponent", 0.5, 0.49, 0.51, {}), make_check("dz_exponent", 0.9, 0.89, 0.91, {}),
@@ -77,7 +94,11 @@ def test_published_errors_are_the_tolerances_and_kinds_are_known():
         Published("x", "q", 1.0, 0.1, "s", "c", 0.3, "w", "M")
     # identities of the contact law are consistency checks at +-0.01, the shear peak a sanity check
     assert TABLE["moduli_P_exponent_a2"].kind == "consistency" and TABLE["moduli_P_exponent_a2"].tolerance == 0.01
-    assert TABLE["moduli_G_exponent_a2"].kind == "published"
+    # fixed-cell G and G/K: reports (their half-width does not fall with packings); relaxed-cell K at
+    # alpha = 5/2 is no identity (z changes along the window)
+    assert TABLE["moduli_G_exponent_a2"].kind == "report" and TABLE["moduli_GK_dz_slope_a2.5"].kind == "report"
+    assert TABLE["moduli_relaxed_K_pressure_exponent_a2.5"].kind == "published"
+    assert TABLE["moduli_relaxed_K_pressure_exponent_a2"].kind == "consistency"
     assert TABLE["p_alpha_shear_peak"].kind == "identity" and TABLE["ci_cost_slope"].kind == "diagnostic"
     # checks that hold by construction are identities, never counted as confirmations of physics
     for key in ("z_c_2d", "z_c_3d", "moduli_relaxed_G_negative_count_a2", "friction_self_stress_missing",
@@ -151,3 +172,37 @@ def test_the_window_systematic_is_the_largest_shift_over_the_windows_that_count(
     assert [w["used"] for w in terms["windows"]] == [True, True, False]
     assert terms["windows"][0]["reason"] == "wider" and terms["windows"][2]["points"] == 2
     assert windows.systematic(res, "beta", float("nan")) == 0.0
+
+
+def _ladder(z, jammed):
+    """A Delta phi ladder dataset (seeds x targets) with contact numbers z and a jammed mask."""
+    import xarray as xr
+    s, t = z.shape
+    targets = np.logspace(-4, -1, t)
+    return xr.Dataset({"seed": ("packing", np.repeat(np.arange(s), t)),
+                       "delta_phi_target": ("packing", np.tile(targets, s)),
+                       "z": ("packing", z.ravel()), "jammed": ("packing", jammed.ravel().astype(int)),
+                       "converged": ("packing", np.ones(s * t, int)),
+                       "isostatic_excess": ("packing", np.where(jammed, 1, 0).ravel())}), targets
+
+
+def test_ohern_prefactor_and_the_per_rung_selection_in_closed_form():
+    from jamrepro.analysis.dz_sqrt import ohern_prefactor, rung_table
+    z = np.array([[4.0 + 3.5 * x ** 0.5 for x in np.logspace(-4, -1, 7)]] * 3)
+    jammed = np.ones_like(z, bool)
+    jammed[1, 2] = False                          # one seed unjammed at one rung
+    ds, targets = _ladder(z + np.arange(3)[:, None] * 0.01, jammed)
+    t, tab = rung_table(ds, "z")
+    assert np.array_equal(t, targets) and np.isnan(tab[1, 2]) and np.sum(np.isnan(tab)) == 1
+    z0, zc = ohern_prefactor(targets, z.mean(axis=0), np.ones(7, bool))
+    assert z0 == pytest.approx(3.5, rel=1e-12) and zc == pytest.approx(4.0, rel=1e-12)
+    assert np.isnan(ohern_prefactor(targets, z.mean(axis=0), np.arange(7) < 2)[0])   # two points: no fit
+
+
+def test_isostatic_deficit_counts_every_sphere_ensemble_and_skips_other_models():
+    from jamrepro.analysis.tables import isostatic_deficit
+    z = np.full((2, 3), 4.0)
+    ds, _ = _ladder(z, np.ones((2, 3), bool))
+    bad = ds.assign(isostatic_excess=("packing", np.array([0, -1, 2, 0, 0, -2])))
+    ell = bad.assign(theta=("packing", np.zeros(6)))
+    assert isostatic_deficit({"a": ds, "b": bad, "e": ell}) == (2, 12, {"a": 0, "b": 2})

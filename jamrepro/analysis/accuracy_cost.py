@@ -10,12 +10,12 @@ proportion to the per-packing wall times stored in the ensemble).  With more pac
 half-width should fall as cost^(-1/2); the check below fits that slope.
 
 The paper-scale marks extrapolate the statistical half-width along that line and set it against
-the band it has to fit in: the published tolerance combined with the systematic measured at the
-quick configuration (the largest shift over the config's alternative windows, :mod:`.windows`),
-band = sqrt(tol_published^2 + systematic^2), which does not shrink with more packings.  A check
-can pass only once its half-width plus |deviation| is below the band.  Measured at quick N, where
-the windows hold fewer points and sit nearer the finite-size crossover, the systematic is an
-upper estimate at paper N.
+the band, the published tolerance alone (``checks``: the band is never widened): the measured
+interval combines the half-width h with the systematic s measured at the quick configuration
+(the largest shift over the config's alternative windows, :mod:`.windows`), which does not
+shrink with more packings, so a check can pass only once |deviation| + sqrt(h^2 + s^2) is below
+the band.  Measured at quick N, where the windows hold fewer points and sit nearer the
+finite-size crossover, the systematic is an upper estimate at paper N.
 """
 from __future__ import annotations
 
@@ -96,7 +96,7 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
         settings: the ``accuracy_cost`` config block (knobs of "dz", "phic", "moduli").
         phic_sizes: the N of the phi_c ensembles.
     Returns: {check key: (paper-scale CPU s of its packings, expected statistical 95 % half-width,
-        systematic measured at the quick configuration, band = hypot(tol_published, systematic))}, plus
+        systematic measured at the quick configuration, band = tol_published)}, plus
         "_exponents": {"dz_cost_vs_N": x, "phic_cost_vs_N": x} of the fits CPU s per packing ~ N^x.
     """
     dzs = settings["dz"]
@@ -113,7 +113,7 @@ def paper_marks(rows: list[dict], cost: dict, paper: dict, settings: dict, phic_
     for chk, c_p in out.items():
         q = [r for r in rows if r["check"] == chk and r["quick"] and r["knob"] == "packings"][0]
         hw = q["halfwidth"] * (c_p / q["cost"]) ** -0.5
-        marks[chk] = (c_p, hw, q["systematic"], float(np.hypot(q["tol_published"], q["systematic"])))
+        marks[chk] = (c_p, hw, q["systematic"], float(q["tol_published"]))
     marks["_exponents"] = {"dz_cost_vs_N": x_dz, "phic_cost_vs_N": x_ph}
     return marks
 
@@ -247,8 +247,8 @@ def analyze(ens: dict, cost: dict, share: dict, settings: dict, quick: dict, pac
                                     {"long_name": "window systematic measured at the quick configuration",
                                      "units": "1"})
         data["paper_band"] = (("check_name",), [marks[k][3] for k in names],
-                              {"long_name": "tolerance band at paper scale: published tolerance and the "
-                                            "systematic in quadrature", "units": "1"})
+                              {"long_name": "tolerance band: the published tolerance (the measured interval "
+                                            "adds the systematic in quadrature to the half-width)", "units": "1"})
         data.attrs["paper_cost_exponents"] = str(marks["_exponents"])
     # statistics: half-width against cost along each check's packings knob
     checks = []

@@ -57,6 +57,34 @@ def combined_interval(value: float, low: float, high: float, systematic: float) 
     return lo, hi
 
 
+def packings_to_decide(value: float, half: float | None, systematic: float, centre: float, tolerance: float,
+                       packings: float | None) -> tuple[float | None, str]:
+    """Packings after which the measured interval would lie wholly inside or wholly outside the band,
+    if the central value stayed put and the statistical half-width fell as packings^(-1/2).
+
+    Decided inside when |value - centre| + sqrt(h^2 + s^2) <= tolerance, outside when
+    |value - centre| - sqrt(h^2 + s^2) > tolerance; so the half-width must fall to
+    h* = sqrt((tolerance - |dev|)^2 - s^2) (or with |dev| - tolerance), and packings * (h / h*)^2
+    are needed (fewer than today's where the check is decided already).
+
+    Args: value, the estimate; half, its statistical 95 % half-width (None: unbounded); systematic,
+    s; centre, tolerance: the band; packings, the check's packings (None: not recorded).
+    Returns: (packings, or inf where the systematic alone straddles an edge, or None where nothing
+    is recorded to scale; the reason in words).
+    """
+    if packings is None or half is None or not math.isfinite(value) or not packings > 0:
+        return None, "no packing count or no finite interval to scale"
+    dev = abs(value - centre)
+    room = max(tolerance - dev, dev - tolerance)
+    if room <= systematic:
+        return math.inf, "the systematic alone straddles an edge of the band: more packings cannot decide it"
+    target = math.sqrt(room * room - systematic * systematic)
+    if half <= 0:
+        return float(packings), "no statistical spread"
+    side = "inside" if dev < tolerance else "outside"
+    return float(packings) * (half / target) ** 2, f"half-width {half:.3g} -> {target:.3g} ({side} the band)"
+
+
 def make_check(key: str, value: float, low: float, high: float, regime: dict, note: str = "",
                tol_systematic: float = 0.0, windows: list | None = None,
                systematic: dict | None = None) -> dict:
@@ -79,7 +107,9 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
         tol_systematic (the window part, kept for readers of that name), tolerance_reason,
         windows, windows_used (how many count toward the window part: 0 means none did and it
         is 0 for want of a window, not for want of a shift), deviation (measured - published),
-        deviation_over_error (None without a published error), status, passed, regime and note.
+        deviation_over_error (None without a published error), status, passed, regime and note;
+        for kind "published", packings_to_decide and its reason (:func:`packings_to_decide`, from
+        ``regime["packings"]``, summed where it is a list per size).
     """
     pub = published(key)
     parts = {"windows": tol_systematic, **(systematic or {})}
@@ -96,6 +126,10 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
 
     def bounded(v):
         return v if math.isfinite(v) else None
+    n_now = regime.get("packings")
+    n_now = float(sum(n_now)) if isinstance(n_now, (list, tuple)) else n_now
+    decide = packings_to_decide(value, half if math.isfinite(half) else None, total, pub.value, tol_pub, n_now) \
+        if pub.kind == "published" else (None, f"kind {pub.kind}: not a comparison with the literature")
     return {"key": key, "kind": pub.kind, "quantity": pub.quantity, "measured": value,
             "ci95_stat": [bounded(low), bounded(high)], "ci95": [bounded(lo_c), bounded(hi_c)],
             "ci_halfwidth": half if math.isfinite(half) else None,
@@ -106,7 +140,8 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
             "tolerance_reason": pub.why, "windows": windows or [],
             "windows_used": sum(bool(w.get("used", False)) for w in windows or []), "deviation": dev,
             "deviation_over_error": dev / pub.error if pub.error else None,
-            "status": status, "passed": status == "pass", "regime": regime, "note": note}
+            "status": status, "passed": status == "pass", "regime": regime, "note": note,
+            "packings_to_decide": decide[0], "packings_to_decide_reason": decide[1]}
 
 
 STATUSES = ("pass", "fail", "inconclusive", "report")
@@ -133,6 +168,17 @@ def _fmt(v) -> str:
     return "unbounded" if v is None else f"{v:.4g}"
 
 
+def _to_decide(c: dict) -> str:
+    """'3.2e+03 packings, 1.1e+04 CPU s' (or 'never': the systematic straddles an edge; '' unrecorded)."""
+    n = c.get("packings_to_decide")
+    if n is None:
+        return ""
+    if math.isinf(n):
+        return "never (systematic)"
+    cpu = c.get("cpu_s_to_decide")
+    return f"{n:.2g} packings" + (f", {cpu:.2g} CPU s" if cpu is not None else "")
+
+
 def check_rows(checks: list[dict]) -> list[dict]:
     """One flat row per check for tables: what is checked, where, measured vs published, status.
 
@@ -149,7 +195,7 @@ def check_rows(checks: list[dict]) -> list[dict]:
                                                       f"{_fmt(c['ci95'][1])}]",
                      "systematic": f"{c['systematic']['total']:.2g}",
                      "published": pub, "band": f"±{c['tolerance']:.3g}", "kind": c.get("kind", ""),
-                     "status": c["status"],
+                     "status": c["status"], "to decide": _to_decide(c),
                      "source": c["citation"], "note": c["note"]})
     return rows
 

@@ -100,3 +100,22 @@ def per_packing_rows(by_target: dict, observable) -> tuple[dict, int]:
             else:
                 rows[t].append((s, r))
     return rows, skipped
+
+
+def isostatic_deficit(ensembles: dict) -> tuple[int, int, dict]:
+    """Jammed, converged frictionless-sphere packings below the isostatic count d(N'-1)+1, over
+    every ensemble given (Goodrich, Liu, Nagel PRL 109, 095704 (2012)): an exact count that a
+    stable minimum cannot violate.  Ellipse (``theta``) and frictional (``n_mobilized``) ensembles
+    have counting rules of their own and are skipped.
+
+    Args: ensembles, label -> ensemble dataset (``io.ensemble`` schema).
+    Returns: (hypostatic packings, packings counted, {label: hypostatic} for the ensembles counted).
+    """
+    bad, total, per = 0, 0, {}
+    for label, ds in ensembles.items():
+        if "isostatic_excess" not in ds or "theta" in ds or "n_mobilized" in ds or "jammed" not in ds:
+            continue
+        ok = usable(ds)
+        k = int(np.sum(ok & (np.rint(ds.isostatic_excess.values) < 0)))
+        bad, total, per[str(label)] = bad + k, total + int(ok.sum()), k
+    return bad, total, per

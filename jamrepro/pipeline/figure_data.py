@@ -2,14 +2,15 @@
 import json
 import time
 
-from jamrepro.analysis.checks import checks_html
+from jamrepro.analysis.checks import checks_html, make_check
+from jamrepro.analysis.tables import isostatic_deficit
 from jamrepro.io.atomic import write_checks, write_text
 from jamrepro.io.ensemble import open_lazily
 from jamrepro.io.netcdf import write_atomic
 from jamrepro.io.provenance import provenance
 from jamrepro.pipeline.analyses import ANALYSES, annotate, protocol_of
 from jamrepro.pipeline.common import setup
-from jamrepro.pipeline.plan import EnsembleRef
+from jamrepro.pipeline.plan import EnsembleRef, job_seconds
 
 log = setup(snakemake)  # noqa: F821
 sm = snakemake  # noqa: F821
@@ -22,6 +23,14 @@ ens = {label: open_lazily(ref.path) for label, ref in refs.items()}
 protocol = protocol_of(p.figure, refs, ens, json.loads(p.protocols))   # a figure never mixes protocols
 data, checks = ANALYSES[p.figure](refs, ens, settings, int(p.n_boot), context)
 annotate(data, p.figure, refs)
+if not any(c["key"] == "isostatic_deficit_count" for c in checks):
+    # every figure's jammed sphere ensembles, counted exactly (a stable minimum has N_c >= d(N'-1)+1)
+    bad, counted, per = isostatic_deficit(ens)
+    if counted:
+        checks.append(make_check("isostatic_deficit_count", float(bad), float(bad), float(bad),
+                                 {"packings": counted, "hypostatic_by_ensemble": per},
+                                 "jammed, converged sphere packings of every ensemble of this figure with fewer "
+                                 "than d(N'-1)+1 backbone contacts"))
 for c in checks:
     c["regime"].setdefault("phi_c_protocol", protocol)
 data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale, phi_c_protocol=protocol,
@@ -30,6 +39,13 @@ data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale, phi_c_prot
                                references=[c["citation"] for c in checks]))
 ensemble_wall = sum(float(ds.wall_time.sum()) + float(ds.wall_time_phi_c.groupby(ds.seed).first().sum())
                     for ds in ens.values() if "wall_time_phi_c" in ds)
+# what it costs to decide a check: the figure's measured CPU scaled by the packings it needs
+figure_cpu = sum(job_seconds(f) for f in sm.input.benchmarks)
+for c in checks:
+    n_now, n_dec = c["regime"].get("packings"), c.get("packings_to_decide")
+    n_now = sum(n_now) if isinstance(n_now, (list, tuple)) else n_now
+    c["cpu_s_to_decide"] = (None if n_dec is None or not n_now or not figure_cpu else
+                            float(n_dec) / float(n_now) * figure_cpu)
 write_atomic(data, sm.output.nc)
 write_checks(checks, sm.output.check, p.figure,
              cost={"analysis_cpu_s": time.process_time() - t0,
