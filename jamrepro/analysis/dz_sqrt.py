@@ -52,6 +52,29 @@ def _table(ds: xr.Dataset, var: str):
     return targets, tab[var], dropped
 
 
+def rung_table(ds: xr.Dataset, var: str):
+    """Rows = every seed, columns = Delta phi targets, NaN where a seed's packing is not usable:
+    (targets (T,), table (S, T)); the selection "every jammed packing per rung"."""
+    ok = usable(ds)
+    seeds, targets = np.unique(ds.seed.values), np.unique(ds.delta_phi_target.values)
+    tab = np.full((seeds.size, targets.size), np.nan)
+    k = np.flatnonzero(ok)
+    tab[np.searchsorted(seeds, ds.seed.values[k]), np.searchsorted(targets, ds.delta_phi_target.values[k])] = \
+        ds[var].values[k]
+    return targets, tab
+
+
+def ohern_prefactor(targets: np.ndarray, z_mean: np.ndarray, fit: np.ndarray) -> tuple[float, float]:
+    """O'Hern's estimator of z_0: z = z_c + z_0 Delta phi^(1/2) with z_c free, linear least squares
+    on the mean z over the points ``fit`` (O'Hern et al. PRE 68, 011306 (2003), Sec. IV; the
+    review's Fig. 7a).  Returns: (z_0, z_c) (1); NaN with fewer than three points."""
+    if fit.sum() < 3 or not np.all(np.isfinite(z_mean[fit])):
+        return float("nan"), float("nan")
+    A = np.stack([np.ones(fit.sum()), targets[fit] ** 0.5], axis=1)
+    (zc, z0), *_ = np.linalg.lstsq(A, z_mean[fit], rcond=None)
+    return float(z0), float(zc)
+
+
 def excess_table(ds: xr.Dataset):
     """Delta Z = z - z_iso(N') and the pressure per packing: (targets (T,), Delta Z (S, T), p (S, T),
     z (S, T), seeds dropped), rows the seeds jammed and converged at every target."""
@@ -64,13 +87,18 @@ def excess_table(ds: xr.Dataset):
 
 
 def _slopes(tab_dz, tab_p, targets, fit):
-    """(beta against Delta phi, z_0, z_0 at beta = 1/2, beta_p against the mean pressure) of mean tables."""
-    m = tab_dz.mean(axis=0)[fit]
-    if fit.sum() < 2 or np.any(m <= 0):
+    """(beta against Delta phi, z_0, z_0 at beta = 1/2, beta_p against the mean pressure) of tables."""
+    return _slopes_of_means(tab_dz.mean(axis=0), tab_p.mean(axis=0), targets, fit)
+
+
+def _slopes_of_means(mean_dz, mean_p, targets, fit):
+    """:func:`_slopes` of the per-rung means (T,)."""
+    m = mean_dz[fit]
+    if fit.sum() < 2 or np.any(~(m > 0)):
         return np.full(4, np.nan)
     beta, z0 = power_law(targets[fit], m)
     z0_half = float(np.exp(np.mean(np.log(m) - 0.5 * np.log(targets[fit]))))
-    beta_p, _ = power_law(tab_p.mean(axis=0)[fit], m)
+    beta_p, _ = power_law(mean_p[fit], m)
     return np.array([beta, z0, z0_half, beta_p])
 
 
@@ -260,8 +288,12 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
     return data, checks
 
 
+#: O'Hern's z_0 fit reaches Delta phi = 0.1 (O'Hern 2003 fit z - z_c over Delta phi up to 0.1)
+OHERN_MAX_DPHI = 0.1
+
+
 def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
-            n_boot: int = 1000, alternatives=()) -> tuple[xr.Dataset, list[dict]]:
+            n_boot: int = 1000, alternatives=(), ohern_max_dphi: float = OHERN_MAX_DPHI) -> tuple[xr.Dataset, list[dict]]:
     """Delta Z against Delta phi and pressure per (system, alpha) and the fits of the module docstring.
 
     Args:
@@ -272,6 +304,13 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         n_boot: bootstrap replicas over packings.
         alternatives: alternative windows [{"min_dphi_n2", "max_dphi", "reason"}, ...]; the
             largest shift of an exponent over them is its measured systematic.
+        ohern_max_dphi: upper end of O'Hern's z_0 fit (:func:`ohern_prefactor`), whose lower end
+            is the same Delta phi N^2 >= min_dphi_n2.
+
+    Selection: the fits use the seeds jammed and converged at every Delta phi (seed-complete,
+    paired over rungs); the same fits of the per-rung means over every jammed packing
+    (:func:`rung_table`) give the selection systematic, combined with the window systematic in
+    each check's measured interval (``checks.make_check``).
     Returns: (dataset over system, alpha, delta_phi: z, delta_z (z - 2d), delta_z_iso, its
         standard error, pressure, in_fit, beta, beta_pressure, beta_2d (diagnostic), z0, z0_half,
         z0_corrected, z1_corrected (all 1); checks dz_exponent, dz_pressure_exponent_a<alpha>,
@@ -287,6 +326,26 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         tab = np.stack([dzi, pres], axis=-1)
         est, lo, hi, _ = bootstrap_joint(tab, lambda t: _slopes(t[..., 0], t[..., 1], targets, fit), n_boot)
         beta_2d = _slopes(dz, pres, targets, fit)[0]
+        # selection: every jammed packing per rung (unpaired) against the seed-complete table
+        ds_x = ds.assign(excess_iso=2.0 * ds.isostatic_excess / (n - ds.n_rattlers))
+        rungs, all_dzi = rung_table(ds_x, "excess_iso")
+        _, all_p = rung_table(ds, "pressure")
+        _, all_z = rung_table(ds, "z")
+        with np.errstate(invalid="ignore"):
+            per_rung = _slopes_of_means(np.nanmean(all_dzi, axis=0), np.nanmean(all_p, axis=0), targets, fit) \
+                if np.array_equal(rungs, targets) else np.full(4, np.nan)
+        selection = np.where(np.isfinite(per_rung), np.abs(per_rung - est), 0.0)
+        unjammed = {f"{t:g}": float(np.mean(np.isnan(all_dzi[:, k]))) for k, t in enumerate(rungs)}
+        # O'Hern's z_0: z = z_c + z_0 Delta phi^(1/2), z_c free, Delta phi N^2 >= min_dphi_n2 up to 0.1
+        ofit = fit_mask(targets, n, min_dphi_n2, ohern_max_dphi)
+        oh, oh_lo, oh_hi, _ = bootstrap_joint(z, lambda t: np.array(ohern_prefactor(targets, t.mean(axis=0), ofit)),
+                                              n_boot)
+        with np.errstate(invalid="ignore"):
+            oh_rung = ohern_prefactor(targets, np.nanmean(all_z, axis=0), ofit)[0] \
+                if np.array_equal(rungs, targets) else np.nan
+        oh_alt = windows.evaluate(alternatives, lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), ohern_max_dphi),
+                                  targets, lambda f: {"z0_ohern": ohern_prefactor(targets, z.mean(axis=0), f)[0]},
+                                  central=ofit)
 
         def at_window(f):
             v = _slopes(dzi, pres, targets, f)
@@ -304,19 +363,37 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         zc_est, zc_lo, zc_hi, _ = bootstrap_joint(z, lambda t: t.mean(axis=0)[0], n_boot)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(z.shape[0]),
                   "packings_dropped_unjammed_or_unconverged": dropped,
+                  "selection": "seeds jammed and converged at every Delta phi (seed-complete); systematic "
+                               "'selection': the shift to the per-rung means over every jammed packing; re-jamming "
+                               "unjammed rungs with their own phi_c: not run",
+                  "unjammed_fraction_by_delta_phi": unjammed,
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())] if fit.any() else [],
                   "fit_points": int(fit.sum()),
                   "fit_rule": f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g}",
                   "excess_over": "z_iso(N') = 2d - 2(d-1)/N' per packing"}
         checks.append(make_check("dz_exponent", float(est[0]), float(lo[0]), float(hi[0]), regime,
                                  "log-log fit of <z - z_iso(N')> against Delta phi; bootstrap over packings; "
-                                 + corr_note, **windows.check_terms(alt, "beta", est[0])))
+                                 + corr_note, **windows.check_terms(alt, "beta", est[0]),
+                                 systematic={"selection": float(selection[0])}))
         checks.append(make_check(f"dz_pressure_exponent_a{alpha:g}", float(est[3]), float(lo[3]), float(hi[3]),
                                  regime, "log-log fit of <z - z_iso(N')> against the mean pressure",
-                                 **windows.check_terms(alt, "beta_pressure", est[3])))
-        checks.append(make_check(f"dz_prefactor_{d}d", float(est[2]), float(lo[2]), float(hi[2]), regime,
-                                 "z_0 = <Delta Z / Delta phi^(1/2)> (geometric mean) over the fit window",
-                                 **windows.check_terms(alt, "z0_half", est[2])))
+                                 **windows.check_terms(alt, "beta_pressure", est[3]),
+                                 systematic={"selection": float(selection[3])}))
+        oh_sel = abs(oh_rung - oh[0]) if np.isfinite(oh_rung) else 0.0
+        checks.append(make_check(f"dz_prefactor_{d}d", float(oh[0]), float(oh_lo[0]), float(oh_hi[0]),
+                                 dict(regime, fit_delta_phi=[float(targets[ofit].min()), float(targets[ofit].max())]
+                                      if ofit.any() else [], fit_points=int(ofit.sum()),
+                                      fit_rule=f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {ohern_max_dphi:g}",
+                                      method="O'Hern's estimator: z = z_c + z_0 Delta phi^(1/2), z_c free, linear "
+                                             "least squares on <z>"),
+                                 f"z_c = {oh[1]:.4f} [{oh_lo[1]:.4f}, {oh_hi[1]:.4f}]; the review quotes z_0 for 2D "
+                                 f"N = 1024 and 3D N = 512 (this N = {n})",
+                                 **windows.check_terms(oh_alt, "z0_ohern", oh[0]), systematic={"selection": oh_sel}))
+        checks.append(make_check(f"dz_prefactor_window_{d}d", float(est[2]), float(lo[2]), float(hi[2]), regime,
+                                 "z_0 = <Delta Z / Delta phi^(1/2)> (geometric mean) over the fit window, Delta Z "
+                                 "over z_iso(N'): reported beside O'Hern's estimator",
+                                 **windows.check_terms(alt, "z0_half", est[2]),
+                                 systematic={"selection": float(selection[2])}))
         zc_note = (f"<z> at the smallest Delta phi = {targets[0]:g}; the finite-size isostatic value "
                    f"2d - 2(d-1)/N' is {2 * d - 2 * (d - 1) / (n - float(ds.n_rattlers.mean())):.4f} here")
         checks.append(make_check(f"z_c_{d}d", float(zc_est), float(zc_lo), float(zc_hi),
@@ -354,6 +431,15 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
              "beta_2d": ((), beta_2d, {"long_name": "diagnostic: exponent of z - 2d on the same window", "units": "1"}),
              "z0": ((), est[1], {"long_name": "fitted prefactor z_0 (free exponent)", "units": "1"}),
              "z0_half": ((), est[2], {"long_name": "prefactor z_0 at beta = 1/2", "units": "1"}),
+             "z0_ohern": ((), oh[0], {"long_name": "z_0 of z = z_c + z_0 Delta phi^(1/2), z_c free (O'Hern 2003)",
+                                      "units": "1"}),
+             "zc_ohern": ((), oh[1], {"long_name": "z_c of the same fit", "units": "1"}),
+             "beta_every_jammed": ((), per_rung[0], {"long_name": "beta of the per-rung means over every jammed "
+                                                                  "packing (selection systematic)", "units": "1"}),
+             "unjammed_fraction": (("delta_phi",), np.isnan(all_dzi).mean(axis=0) if np.array_equal(rungs, targets)
+                                   else np.full(targets.size, np.nan),
+                                   {"long_name": "fraction of seeds unjammed or unconverged at this Delta phi",
+                                    "units": "1"}),
              "n_packings": ((), z.shape[0], {"long_name": "packings averaged", "units": "1"}),
              "N": ((), n, {"long_name": "number of particles", "units": "1"})},
             coords={"delta_phi": targets}).expand_dims(system=[system], alpha=[alpha]))

@@ -84,12 +84,19 @@ TABLE = {p.key: p for p in [
               "ours jam below phi* at finite N, so the magnitude is compared", "V", "report"),
     Published("dz_exponent", "beta in Delta z = z_0 Delta phi^beta", 0.50, 0.03,
               "2D bidisperse, 3D monodisperse; alpha = 2 and 5/2", OHERN_2003, 0.03, "published error", "V-q"),
-    Published("dz_prefactor_2d", "z_0 in Delta z = z_0 Delta phi^(1/2), 2D", 3.5, 0.3,
-              "2D bidisperse 1:1.4, at O'Hern's N", OHERN_2003 + "; review Sec. 3.4", 0.3,
+    Published("dz_prefactor_2d", "z_0 in z = z_c + z_0 Delta phi^(1/2) (z_c free), 2D", 3.5, 0.3,
+              "2D bidisperse 1:1.4, N = 1024 (review Fig. 7a)", OHERN_2003 + "; review Sec. 3.4", 0.3,
               "the error the review states ('similar to 3.5 +- 0.3 in two dimensions')", "V"),
-    Published("dz_prefactor_3d", "z_0 in Delta z = z_0 Delta phi^(1/2), 3D", 7.9, 0.5,
-              "3D monodisperse, at O'Hern's N", OHERN_2003 + "; review Sec. 3.4", 0.5,
+    Published("dz_prefactor_3d", "z_0 in z = z_c + z_0 Delta phi^(1/2) (z_c free), 3D", 7.9, 0.5,
+              "3D monodisperse, N = 512 (review Fig. 7a)", OHERN_2003 + "; review Sec. 3.4", 0.5,
               "the error the review states ('7.9 +- 0.5 in three dimensions')", "V"),
+    Published("dz_prefactor_window_2d", "z_0 = <Delta Z / Delta phi^(1/2)> over the dz_exponent window, 2D", 3.5,
+              0.3, "2D bidisperse 1:1.4", OHERN_2003 + "; review Sec. 3.4", 0.3,
+              "reported beside O'Hern's estimator (dz_prefactor_2d): another estimator on another window", "V",
+              "report"),
+    Published("dz_prefactor_window_3d", "z_0 = <Delta Z / Delta phi^(1/2)> over the dz_exponent window, 3D", 7.9,
+              0.5, "3D monodisperse", OHERN_2003 + "; review Sec. 3.4", 0.5,
+              "reported beside O'Hern's estimator (dz_prefactor_3d)", "V", "report"),
     Published("z_c_2d", "z_c at jamming (rattlers excluded), 2D, measured at O'Hern's N", 3.99, 0.01, "2D",
               OHERN_2003 + "; finite-N isostatic value 2d - 2(d-1)/N' (" + GOODRICH_2012 + ")", 0.01,
               "O'Hern's measured value and error; at Delta phi = 1e-6 z sits at the isostatic count "
@@ -157,13 +164,15 @@ GAMMA_MEAN_FIELD = 0.41269
 CHARBONNEAU_2014 = ("P. Charbonneau, J. Kurchan, G. Parisi, P. Urbani, F. Zamponi, Nat. Commun. 5, 3725 (2014): "
                     "gamma = 0.41269")
 TABLE["gr_exponent_silbert"] = Published(
-    "gr_exponent_silbert", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))", 0.5, None,
-    "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", SILBERT_2006 + "; review Sec. 3.3", 0.04,
+    "gr_exponent_silbert", "gamma in g(h) ~ h^-gamma near contact (maximum likelihood of the gap density)", 0.5,
+    None, "3D monodisperse harmonic, Delta phi -> 0, gaps of every pair (rattlers included, as g(r) of all "
+    "particles in Silbert 2006)", SILBERT_2006 + "; review Sec. 3.3 and Fig. 6", 0.04,
     "one hypothesis of two (the review's 1/2); +-0.04, under half the gap 0.087 to the mean-field value, so "
     "the two bands do not overlap", "V-q")
 TABLE["gr_exponent_mean_field"] = Published(
-    "gr_exponent_mean_field", "gamma in g(h) ~ h^-gamma near contact (from Z(h) - Z(0) ~ h^(1 - gamma))",
-    GAMMA_MEAN_FIELD, None, "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps", CHARBONNEAU_2014, 0.04,
+    "gr_exponent_mean_field", "gamma in g(h) ~ h^-gamma near contact (maximum likelihood of the gap density)",
+    GAMMA_MEAN_FIELD, None, "3D monodisperse harmonic, Delta phi -> 0, non-rattler gaps (rattlers removed, as in "
+    "Charbonneau 2014)", CHARBONNEAU_2014, 0.04,
     "the other hypothesis (exact in infinite dimension, found in d = 2 and 3 by later work); +-0.04, the "
     "same band width as the other", "V-q")
 
@@ -171,6 +180,9 @@ ELLENBROEK_2006 = "W. G. Ellenbroek, E. Somfai, M. van Hecke, W. van Saarloos, P
 ELLENBROEK_2009 = "W. G. Ellenbroek, M. van Hecke, W. van Saarloos, PRE 80, 061307 (2009)"
 SILBERT_2005 = "L. E. Silbert, A. J. Liu, S. R. Nagel, PRL 95, 098301 (2005)"
 _MODULI_TOL = ("+-0.05 on a scaling exponent with no published error: G ~ k Delta z is a scaling result")
+_FIXED_CELL_REPORT = ("reported beside the relaxed-cell checks, not judged: at a fixed cell the bootstrap half-width of G "
+                      "does not fall with packings (heavy tails from packings with G < 0; the accuracy_cost slope "
+                      "of its half-width against CPU was +0.02), so no number of packings decides it")
 _IDENTITY_TOL = ("an identity of the contact law (P = sum f r, K and affine G from k ~ delta^(alpha-2)) on a "
                  "fixed window: +-0.01, so only a bug or the window's own curvature can fail it")
 for _a in (1.5, 2.0, 2.5):
@@ -181,10 +193,10 @@ for _a in (1.5, 2.0, 2.5):
         TABLE[f"moduli_{_q}_exponent_a{_a:g}"] = Published(
             f"moduli_{_q}_exponent_a{_a:g}", f"exponent of {_what}, alpha = {_a:g}", _v, None,
             "2D bidisperse 1:1.4", OHERN_2003 + "; review Sec. 3.5.3, Fig. 10", 0.01 if _identity else 0.05,
-            _IDENTITY_TOL if _identity else _MODULI_TOL, "M", "consistency" if _identity else "published")
+            _IDENTITY_TOL if _identity else _FIXED_CELL_REPORT, "M", "consistency" if _identity else "report")
     TABLE[f"moduli_GK_dz_slope_a{_a:g}"] = Published(
         f"moduli_GK_dz_slope_a{_a:g}", f"slope of G/K against Delta z, alpha = {_a:g}", 1.0, None,
-        "2D bidisperse 1:1.4", ELLENBROEK_2006 + "; review Eq. (13)", 0.05, _MODULI_TOL, "V-q")
+        "2D bidisperse 1:1.4", ELLENBROEK_2006 + "; review Eq. (13)", 0.05, _FIXED_CELL_REPORT, "V-q", "report")
 DAGOIS_BOHY_2012 = "S. Dagois-Bohy, B. P. Tighe, J. Simon, S. Henkes, M. van Hecke, PRL 109, 095703 (2012)"
 GOODRICH_2014 = "C. P. Goodrich, S. Dagois-Bohy, B. P. Tighe, M. van Hecke, A. J. Liu, S. R. Nagel, PRE 90, 022138 (2014)"
 for _a in (1.5, 2.0, 2.5):
@@ -199,7 +211,9 @@ for _a in (1.5, 2.0, 2.5):
         f"moduli_relaxed_K_pressure_exponent_a{_a:g}",
         f"exponent of K ~ p^((alpha-2)/(alpha-1)) on shear-stabilized packings, alpha = {_a:g}", _k, None,
         "2D bidisperse 1:1.4, relaxed cell at fixed pressure", OHERN_2003 + "; review Sec. 3.5.3",
-        0.01, _IDENTITY_TOL, "M", "consistency")
+        0.01, "+-0.01 as for an identity of the contact law at fixed z; not an identity here (z changes along the "
+        "window: K ~ z k(delta), p ~ z f(delta)), so a published-kind comparison" if _a != 2.0 else _IDENTITY_TOL,
+        "M", "published" if _a != 2.0 else "consistency")
     TABLE[f"moduli_relaxed_GK_dz_slope_a{_a:g}"] = Published(
         f"moduli_relaxed_GK_dz_slope_a{_a:g}", f"slope of G/K against Delta Z on shear-stabilized packings, alpha = {_a:g}",
         1.0, None, "2D bidisperse 1:1.4, relaxed cell", ELLENBROEK_2006 + "; review Eq. (13)", 0.05, _MODULI_TOL, "V-q")
