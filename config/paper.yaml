@@ -62,7 +62,7 @@ dz_sqrt:
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 3.0, reason: "the fit's lower end a factor ~3 lower, into the crossover"}
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 30.0, reason: "the fit's lower end a factor ~3 higher"}
 gr_divergence:
-  window_reason: "h from 1e-6 (100 times the smallest Delta phi: below it the gaps are set by the compression) to 1e-2 (above it the tail merges into the first-shell background)"
+  window_reason: "h from 10 h* (h*: the gap below which a packing holds one gap on average, measured per ensemble and gap set; below a few h* the count is finite-N discreteness) to h_max = 1e-2 (above, the tail merges into the first-shell background); h_min is the anchor of the alternatives, which move the lower end by their ratio to it"
   alternative_windows:    # the measured systematic of gamma: the largest shift over these (every system)
     - {h_min: 3.0e-7, h_max: 1.0e-2, reason: "lower end half a decade lower, 30 times the smallest Delta phi"}
     - {h_min: 3.0e-6, h_max: 1.0e-2, reason: "lower end half a decade higher, further from the compression scale"}

@@ -55,7 +55,7 @@ dz_sqrt:
   collapse:               # Goodrich-Liu-Nagel finite-size collapse over sizes (the dz_collapse_exponent check)
     system: 2d-bi
     alpha: 2.0
-    packings: {64: 32, 128: 32, 256: 32}
+    packings: {64: 32, 128: 32, 256: 32, 1024: 16}   # N = 1024 (16 seeds down to Delta phi = 1e-6): where the paper record's hypostatic saddles sat (issue 27), so CI can see that class of defect
     max_dphi: 1.0e-2
     fit_min_dphi_n2: 10.0   # lower end of the fit with the finite-size correction (dz_collapse_fit_exponent)
     window_reason: "all Delta phi N^2 (the crossover is what the collapse tests) up to Delta phi = 1e-2, where P(Delta phi) curves; the fit N' Delta Z = A N' Delta phi^beta + B is the bulk law with its first finite-size correction, an expansion about large Delta phi N^2, so it starts at Delta phi N^2 = 10, a decade above the crossover at ~1 (set after a fit over every Delta phi N^2 gave beta = 0.77 with B pinned at 0: the expansion does not hold through the crossover)"
@@ -65,7 +65,7 @@ dz_sqrt:
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 3.0, reason: "the fit's lower end a factor ~3 lower, into the crossover"}
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 30.0, reason: "the fit's lower end a factor ~3 higher"}
 gr_divergence:
-  window_reason: "h from 1e-6 (100 times the smallest Delta phi: below it the gaps are set by the compression) to 1e-2 (above it the tail merges into the first-shell background)"
+  window_reason: "h from 10 h* (h*: the gap below which a packing holds one gap on average, measured per ensemble and gap set; below a few h* the count is finite-N discreteness) to h_max = 1e-2 (above, the tail merges into the first-shell background); h_min is the anchor of the alternatives, which move the lower end by their ratio to it"
   alternative_windows:    # the measured systematic of gamma: the largest shift over these (every system)
     - {h_min: 3.0e-7, h_max: 1.0e-2, reason: "lower end half a decade lower, 30 times the smallest Delta phi"}
     - {h_min: 3.0e-6, h_max: 1.0e-2, reason: "lower end half a decade higher, further from the compression scale"}

@@ -21,13 +21,16 @@ for row, system in enumerate(ds.system.values):
                         label=fr"$\Delta\phi$ = {dp:g} (contacts/particle {2 * float(t.contact_weight):.3f})")
         ax[row, 1].plot(s.h, t.g_h, "o-", ms=3, label=fr"$\Delta\phi$ = {dp:g}")
         ax[row, 2].plot(s.xi, t.g_xi, lw=1, label=fr"$\Delta\phi$ = {dp:g}")
-    lo, hi, g = float(s.fit_h_min), float(s.fit_h_max), float(s.gamma)
+    nr = s.sel(gaps="non_rattler")        # the plotted Z(h) and g(h) are the non-rattler gaps
+    lo, hi, g = float(nr.fit_h_min), float(s.fit_h_max), float(nr.gamma)
+    g_all = float(s.gamma.sel(gaps="all_pairs"))
     hh = np.logspace(np.log10(lo), np.log10(hi), 20)
     low = s.sel(delta_phi=s.delta_phi.min())
     ref = float(low.z_excess_cumulative.interp(h=np.sqrt(lo * hi)))
     ax[row, 0].plot(hh, ref * (hh / np.sqrt(lo * hi)) ** (1 - g), "k-", lw=2,
-                    label=fr"fit: $\gamma$ = {g:.3f} (review {float(ds.published_gamma):g}, "
-                          fr"mean field {float(ds.mean_field_gamma):.3f})")
+                    label=fr"ML fit, non-rattler gaps: $\gamma$ = {g:.3f} (mean field "
+                          fr"{float(ds.mean_field_gamma):.3f}); every pair: {g_all:.3f} (review "
+                          fr"{float(ds.published_gamma):g})")
     ax[row, 0].axvspan(lo, hi, color="0.9")
     ax[row, 0].set(xscale="log", yscale="log", xlabel=r"$h = \xi - 1$", ylabel=r"$Z(h) - Z(0)$",
                    title=f"{system}: cumulative near-contact count")

@@ -82,3 +82,31 @@ def robust_width(x: np.ndarray) -> float:
     """
     q1, q3 = np.quantile(x, [0.25, 0.75])
     return float((q3 - q1) / 1.349)
+
+
+def truncated_power_law_mle(h: np.ndarray, lo: float, hi: float) -> float:
+    """Maximum-likelihood exponent gamma of a density p(h) ~ h^-gamma on [lo, hi].
+
+    The samples in [lo, hi] are i.i.d. with p(h) = h^-gamma / Z(gamma), Z = (hi^(1-gamma) -
+    lo^(1-gamma)) / (1 - gamma) (log(hi/lo) at gamma = 1); the log-likelihood
+    -gamma sum log h - n log Z is concave in gamma and maximized by a bounded scalar search on
+    (-2, 3) (Clauset, Shalizi, Newman, SIAM Rev. 51, 661 (2009), for the untruncated case).
+
+    Args: h, samples (any positive units); lo < hi, the window (same units).
+    Returns: gamma (1); NaN with fewer than 10 samples in the window.
+    """
+    from scipy.optimize import minimize_scalar
+    h = np.asarray(h, float)
+    x = np.log(h[(h >= lo) & (h <= hi)] / lo)
+    n, ell = x.size, np.log(hi / lo)
+    if n < 10:
+        return float("nan")
+    mean = float(x.mean())
+
+    def nll(g):
+        # with u = log(h / lo): p(u) ~ exp((1 - g) u) on [0, ell]; per sample -(1 - g) <u> + log Z
+        s = 1.0 - g
+        log_z = np.log(ell) if abs(s * ell) < 1e-8 else (np.log(np.expm1(s * ell) / s) if s > 0 else
+                                                          np.log(-np.expm1(s * ell) / -s))
+        return -s * mean + log_z
+    return float(minimize_scalar(nll, bounds=(-2.0, 3.0), method="bounded", options={"xatol": 1e-7}).x)

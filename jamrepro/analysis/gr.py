@@ -6,11 +6,21 @@ the split second peak at sqrt(3) and 2.  The tail is fitted on the cumulative co
 
     Z(h) = (2 / N) #{pairs with xi < 1 + h},   Z(h) - Z(0) ~ h^(1 - gamma),
 
-far less noisy than a histogram of g(h).  The tail counts gaps between non-rattlers only (a
-rattler's gaps are set by its cage, not by the jammed network) and is normalized by N', the
-non-rattlers.  Two hypotheses are tested separately on the same pre-registered h window:
-gamma = 1/2 (Silbert 2006, the value the review quotes) and the mean-field 0.41269
-(Charbonneau et al. 2014).
+far less noisy than a histogram of g(h), and plotted; the exponent is the maximum-likelihood
+gamma of the gap density p(h) ~ h^-gamma truncated to the window (``fits.truncated_power_law_mle``;
+gaps pooled over packings, bootstrap over packings), not a least-squares fit of log Z.
+
+Window (pre-registered rule): from ``H_STAR_FACTOR`` h* to the config's h_max, where h* is the
+gap below which a packing holds one gap on average (the n-th smallest of the pooled gaps of n
+packings), measured per ensemble and gap set: below a few h* the count is the finite-N
+discreteness, not the law.  The config's alternative windows move each end by their ratio to
+the config's h_min (lower) and to their own h_max (upper).  gamma is also reported per half decade
+of h, so that a crossover shows.
+
+Two hypotheses, each on its own gap set (like with like): gamma = 1/2 (Silbert, Liu, Nagel 2006,
+the value the review's Fig. 6 quotes, measured on g(r) of all particles) on the gaps of every pair,
+rattlers included; the mean-field 0.41269 (Charbonneau et al. 2014, rattlers removed) on the gaps
+between non-rattlers.  A minimized rattler rests touching its cage, which piles gaps at h -> 0.
 """
 from __future__ import annotations
 
@@ -21,10 +31,29 @@ from ..observables.contacts import contact_network
 from ..observables.pairs import pair_distances
 from . import windows
 from .checks import make_check
-from .fits import bootstrap, power_law
+from .fits import bootstrap, truncated_power_law_mle
 from .published import CHARBONNEAU_2014, GAMMA_MEAN_FIELD
 
 H_BINS = np.logspace(-10, 0, 41)
+#: the window starts this many h* above the gap where a packing holds one gap (module docstring)
+H_STAR_FACTOR = 10.0
+#: gamma per half decade of h, from the window's lower end up to this gap
+H_LOCAL_MAX = 1e-1
+GAP_SETS = {"non_rattler": ("h", "gr_exponent_mean_field"), "all_pairs": ("h_all", "gr_exponent_silbert")}
+
+
+def one_gap_scale(packs, key: str) -> float:
+    """h*: the gap below which the packings hold one gap each on average (the n-th smallest pooled gap).
+
+    Args: packs, per-packing records (``_per_packing``); key, "h" (non-rattler) or "h_all" (every pair).
+    """
+    pooled = np.sort(np.concatenate([pk[key] for pk in packs]))
+    return float(pooled[min(len(packs), pooled.size) - 1]) if pooled.size else float("nan")
+
+
+def gamma_mle(packs, key: str, lo: float, hi: float) -> float:
+    """Maximum-likelihood gamma of the pooled gaps ``key`` of ``packs`` on [lo, hi]."""
+    return truncated_power_law_mle(np.concatenate([pk[key] for pk in packs]), lo, hi)
 
 
 def _per_packing(packings, xi_max: float):
@@ -35,8 +64,22 @@ def _per_packing(packings, xi_max: float):
         r, xi = pair_distances(p, xi_max)
         backbone = ~contact_network(p).is_rattler
         _, xi_b = pair_distances(p, xi_max, among=backbone)
-        out.append(dict(h=np.sort(xi_b[xi_b >= 1.0] - 1.0), n_backbone=int(backbone.sum()),
+        out.append(dict(h=np.sort(xi_b[xi_b >= 1.0] - 1.0), h_all=np.sort(xi[xi >= 1.0] - 1.0),
+                        n_backbone=int(backbone.sum()),
                         z_contact=2.0 * np.sum(xi < 1.0) / p.n, xi=xi, n=p.n, volume=p.box.volume))
+    return out
+
+
+#: half-decade bands kept per gap set in the dataset (NaN-padded)
+LOCAL_BANDS = 16
+
+
+def _bands(fits: dict) -> np.ndarray:
+    """gamma per half decade of each gap set, NaN-padded to LOCAL_BANDS."""
+    out = np.full((len(GAP_SETS), LOCAL_BANDS), np.nan)
+    for k, g in enumerate(GAP_SETS):
+        v = fits[g]["local"][:LOCAL_BANDS]
+        out[k, :len(v)] = v
     return out
 
 
@@ -94,32 +137,42 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                        4 / 3 * np.pi * ((edges[1:] * sig) ** 3 - (edges[:-1] * sig) ** 3))
             gxi.append(hist / (rho * shell_v))
             if target == min(delta_phis):   # the exponent is fitted at the smallest Delta phi
-                h_lo, h_hi = fit_range[system]
-                fit = (hc >= h_lo) & (hc <= h_hi)
-
-                def gamma_of(groups, fit=fit):
-                    c = cumulative_excess(groups[0], hc)[fit]
-                    return 1.0 - power_law(hc[fit], c)[0]
-
-                wrapped = [np.array(packs, dtype=object)]
-                g_est, g_lo, g_hi, _ = bootstrap(wrapped, lambda gs: gamma_of([list(gs[0])]), n_boot)
-                alt = windows.evaluate(alternatives, lambda w: (hc >= w["h_min"]) & (hc <= w["h_max"]), hc,
-                                       lambda m: {"gamma": gamma_of([packs], m)}, central=fit)
+                cfg_lo, h_hi = fit_range[system]
+                fits = {}
+                for gset, (key, check_key) in GAP_SETS.items():
+                    h_star = one_gap_scale(packs, key)
+                    h_lo = H_STAR_FACTOR * h_star
+                    g_est, g_lo, g_hi, _ = bootstrap([np.array(packs, dtype=object)],
+                                                     lambda gs, key=key, h_lo=h_lo: gamma_mle(list(gs[0]), key, h_lo,
+                                                                                              h_hi), n_boot)
+                    shifted = [dict(w, h_min=h_lo * float(w["h_min"]) / cfg_lo) for w in alternatives]
+                    alt = windows.evaluate(shifted, lambda w: (hc >= w["h_min"]) & (hc <= w["h_max"]), hc,
+                                           lambda m, key=key: {"gamma": gamma_mle(packs, key, float(hc[m].min()),
+                                                                                  float(hc[m].max()))},
+                                           central=(hc >= h_lo) & (hc <= h_hi))
+                    bands = h_lo * np.sqrt(10.0) ** np.arange(int(np.floor(2 * np.log10(H_LOCAL_MAX / h_lo))))
+                    local = [gamma_mle(packs, key, b, b * np.sqrt(10.0)) for b in bands]
+                    fits[gset] = dict(gamma=float(g_est), lo=float(g_lo), hi=float(g_hi), h_star=h_star,
+                                      h_lo=h_lo, alt=alt, bands=bands, local=local, check=check_key)
                 regime = {"system": system, "dim": d, "alpha": float(first.alpha),
                           "N": int(first.n), "packings": len(packs), "delta_phi": target,
-                          "fit_h": [h_lo, h_hi],
-                          "fit_rule": "h from 100 Delta phi (below, the gaps are set by the compression) "
-                                      "to 1e-2 (above, the tail merges into the first-shell background)"}
-                g_all.append(float(g_est))
+                          "fit_rule": f"h from {H_STAR_FACTOR:g} h* (h*: one gap per packing below it, measured "
+                                      f"per ensemble) to h_max = {h_hi:g} (above, the tail merges into the first "
+                                      "shell); maximum likelihood of the truncated gap density"}
+                g_all.append(fits)
                 if d != 3:
                     continue    # the published exponent is for 3D monodisperse spheres (Silbert 2006);
                     # for 2D bidisperse discs the review only states "a similar divergence" in xi
-                for key in ("gr_exponent_silbert", "gr_exponent_mean_field"):
+                for gset, f in fits.items():
                     checks.append(make_check(
-                        key, float(g_est), float(g_lo), float(g_hi), regime,
-                        "fit of Z(h) - Z(0) ~ h^(1-gamma) over non-rattler gaps; the two hypotheses 1/2 and "
-                        f"{GAMMA_MEAN_FIELD} ({CHARBONNEAU_2014}) are judged separately",
-                        **windows.check_terms(alt, "gamma", float(g_est))))
+                        f["check"], f["gamma"], f["lo"], f["hi"],
+                        dict(regime, gaps=gset, fit_h=[f["h_lo"], h_hi], h_star=f["h_star"]),
+                        f"maximum-likelihood gamma of the {gset.replace('_', '-')} gap density on the window; "
+                        f"gamma per half decade from h = {f['h_lo']:.2g}: "
+                        + ", ".join(f"{g:.3f}" for g in f["local"]) + f"; hypothesis "
+                        + ("1/2 (Silbert 2006, g(r) of all particles)" if f["check"] == "gr_exponent_silbert" else
+                           f"{GAMMA_MEAN_FIELD} ({CHARBONNEAU_2014}, rattlers removed)"),
+                        **windows.check_terms(f["alt"], "gamma", f["gamma"])))
         parts.append(xr.Dataset(
             {"z_excess_cumulative": (("delta_phi", "h"), np.array(cum),
                                      {"long_name": "Z(h) - Z(0): pairs per particle with 0 <= xi-1 < h, times 2",
@@ -130,14 +183,24 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
              "contact_weight": (("delta_phi",), np.array(zc) / 2.0,
                                 {"long_name": "weight of the contact delta peak: contacting pairs per particle",
                                  "units": "1"}),
-             "gamma": ((), g_all[-1], {"long_name": "fitted gamma in g(h) ~ h^-gamma", "units": "1"}),
-             "fit_h_min": ((), fit_range[system][0], {"long_name": "lower end of the fit range in h", "units": "1"}),
+             "gamma": (("gaps",), [g_all[-1][k]["gamma"] for k in GAP_SETS],
+                       {"long_name": "maximum-likelihood gamma in g(h) ~ h^-gamma", "units": "1"}),
+             "h_star": (("gaps",), [g_all[-1][k]["h_star"] for k in GAP_SETS],
+                        {"long_name": "gap below which a packing holds one gap on average", "units": "1"}),
+             "fit_h_min": (("gaps",), [g_all[-1][k]["h_lo"] for k in GAP_SETS],
+                           {"long_name": f"lower end of the fit range in h ({H_STAR_FACTOR:g} h*)", "units": "1"}),
              "fit_h_max": ((), fit_range[system][1], {"long_name": "upper end of the fit range in h", "units": "1"}),
+             "gamma_local": (("gaps", "h_band"), _bands(g_all[-1]),
+                             {"long_name": "maximum-likelihood gamma per half decade of h (band lower ends "
+                                           "fit_h_min * 10^(k/2))", "units": "1"}),
              "n_packings": (("delta_phi",), npk, {"long_name": "packings", "units": "1"})},
-            coords={"delta_phi": delta_phis, "h": hc, "xi": 0.5 * (edges[1:] + edges[:-1])}
+            coords={"delta_phi": delta_phis, "h": hc, "xi": 0.5 * (edges[1:] + edges[:-1]), "gaps": list(GAP_SETS),
+                    "h_band": np.arange(LOCAL_BANDS)}
         ).expand_dims(system=[system]))
     ds = xr.concat(parts, dim="system")
     ds["h"].attrs.update(long_name="gap xi - 1 (bin centre)", units="1")
     ds["xi"].attrs.update(long_name="rescaled distance r/(R_i+R_j)", units="1")
     ds["delta_phi"].attrs.update(long_name="excess packing fraction", units="1")
+    ds["gaps"].attrs.update(long_name="gap set: between non-rattlers, or between every pair (rattlers included)")
+    ds["h_band"].attrs.update(long_name="half decade of h above fit_h_min", units="1")
     return ds, checks
