@@ -9,6 +9,7 @@ Eq. (11)): rows slid by u_n = u cos(k n) have lambda(k) = -(2 f / r)(1 - cos k),
 -4 f / r at k = pi (alternate rows in opposite directions), once for rows and once for columns.
 """
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -107,3 +108,31 @@ def test_ellipses_are_tested_for_positivity_not_for_zero_modes():
     assert st.n_negative == 0 and st.n_extra_zero >= min(n_prime, st.lowest.size - 2)
     strict = dataclasses.replace(ELLIPSES, quartic_modes=False)
     assert not stability_of(strict, res.packing)[0].stable
+
+
+def _stored(name):
+    d = np.load(Path(__file__).parent / "data" / name)
+    L = d["box_length"]
+    assert L[0] == L[1]
+    return Packing(d["positions"], d["radii"], Box.cubic(float(L[0]), 2), float(d["alpha"]))
+
+
+def test_a_stored_protocol_saddle_fails_the_old_acceptance_and_passes_the_new():
+    """A state the quench-decompress search (Newton-polished, 2D N = 64, seed 9) accepted as jammed:
+    residual 1.2e-8 below its float64 target 2.4e-8, one contact short of d(N'-1)+1, and a Hessian
+    eigenvalue -8.7e-7 (about -f/r): a saddle at the touching point of the missing contact."""
+    p = _stored("saddle_2d_N64_s9.npz")
+    old = _old_acceptance(p)
+    assert old.converged and old.jammed                                  # accepted before
+    net = contact_network(old.packing)
+    assert net.n_backbone_contacts < net.isostatic_count                 # hypostatic
+    st, *_ = stability_of(p.model, old.packing)
+    assert st.n_negative == 1 and st.lowest[0] == pytest.approx(-8.66e-7, rel=1e-2)
+    new = minimize(p, raise_on_fail=False)
+    assert new.stability_restarts >= 1
+    if new.jammed:                                   # a stable minimum, and no longer hypostatic
+        assert new.converged and new.stable
+        after = contact_network(new.packing)
+        assert after.n_backbone_contacts >= after.isostatic_count
+    else:                                            # off the saddle the state unjams (phi below its phi_J)
+        assert new.energy / p.n < 1e-16

@@ -191,6 +191,7 @@ class JammingResult:
         wall_time: their wall time, s.
         in_band: False if the bracket closed without landing in the band.
         protocol: the :class:`PhiCProtocol` that made it (the start's phi and the step filled in).
+        stability_restarts: kicks off unstable stationary points over the search's minimizations.
     """
 
     result: MinimizeResult
@@ -202,6 +203,7 @@ class JammingResult:
     wall_time: float
     in_band: bool
     protocol: PhiCProtocol = None
+    stability_restarts: int = 0
 
 
 def delta_phi_estimate(res: MinimizeResult) -> float:
@@ -221,10 +223,12 @@ class _Search:
 
     def __init__(self, limit: int):
         self.limit, self.count, self.fire, self.newton, self.wall = limit, 0, 0, 0, 0.0
+        self.restarts = 0
 
     def add(self, res: MinimizeResult) -> MinimizeResult:
         self.fire, self.newton, self.wall = self.fire + res.fire_steps, self.newton + res.newton_steps, \
             self.wall + res.wall_time
+        self.restarts += res.stability_restarts
         return res
 
     def run(self, packing: Packing, **kw) -> MinimizeResult:
@@ -294,7 +298,7 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
     used = replace(proto, phi_start=proto.phi_start if proto.phi_start is not None else float(first.phi),
                    step=proto.first_step)
     return JammingResult(hi, phi_band - delta_phi_estimate(hi), phi_band, search.count, search.fire, search.newton,
-                         search.wall, in_band, used)
+                         search.wall, in_band, used, search.restarts)
 
 
 def walk_alpha(alpha: float) -> float:

@@ -41,6 +41,7 @@ from ..geometry.contacts import Contacts, check_no_coincident, find_contacts, ra
 from ..geometry.neighbors import NeighborList, pair_list
 from ..model.particle_model import OVERLAP_ZERO, DofLayout, ParticleModel
 from . import fire
+from .descent import descend
 from .newton import ForceState, force_state, newton_step
 from .stability import Stability, backbone_stability
 
@@ -107,6 +108,7 @@ class MinimizeResult:
     stable: bool | None = None
     lowest_eigenvalue: float = float("nan")
     stability_restarts: int = 0
+    descent_steps: int = 0
 
     @property
     def pressure(self) -> float:
@@ -188,7 +190,8 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
              floor_factor: float = 10.0, max_steps: int = 1_000_000, newton: bool = True,
              newton_switch: float = 1e-4, skin: float = 0.3, energy_zero: float | None = None,
              params: fire.FireParameters | None = None, raise_on_fail: bool = True,
-             precondition: bool | None = None, model: ParticleModel | None = None) -> MinimizeResult:
+             precondition: bool | None = None, model: ParticleModel | None = None,
+             descent_first: bool = False) -> MinimizeResult:
     """Minimize the energy of a state at fixed box: FIRE 2.0, then Newton.
 
     Args:
@@ -206,6 +209,9 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
         precondition: FIRE masses proportional to the contact stiffness (Jacobi preconditioning);
             default on for nonlinear contacts (alpha != 2), whose stiffnesses vary with overlap.
         model: the particle model; default ``packing.model``.
+        descent_first: relax by steepest descent until the contact network stops changing before
+            FIRE starts (``solvers.descent``: non-inertial, for the first relaxation after an
+            affine jump).
     """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
@@ -218,7 +224,7 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     model = model or packing.model
     kw = dict(tol=tol, criterion=criterion, floor_factor=floor_factor, max_steps=max_steps, newton=newton,
               newton_switch=newton_switch, skin=skin, energy_zero=energy_zero, params=params,
-              raise_on_fail=False, precondition=precondition, model=model)
+              raise_on_fail=False, precondition=precondition, model=model, descent_first=descent_first)
     res = _stable_minimum(_relax(packing, kw), kw)
     if not res.converged and raise_on_fail:
         raise NotConvergedError(f"minimization did not converge: {res.message}; residual {res.residual:.3g}, "
@@ -300,7 +306,7 @@ def _stable_minimum(res: MinimizeResult, kw: dict) -> MinimizeResult:
         q = model.coordinates(p) + size * st.mode
         log.info("unstable stationary point (%d negative, %d extra zero modes, lowest %.3g, threshold %.3g): "
                  "kick %d of size %.3g", st.n_negative, st.n_extra_zero, st.lowest[0], st.threshold, restarts, size)
-        res = _relax(model.with_coordinates(p, q), {**kw, "newton": False})
+        res = _relax(model.with_coordinates(p, q), {**kw, "newton": False, "descent_first": False})
         if not (res.converged and res.jammed):
             break
     res.fire_steps += steps[0]
@@ -366,7 +372,7 @@ def _minimize_continued(packing, **kw) -> MinimizeResult:
 
 
 def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_switch, skin, energy_zero,
-              params, raise_on_fail, precondition, model) -> MinimizeResult:
+              params, raise_on_fail, precondition, model, descent_first=False) -> MinimizeResult:
     """:func:`minimize` at a fixed pair law (arguments checked there)."""
     params = params or fire.FireParameters()
     nonlinear = model.nonlinear(packing)
@@ -402,6 +408,10 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
 
     pi, pj = rebuild()
     check_no_coincident(p.box, x, pi, pj, model.cutoff(p))
+    descent_steps = 0
+    if descent_first and not model.history:
+        descent_steps, _ = descend(model, p, q, layout.inverse_masses(), rebuild, nl, skin, e_stop)
+        pi, pj = rebuild()
     m = measures(model, p, q, pi, pj)
     v, state = fire.new_state(_scaled_dt(params, model, p, m), q.size)
     base_inv_mass = layout.inverse_masses()
@@ -489,7 +499,7 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
     stress = model.stress_sum(p, m.contacts) / p.box.volume
     out = MinimizeResult(res_p, float(m.energy), m.res, m.fmax, floor, target, converged, jammed,
                          fire_steps, newton_steps, nl.builds, wall, stress, status_msg,
-                         float(0.5 * np.sum(v * v / base_inv_mass)) / n)
+                         float(0.5 * np.sum(v * v / base_inv_mass)) / n, descent_steps=descent_steps)
     if not converged and raise_on_fail:
         raise NotConvergedError(f"minimization did not converge: {status_msg}; residual {m.res:.3g}, "
                                 f"fmax {m.fmax:.3g}, target {target:.3g}")
