@@ -64,8 +64,8 @@ dz_sqrt:
 gr_divergence:
   window_reason: "h from 10 h* (h*: the gap below which a packing holds one gap on average, measured per ensemble and gap set; below a few h* the count is finite-N discreteness) to h_max = 1e-2 (above, the tail merges into the first-shell background); h_min is the anchor of the alternatives, which move the lower end by their ratio to it"
   alternative_windows:    # the measured systematic of gamma: the largest shift over these (every system)
-    - {h_min: 3.0e-7, h_max: 1.0e-2, reason: "lower end half a decade lower, 30 times the smallest Delta phi"}
-    - {h_min: 3.0e-6, h_max: 1.0e-2, reason: "lower end half a decade higher, further from the compression scale"}
+    - {h_min: 3.0e-7, h_max: 1.0e-2, reason: "lower end half a decade lower (3 h*, into the discreteness)"}
+    - {h_min: 3.0e-6, h_max: 1.0e-2, reason: "lower end half a decade higher (30 h*)"}
     - {h_min: 1.0e-6, h_max: 3.0e-3, reason: "upper end half a decade lower, further from the first shell"}
     - {h_min: 1.0e-6, h_max: 3.0e-2, reason: "upper end half a decade higher, into the first shell"}
   systems:

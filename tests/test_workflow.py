@@ -22,15 +22,12 @@ FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "m
 # range our measurement has to stay in (a regression guard, not a pass).  See the check JSON notes.
 # Keys: (figure, check key) or (figure, check key, regime["check"]) where one key has several checks.
 KNOWN_DEVIATIONS = {
-    ("dz_sqrt", "dz_prefactor_2d"): (
-        (2.4, 3.2),
-        "z_0 = 2.7-2.9 at N = 256 (O'Hern's protocol, Delta Z over z_iso(N'), window Delta phi N^2 >= 100 to "
-        "1e-2) against O'Hern's 3.5 +- 0.3 (an unverified prefactor, M?, at their N and protocol): a "
-        "prefactor depends on the preparation (phic_protocols: quenches from above give other packings) "
-        "and on the window; the exponents themselves are consistent with 1/2"),
     ("dz_sqrt", "dz_prefactor_3d"): (
-        (5.2, 7.5),
-        "3D z_0 = 6.2-6.8 at N = 256 against 7.9 +- 0.5 (M?): the same preparation and window dependence"),
+        (8.3, 9.8),
+        "3D z_0 by O'Hern's estimator (z = z_c + z_0 Delta phi^(1/2), z_c free, Delta phi N^2 >= 100 up to 0.1) "
+        "9.03 [8.76, 9.29] at N = 256 against 7.9 +- 0.5, which the review quotes for N = 512 (an independent "
+        "reanalysis of the same quick data found 8.5-8.9): not like with like in N, the paper scale (N = 512) "
+        "decides; the 2D value, 3.80 [3.66, 3.94] at N = 256 against 3.5 +- 0.3 at N = 1024, is inconclusive"),
     ("dz_sqrt", "dz_pressure_exponent_a2.5"): (
         (0.33, 0.47),
         "Hertzian 2D Delta Z ~ p^0.41 [0.37, 0.44] at N = 256 against beta/(alpha-1) = 1/3: the same "
@@ -38,11 +35,12 @@ KNOWN_DEVIATIONS = {
         "interval), and 0.59 / 1.5 = 0.39 (3D Hertzian ladders run at paper scale only since 2026-12-20; at quick "
         "scale they gave 0.38, inconclusive)"),
     ("gr_divergence", "gr_exponent_silbert"): (
-        (0.1, 0.45),
-        "gamma = 0.28 [0.16, 0.38] over non-rattler gaps at N = 256, Delta phi = 1e-8 (16 packings): below "
-        "1/2 and not excluded from the mean-field 0.41269. Counting rattlers' gaps as well gives 0.53: "
-        "minimized rattlers rest just touching their cage, piling gaps at h -> 0 (the reason issue 13 "
-        "asks for non-rattler gaps)"),
+        (0.33, 0.47),
+        "gamma = 0.417 [0.375, 0.451] by maximum likelihood over the gaps of every pair (rattlers included, as "
+        "Silbert's g(r) of all particles) at N = 256, Delta phi = 1e-8 (16 packings), window 10 h* = 2e-8 to "
+        "1e-2: below 1/2; per half decade it reads 0.43-0.67 between 1e-7 and 1e-5 and 0.33-0.39 above 3e-4, a "
+        "crossover the single window averages over (rattlers resting on their cages put h* at 2e-9). The "
+        "non-rattler gaps (the mean-field hypothesis) give 0.367 [0.240, 0.490]: inconclusive"),
     ("moduli", "moduli_relaxed_G_pressure_exponent_a2.5"): (
         (0.50, 0.66),
         "Hertzian G ~ p^0.575 [0.560, 0.590] on shear-stabilized packings at N = 256 against 2/3: G keeps a "
