@@ -43,6 +43,12 @@ def test_the_band_is_the_published_error_and_the_systematic_widens_the_measured_
     assert a["status"] == "pass"
     # without a systematic the interval is the statistical one
     assert make_check("dz_exponent", 0.52, 0.49, 0.54, {})["ci95"] == [0.49, 0.54]
+    # an estimate outside its own bootstrap interval: the interval is kept whole, never reflected
+    off = make_check("dz_exponent", 0.46, 0.47, 0.471, {})
+    assert off["ci95"] == [0.47, 0.471] and off["status"] == "pass"
+    assert make_check("dz_exponent", 0.52, 0.535, 0.54, {})["status"] == "fail"
+    assert make_check("dz_exponent", 0.46, 0.47, 0.471, {}, tol_systematic=0.02)["ci95"] == \
+        pytest.approx([0.45, 0.471 + np.hypot(0.011, 0.02) - 0.011])
     # a systematic can turn a fail into inconclusive but never a fail into a pass
     far = make_check("dz_exponent", 0.60, 0.58, 0.62, {})
     assert far["status"] == "fail"

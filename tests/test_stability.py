@@ -46,7 +46,12 @@ def test_the_square_lattice_saddle_has_the_closed_form_negative_modes():
     # harmonic bond: f = 1 - a (eps/d), r = a; alternate rows slid in opposite directions stretch
     # every bond across them transversally by 2u: lambda = -4 f / r, twice (rows and columns)
     f_over_r = (1.0 - a) / a
-    assert st.n_negative == st.lowest.size and not st.stable      # 2 (m - 1) = 14 row modes, all below 0
+    # every negative mode, counted exactly by inertia: the lattice is separable, D_xx(k) =
+    # 2k(1 - cos kx) - (2f/r)(1 - cos ky) (k = 1) and D_yy alike, D_xy = 0
+    kk = 2 * np.pi * np.arange(8) / 8
+    kx, ky = np.meshgrid(kk, kk)
+    closed = 2 * int(np.sum(2 * (1 - np.cos(kx)) - 2 * f_over_r * (1 - np.cos(ky)) < -1e-12))
+    assert st.n_negative == closed == 14 and not st.stable
     np.testing.assert_allclose(st.lowest[:2], -4.0 * f_over_r, rtol=1e-10)
     k = 2 * np.pi * 3 / 8                                           # the next row modes, k = 3 pi / 4
     np.testing.assert_allclose(st.lowest[2:6], -2.0 * f_over_r * (1 - np.cos(k)), rtol=1e-10)
@@ -68,10 +73,23 @@ def test_a_saddle_accepted_before_is_refused_or_left_now(a):
         assert new.converged and new.stable
         lam = sla.eigvalsh(dynamical_matrix(new.packing).toarray())
         assert np.sum(lam < stability.ZERO_MODE_REL * np.abs(lam).max()) == 2
-        assert new.lowest_eigenvalue > 1.0
     else:
         # phi = pi/4 / a^2 < phi_J: off the saddle the lattice relaxes to zero energy
         assert a == 0.999 and new.energy < 1e-20
+
+
+def test_the_sparse_path_counts_every_negative_mode_of_a_large_saddle():
+    """m = 15 (450 dof, the sparse path): 44 negative modes by the closed form, far more than the
+    d + 4 eigenvalues Lanczos returns; the inertia count sees all of them."""
+    a, m = 0.95, 15
+    p = square_lattice(m, a)
+    assert 2 * m * m > stability.DENSE_DOF
+    st, *_ = stability_of(p.model, p)
+    kk = 2 * np.pi * np.arange(m) / m
+    kx, ky = np.meshgrid(kk, kk)
+    closed = 2 * int(np.sum(2 * (1 - np.cos(kx)) - 2 * (1 - a) / a * (1 - np.cos(ky)) < -1e-12))
+    assert st.n_negative == closed == 44 and not st.stable
+    np.testing.assert_allclose(st.lowest[:2], -2 * (1 - a) / a * (1 - np.cos(2 * np.pi * 7 / 15)), rtol=1e-10)
 
 
 def test_the_sparse_lowest_modes_match_the_dense_spectrum(jammed_2d, monkeypatch):

@@ -159,9 +159,12 @@ def test_checks(workflow, fig):
         s_tot = c["systematic"]["total"]
         assert s_tot >= c["tol_systematic"] and s_tot == pytest.approx(
             np.sqrt(sum(v * v for v in c["systematic"]["parts"].values())))
-        for comb, stat in zip(c["ci95"], c["ci95_stat"]):
-            if comb is not None and stat is not None and np.isfinite(c["measured"]):
-                assert abs(comb - c["measured"]) == pytest.approx(np.hypot(stat - c["measured"], s_tot), abs=1e-12)
+        from jamrepro.analysis.checks import combined_interval
+        stat = [v if v is not None else s * np.inf for v, s in zip(c["ci95_stat"], (-1, 1))]
+        if np.isfinite(c["measured"]):
+            want = combined_interval(c["measured"], stat[0], stat[1], s_tot)
+            for comb, w in zip(c["ci95"], want):
+                assert (comb is None and not np.isfinite(w)) or comb == pytest.approx(w, abs=1e-12)
         lo, hi = (v if v is not None else s * np.inf for v, s in zip(c["ci95"], (-1, 1)))
         band = (c["published"] - c["tolerance"], c["published"] + c["tolerance"])
         if c["status"] == "pass":                            # the whole interval inside the band

@@ -7,7 +7,9 @@ interval [low, high] (``ci95_stat``, bootstrap) combined, on each side, in quadr
 systematic s (``systematic``: its parts, the spread over pre-registered windows, selection rules
 and estimators, combined in quadrature),
 
-    ci95 = [value - sqrt((value - low)^2 + s^2),  value + sqrt((high - value)^2 + s^2)] .
+    ci95 = [value - sqrt((value - low)^2 + s^2),  value + sqrt((high - value)^2 + s^2)]
+
+(with [low, high] kept whole where the estimate lies outside its bootstrap interval).
 
 status (of ``ci95``, the combined interval):
 * ``pass``          it lies wholly inside the band;
@@ -48,12 +50,15 @@ def band_status(value: float, low: float, high: float, centre: float, tolerance:
 
 def combined_interval(value: float, low: float, high: float, systematic: float) -> tuple[float, float]:
     """The statistical interval [low, high] widened on each side by the systematic in quadrature
-    (module docstring); an unbounded side stays unbounded.
+    (module docstring): each end moves out by sqrt(a^2 + s^2) - a, a its distance from the value
+    (0 where the value lies beyond it: a bootstrap interval need not hold its estimate, and then
+    that end moves by s); an unbounded side stays unbounded, and s = 0 leaves [low, high].
 
     Args: value, the estimate; low, high, its statistical 95 % interval; systematic, s >= 0.
     """
-    lo = value - math.hypot(value - low, systematic) if math.isfinite(low) else low
-    hi = value + math.hypot(high - value, systematic) if math.isfinite(high) else high
+    a, b = max(value - low, 0.0), max(high - value, 0.0)
+    lo = low - (math.hypot(a, systematic) - a) if math.isfinite(low) else low
+    hi = high + (math.hypot(b, systematic) - b) if math.isfinite(high) else high
     return lo, hi
 
 

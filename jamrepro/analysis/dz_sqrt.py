@@ -367,6 +367,7 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                                "'selection': the shift to the per-rung means over every jammed packing; re-jamming "
                                "unjammed rungs with their own phi_c: not run",
                   "unjammed_fraction_by_delta_phi": unjammed,
+                  "selection_systematic_measured": bool(np.all(np.isfinite(per_rung))),
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())] if fit.any() else [],
                   "fit_points": int(fit.sum()),
                   "fit_rule": f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g}",

@@ -146,10 +146,11 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                                                      lambda gs, key=key, h_lo=h_lo: gamma_mle(list(gs[0]), key, h_lo,
                                                                                               h_hi), n_boot)
                     shifted = [dict(w, h_min=h_lo * float(w["h_min"]) / cfg_lo) for w in alternatives]
-                    alt = windows.evaluate(shifted, lambda w: (hc >= w["h_min"]) & (hc <= w["h_max"]), hc,
-                                           lambda m, key=key: {"gamma": gamma_mle(packs, key, float(hc[m].min()),
-                                                                                  float(hc[m].max()))},
-                                           central=(hc >= h_lo) & (hc <= h_hi))
+                    # each window fitted on its own exact bounds (the bins only count its points)
+                    alt = [r for w in shifted for r in windows.evaluate(
+                        [w], lambda w: (hc >= w["h_min"]) & (hc <= w["h_max"]), hc,
+                        lambda m, key=key, w=w: {"gamma": gamma_mle(packs, key, float(w["h_min"]), float(w["h_max"]))},
+                        central=(hc >= h_lo) & (hc <= h_hi))]
                     bands = h_lo * np.sqrt(10.0) ** np.arange(int(np.floor(2 * np.log10(H_LOCAL_MAX / h_lo))))
                     local = [gamma_mle(packs, key, b, b * np.sqrt(10.0)) for b in bands]
                     fits[gset] = dict(gamma=float(g_est), lo=float(g_lo), hi=float(g_hi), h_star=h_star,

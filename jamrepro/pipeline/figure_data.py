@@ -23,14 +23,15 @@ ens = {label: open_lazily(ref.path) for label, ref in refs.items()}
 protocol = protocol_of(p.figure, refs, ens, json.loads(p.protocols))   # a figure never mixes protocols
 data, checks = ANALYSES[p.figure](refs, ens, settings, int(p.n_boot), context)
 annotate(data, p.figure, refs)
-if not any(c["key"] == "isostatic_deficit_count" for c in checks):
-    # every figure's jammed sphere ensembles, counted exactly (a stable minimum has N_c >= d(N'-1)+1)
-    bad, counted, per = isostatic_deficit(ens)
-    if counted:
-        checks.append(make_check("isostatic_deficit_count", float(bad), float(bad), float(bad),
-                                 {"packings": counted, "hypostatic_by_ensemble": per},
-                                 "jammed, converged sphere packings of every ensemble of this figure with fewer "
-                                 "than d(N'-1)+1 backbone contacts"))
+# every jammed sphere ensemble of the figure, counted exactly (a stable minimum has N_c >= d(N'-1)+1),
+# also where the analysis counts its own ensembles (dz_sqrt's ladders, not its collapse sizes)
+bad, counted, per = isostatic_deficit(ens)
+if counted:
+    checks.append(make_check("isostatic_deficit_count", float(bad), float(bad), float(bad),
+                             {"check": "every ensemble of the figure", "packings": counted,
+                              "hypostatic_by_ensemble": per},
+                             "jammed, converged sphere packings of every ensemble of this figure with fewer "
+                             "than d(N'-1)+1 backbone contacts"))
 for c in checks:
     c["regime"].setdefault("phi_c_protocol", protocol)
 data.attrs.update(title=f"jamrepro figure {p.figure}", scale=p.scale, phi_c_protocol=protocol,

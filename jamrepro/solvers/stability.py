@@ -16,16 +16,21 @@ with the threshold
     lambda_0 = ZERO_MODE_REL * ||D||_inf ,
 
 ||D||_inf (the largest absolute row sum, >= lambda_max by Gershgorin) the stiffest scale of the
-packing, ~ 2 z k for contacts of stiffness k.  ZERO_MODE_REL = 1e-10 is the zero-mode rule of
-``observables.hessian.zero_mode_count`` and lies ~1e5 above the float64 rounding of an eigenvalue
-(~ n eps_mach ||D||, n <= 1e4), while the softest mode of a rigid packing near J lies far above it
-(lambda_min ~ k / L^2 for plane waves; the pre-stress lowers it by O(p / k) only).
+packing, ~ 2 z k for contacts of stiffness k (for alpha < 2 the stiffest contact sets it).
+ZERO_MODE_REL = 1e-10 is the zero-mode rule of ``observables.hessian.zero_mode_count``; it lies
+above the float64 rounding of an eigenvalue (a few eps_mach ||D||, at most n eps_mach ||D|| =
+2e-12 ||D|| at n = 1e4), while the softest mode of a rigid packing near J lies far above it
+(measured: 1e4 lambda_0 at 2D N = 1024, Delta phi = 1e-6; lambda_min ~ k / L^2 for plane waves,
+the pre-stress lowers it by O(p / k) only).
 
-The lowest ``STABILITY_MODES`` + d eigenvalues come from sparse shift-invert Lanczos about
-sigma = -SHIFT_REL ||D||_inf, D - sigma I factorized once by ``solvers.linear.factorize`` (its
-symmetric ordering; dense ``eigh`` below ``DENSE_DOF`` degrees of freedom).  It
-finds every eigenvalue in [2 sigma - lambda_top, lambda_top] (lambda_top the largest it returns):
-a stationary point with a more negative eigenvalue is one FIRE's descent leaves by itself.
+The counts are exact, by Sylvester's law of inertia: D - tau I is factorized with symmetric
+(diagonal) pivots (``solvers.linear.factorize``), and its negative pivots are the eigenvalues
+below tau; tau = -lambda_0 gives the negative modes, tau = +lambda_0 those below the zero-mode
+threshold.  The lowest ``STABILITY_MODES`` + d eigenvalues (reported) come from shift-invert
+Lanczos about sigma = -SHIFT_REL ||D||_inf (a fixed start vector: the same bits in every process)
+when no mode is negative (then every eigenvalue lies above sigma, so the nearest are the lowest),
+and the offending mode of an unstable state from a dense ``eigh`` (dense throughout below
+``DENSE_DOF`` degrees of freedom).
 Frictional packings (history models) are judged by their own static criterion instead
 (``protocols.frictional``).
 """
@@ -112,19 +117,26 @@ def backbone_stability(model: ParticleModel, state, contacts, rattler: np.ndarra
     k = min(d + STABILITY_MODES, n - 1)
     if n <= DENSE_DOF:
         lam, vec = sla.eigh(H.toarray(), subset_by_index=[0, k - 1], driver="evr")
+        n_neg = int(np.sum(lam < -lam0))
+        n_below = int(np.sum(lam <= lam0))
+        if n_below == k:                      # more below the threshold than computed: count them all
+            n_below = int(np.sum(sla.eigvalsh(H.toarray()) <= lam0))
+            n_neg = int(np.sum(sla.eigvalsh(H.toarray()) < -lam0))
     else:
-        sigma = -SHIFT_REL * h_inf
-        shifted = (H - sigma * sp.identity(n, format="csc")).tocsc()
-        try:
-            lu = factorize(shifted, symmetric=True)
-        except SingularMatrixError:
-            lu = factorize(shifted, symmetric=False)
-        op = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
-        lam, vec = spla.eigsh(H, k=k, sigma=sigma, which="LM", OPinv=op)
-        order = np.argsort(lam)
-        lam, vec = lam[order], vec[:, order]
-    n_neg = int(np.sum(lam < -lam0))
-    n_zero = max(int(np.sum(np.abs(lam) <= lam0)) - d, 0)
+        n_neg, n_below = eigenvalues_below(H, -lam0), eigenvalues_below(H, lam0)
+        if n_neg:
+            lam, vec = _dense_lowest(H, max(k, n_below + 1))
+        else:
+            sigma = -SHIFT_REL * h_inf
+            lu = _factor(H - sigma * sp.identity(n, format="csc"))
+            op = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+            v0 = np.random.default_rng(0).standard_normal(n)
+            lam, vec = spla.eigsh(H, k=k, sigma=sigma, which="LM", OPinv=op, v0=v0)
+            order = np.argsort(lam)
+            lam, vec = lam[order], vec[:, order]
+            if n_below - d > 0 and not model.quartic_modes and np.sum(np.abs(lam) <= lam0) < n_below:
+                lam, vec = _dense_lowest(H, max(k, n_below + 1))
+    n_zero = max(n_below - n_neg - d, 0)
     stable = n_neg == 0 and (model.quartic_modes or n_zero == 0)
     mode = None
     if not stable:
@@ -136,7 +148,42 @@ def backbone_stability(model: ParticleModel, state, contacts, rattler: np.ndarra
         norms = layout.particle_force_norms(full * np.where(layout.is_translation(), 1.0,
                                                             layout.orientation_length ** 2))
         mode = full / float(norms.max())
+        mode *= np.sign(mode[np.argmax(np.abs(mode))])     # a sign convention: the largest entry > 0
     return Stability(lam, lam0, n_neg, n_zero, stable, d, mode)
+
+
+def _factor(A):
+    """``solvers.linear.factorize`` with symmetric pivots, or the general LU if that fails."""
+    A = sp.csc_matrix(A)
+    try:
+        return factorize(A, symmetric=True)
+    except SingularMatrixError:
+        return factorize(A, symmetric=False)
+
+
+def eigenvalues_below(H, tau: float) -> int:
+    """The number of eigenvalues of the symmetric H below tau, exactly (Sylvester's law of inertia).
+
+    H - tau I = P^T L D L^T P with SuperLU's symmetric ordering and diagonal pivots (U = D L^T):
+    the negative entries of U's diagonal are the negative eigenvalues of H - tau I.  Falls back to
+    a dense count when SuperLU had to pivot off the diagonal.
+
+    Args: H, sparse symmetric (n, n); tau, same units.
+    """
+    A = sp.csc_matrix(H - tau * sp.identity(H.shape[0], format="csc"))
+    try:
+        lu = factorize(A, symmetric=True)
+        if np.array_equal(lu.perm_r, lu.perm_c):
+            return int(np.sum(lu.U.diagonal() < 0))
+    except SingularMatrixError:
+        pass
+    return int(np.sum(sla.eigvalsh(A.toarray()) < 0))
+
+
+def _dense_lowest(H, k: int):
+    """The k lowest eigenpairs by dense ``eigh`` (an unstable state: rare, and exact)."""
+    k = min(k, H.shape[0])
+    return sla.eigh(H.toarray(), subset_by_index=[0, k - 1], driver="evr")
 
 
 def _non_translation(vecs: np.ndarray, layout) -> np.ndarray:
