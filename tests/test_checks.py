@@ -74,6 +74,9 @@ def test_packings_to_decide_scale_the_statistical_half_width_at_a_fixed_centre()
     c = make_check("dz_exponent", 0.52, 0.50, 0.54, {"packings": [60, 40]})
     assert c["packings_to_decide"] == pytest.approx(400.0)
     assert make_check("z_c_2d", 3.99, 3.98, 4.0, {"packings": 10})["packings_to_decide"] is None
+    # frictional checks count seeds per friction coefficient
+    assert make_check("dz_exponent", 0.52, 0.50, 0.54, {"packings_per_mu": 100})["packings_to_decide"] == \
+        pytest.approx(400.0)
 
 
 def test_checks_are_counted_by_kind_and_status():

@@ -154,6 +154,10 @@ def test_checks(workflow, fig):
                     "regime"):
             assert key in c
         assert c["regime"]["phi_c_protocol"]                 # every check names its preparation
+        if c["kind"] == "published" and c["ci_halfwidth"] is not None and np.isfinite(c["measured"]):
+            # what it costs to decide: recorded for every published comparison with a finite interval
+            assert c["packings_to_decide"] is not None and c["packings_to_decide"] >= 0, c["key"]
+            assert c["cpu_s_to_decide"] is not None, c["key"]
         assert c["tolerance"] == c["tol_published"]          # the band is the published error, never widened
         # the measured interval holds the statistical one, widened by the systematic
         s_tot = c["systematic"]["total"]

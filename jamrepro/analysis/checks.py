@@ -62,6 +62,15 @@ def combined_interval(value: float, low: float, high: float, systematic: float) 
     return lo, hi
 
 
+def check_packings(regime: dict) -> float | None:
+    """The packings a check scales with: ``regime["packings"]`` (summed where it is a list per size),
+    else ``regime["packings_per_mu"]`` (frictional checks: seeds per friction coefficient); None."""
+    n = regime.get("packings", regime.get("packings_per_mu"))
+    if isinstance(n, (list, tuple)):
+        return float(sum(n))
+    return float(n) if isinstance(n, (int, float)) else None
+
+
 def packings_to_decide(value: float, half: float | None, systematic: float, centre: float, tolerance: float,
                        packings: float | None) -> tuple[float | None, str]:
     """Packings after which the measured interval would lie wholly inside or wholly outside the band,
@@ -114,7 +123,7 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
         is 0 for want of a window, not for want of a shift), deviation (measured - published),
         deviation_over_error (None without a published error), status, passed, regime and note;
         for kind "published", packings_to_decide and its reason (:func:`packings_to_decide`, from
-        ``regime["packings"]``, summed where it is a list per size).
+        :func:`check_packings` of the regime).
     """
     pub = published(key)
     parts = {"windows": tol_systematic, **(systematic or {})}
@@ -131,9 +140,8 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
 
     def bounded(v):
         return v if math.isfinite(v) else None
-    n_now = regime.get("packings")
-    n_now = float(sum(n_now)) if isinstance(n_now, (list, tuple)) else n_now
-    decide = packings_to_decide(value, half if math.isfinite(half) else None, total, pub.value, tol_pub, n_now) \
+    decide = packings_to_decide(value, half if math.isfinite(half) else None, total, pub.value, tol_pub,
+                                check_packings(regime)) \
         if pub.kind == "published" else (None, f"kind {pub.kind}: not a comparison with the literature")
     return {"key": key, "kind": pub.kind, "quantity": pub.quantity, "measured": value,
             "ci95_stat": [bounded(low), bounded(high)], "ci95": [bounded(lo_c), bounded(hi_c)],

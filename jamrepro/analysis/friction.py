@@ -419,7 +419,7 @@ def analyze_scaling(ens: dict, meta: dict, settings: dict, n_boot: int, pressure
     w_el = _omega_star(ens, fr, h_seeds, P, "elastic", edges)
     w_sl = _omega_star(ens, fr, h_seeds, P, "slipping", edges)
     regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": settings["alpha"], "N": N,
-              "mu": [float(meta[k][1]) for k in fr], "protocol": PROTOCOL,
+              "mu": [float(meta[k][1]) for k in fr], "protocol": PROTOCOL, "packings_per_mu": int(len(h_seeds)),
               "omega_star_rule": "D falls to half its maximum, scanning down (review Fig. 8), spectra pooled per (mu, P)",
               "min_excess": settings["min_excess"]}
 

@@ -2,7 +2,7 @@
 import json
 import time
 
-from jamrepro.analysis.checks import checks_html, make_check
+from jamrepro.analysis.checks import check_packings, checks_html, make_check
 from jamrepro.analysis.tables import isostatic_deficit
 from jamrepro.io.atomic import write_checks, write_text
 from jamrepro.io.ensemble import open_lazily
@@ -43,8 +43,7 @@ ensemble_wall = sum(float(ds.wall_time.sum()) + float(ds.wall_time_phi_c.groupby
 # what it costs to decide a check: the figure's measured CPU scaled by the packings it needs
 figure_cpu = sum(job_seconds(f) for f in sm.input.benchmarks)
 for c in checks:
-    n_now, n_dec = c["regime"].get("packings"), c.get("packings_to_decide")
-    n_now = sum(n_now) if isinstance(n_now, (list, tuple)) else n_now
+    n_now, n_dec = check_packings(c["regime"]), c.get("packings_to_decide")
     c["cpu_s_to_decide"] = (None if n_dec is None or not n_now or not figure_cpu else
                             float(n_dec) / float(n_now) * figure_cpu)
 write_atomic(data, sm.output.nc)
