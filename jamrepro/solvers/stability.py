@@ -101,8 +101,7 @@ def backbone_stability(model: ParticleModel, state, contacts, rattler: np.ndarra
     """
     layout = model.layout(state)
     d = layout.dim
-    bb = layout.subset(~rattler)
-    sub, keep = bb
+    sub, keep = layout.subset(~rattler)
     if sub.n_particles < 2:
         return Stability(np.zeros(0), 0.0, 0, 0, True, d)
     c = contacts.select(backbone_contacts(contacts.i, contacts.j, rattler))
@@ -115,29 +114,21 @@ def backbone_stability(model: ParticleModel, state, contacts, rattler: np.ndarra
     lam0 = ZERO_MODE_REL * h_inf
     n = H.shape[0]
     k = min(d + STABILITY_MODES, n - 1)
-    if n <= DENSE_DOF:
-        lam, vec = sla.eigh(H.toarray(), subset_by_index=[0, k - 1], driver="evr")
-        n_neg = int(np.sum(lam < -lam0))
-        n_below = int(np.sum(lam <= lam0))
-        if n_below == k:                      # more below the threshold than computed: count them all
-            n_below = int(np.sum(sla.eigvalsh(H.toarray()) <= lam0))
-            n_neg = int(np.sum(sla.eigvalsh(H.toarray()) < -lam0))
-    else:
-        n_neg, n_below = eigenvalues_below(H, -lam0), eigenvalues_below(H, lam0)
-        if n_neg:
-            lam, vec = _dense_lowest(H, max(k, n_below + 1))
-        else:
-            sigma = -SHIFT_REL * h_inf
-            lu = _factor(H - sigma * sp.identity(n, format="csc"))
-            op = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
-            v0 = np.random.default_rng(0).standard_normal(n)
-            lam, vec = spla.eigsh(H, k=k, sigma=sigma, which="LM", OPinv=op, v0=v0)
-            order = np.argsort(lam)
-            lam, vec = lam[order], vec[:, order]
-            if n_below - d > 0 and not model.quartic_modes and np.sum(np.abs(lam) <= lam0) < n_below:
-                lam, vec = _dense_lowest(H, max(k, n_below + 1))
+    n_neg, n_below = eigenvalues_below(H, -lam0), eigenvalues_below(H, lam0)
     n_zero = max(n_below - n_neg - d, 0)
     stable = n_neg == 0 and (model.quartic_modes or n_zero == 0)
+    if not stable or n <= DENSE_DOF:
+        # an unstable state (rare) needs its offending modes: all eigenpairs up to the threshold
+        lam, vec = _dense_lowest(H, k if stable else max(k, n_below + 1))
+    else:
+        # no negative mode: every eigenvalue lies above sigma, so the nearest to it are the lowest
+        sigma = -SHIFT_REL * h_inf
+        lu = _factor(H - sigma * sp.identity(n, format="csc"))
+        op = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+        v0 = np.random.default_rng(0).standard_normal(n)
+        lam, vec = spla.eigsh(H, k=k, sigma=sigma, which="LM", OPinv=op, v0=v0)
+        order = np.argsort(lam)
+        lam, vec = lam[order], vec[:, order]
     mode = None
     if not stable:
         # the offending mode: the lowest negative one, else the lowest zero mode that is no translation
