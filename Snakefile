@@ -90,7 +90,12 @@ rule ensemble_dphi:
     harmonic phi_c chunk of the same seeds, the law switched at the band)."""
     input: lambda w: plan.phic_chunk_path(config, w.proto, w.system, float(w.alpha), w.n, w.seed0, w.seed1)
     output: f"{R}/ensembles/dphi/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
-    params: delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n), w.proto), tol=config["tol"]
+    params:
+        delta_phi=lambda w: plan.ladder(config, w.system, float(w.alpha), int(w.n), w.proto),
+        tol=config["tol"],
+        # unjammed rungs re-jammed with their own phi_c (the third selection rule, issue 27):
+        # O'Hern-walk ensembles only (a re-jam by O'Hern's walk would mix protocols elsewhere)
+        rejam=lambda w: bool(config["rejam_unjammed"]) and config["phi_c_protocols"][w.proto]["name"] == "ohern",
     threads: 1
     priority: PRIORITY["dphi"]
     resources:
@@ -105,7 +110,10 @@ rule ensemble_dphi_tol:
     """The same compressions at a looser force tolerance (the accuracy_cost figure's tolerance knob)."""
     input: lambda w: plan.phic_chunk_path(config, w.proto, w.system, float(w.alpha), w.n, w.seed0, w.seed1)
     output: f"{R}/ensembles/dphi-tol{{tol}}/{{proto}}/{{system}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
-    params: delta_phi=config["dz_sqrt"]["delta_phi"], tol=lambda w: float(w.tol)
+    params:
+        delta_phi=config["dz_sqrt"]["delta_phi"],
+        tol=lambda w: float(w.tol),
+        rejam=lambda w: bool(config["rejam_unjammed"]) and config["phi_c_protocols"][w.proto]["name"] == "ohern",
     threads: 1
     priority: PRIORITY["dphi"]
     resources:

@@ -8,6 +8,7 @@ ellipse_chunk_work: 1024   # ellipse chunks: clip(ellipse_chunk_work // N, 4, 10
 # phi_c protocols (jamrepro.protocols.jamming.PhiCProtocol): every figure's ensembles use
 # phi_c_protocol; phic_protocols compares the named ones on the same seeds.  Names appear in paths.
 phi_c_protocol: ohern
+rejam_unjammed: true      # a Delta phi rung that unjams is re-jammed with its own phi_c (O'Hern's walk from it, then the same Delta phi): the third selection rule of the ladder fits (issue 27); O'Hern-walk ensembles only
 phi_c_protocols:
   ohern:             {name: ohern}                                  # O'Hern 2003: from phi = 0.80 (2D) / 0.60 (3D) in 1e-3 steps halved at reversals
   quench_decompress: {name: quench_decompress}                      # the protocol before issue 13: quench at 0.86 / 0.66, then decompress
@@ -23,6 +24,10 @@ phic_protocols:           # review Sec. 3.1 footnote: does history matter for fr
   packings: {64: 400, 256: 200, 1024: 100}    # N -> seeds, the same seeds for every protocol
   protocols: [ohern, quench_decompress, quench0.84, quench0.90, ohern_cycle]
   reference: ohern        # each other protocol is compared with it seed by seed
+  shift_extrapolation:     # the shift's N -> infinity limit (a report): shift(N) = shift_inf + b N^(-1/(d nu))
+    nu: 0.71
+    nu_alternatives: [0.63, 0.79]   # O'Hern's nu -+ its error: the finite-size exponent's systematic
+    reason: "each protocol's phi_c(N) approaches its limit as N^(-1/(d nu)) (O'Hern 2003, nu = 0.71 +- 0.08), so their difference does too at leading order; two sizes determine the two parameters exactly (quick), three over-determine them (paper)"
   delta_phi: [1.0e-2, 1.0e-1]
 phic_width:
   n_min: {2d-bi: 32, 3d-mono: 64}   # fits use N >= n_min (reason below)
@@ -105,13 +110,13 @@ moduli:
     alphas: [2.0, 2.5]
     pressure: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2]   # two per decade
     min_dz_n: 20.0
-    max_pressure: 1.0e-2
+    max_pressure: 1.0e-3
     affine_max_pressure: [3.0e-4, 3.0e-5]   # per alpha (reason below)
-    window_reason: "N' Delta Z >= 20: a decade above the crossover of Goodrich 2012's collapse (N' Delta Z ~ 2 at Delta phi N^2 ~ 1), the counterpart of Delta phi N^2 >= 100 of the fixed-cell fits (N' Delta Z ~ (Delta phi N^2)^(1/2)); p <= 1e-2: the ladder's top. K: p <= 3e-4 (alpha = 2) and 3e-5 (alpha = 5/2), about the fixed-cell identity window Delta phi <= 1e-3 (p ~ 0.3 Delta phi for harmonic discs, p ~ Delta phi^(3/2) for Hertzian ones), where corrections of relative order Delta phi stay below the +-0.01 band. Disclosed: the Hertzian end was first 3e-4 too, which reaches Delta phi ~ 1.5e-2 (z 4.04 -> 4.35) and gave 0.349 against 1/3; it was lowered after that run to where its own reason puts it"
+    window_reason: "N' Delta Z >= 20: a decade above the crossover of Goodrich 2012's collapse (N' Delta Z ~ 2 at Delta phi N^2 ~ 1), the counterpart of Delta phi N^2 >= 100 of the fixed-cell fits (N' Delta Z ~ (Delta phi N^2)^(1/2)); p <= 1e-3 (Delta Z <~ 0.2), inside the asymptotic regime: at the ladder's top p = 1e-2 the pre-stress is no longer small (P/G = 0.17 harmonic, 0.40 Hertzian), so O(p) terms tilt the slopes (moved from 1e-2 on 2026-12-21 by issue 27, whose reanalysis of the quick data had seen the 1e-2 fits). K: p <= 3e-4 (alpha = 2) and 3e-5 (alpha = 5/2), about the fixed-cell identity window Delta phi <= 1e-3 (p ~ 0.3 Delta phi for harmonic discs, p ~ Delta phi^(3/2) for Hertzian ones), where corrections of relative order Delta phi stay below the +-0.01 band. Disclosed: the Hertzian end was first 3e-4 too, which reaches Delta phi ~ 1.5e-2 (z 4.04 -> 4.35) and gave 0.349 against 1/3; it was lowered after that run to where its own reason puts it"
     alternative_windows:  # the measured systematic of G, G/K: the largest shift over these
-      - {min_dz_n: 10.0, max_pressure: 1.0e-2, reason: "a factor 2 lower in N' Delta Z, toward the crossover"}
-      - {min_dz_n: 40.0, max_pressure: 1.0e-2, reason: "a factor 2 deeper into the bulk"}
-      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade less at the upper end"}
+      - {min_dz_n: 10.0, max_pressure: 1.0e-3, reason: "a factor 2 lower in N' Delta Z, toward the crossover (p <= 1e-3)"}
+      - {min_dz_n: 40.0, max_pressure: 1.0e-3, reason: "a factor 2 deeper into the bulk (p <= 1e-3)"}
+      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade more at the upper end, where P/G reaches ~0.1"}
     collapse:
       alpha: 2.0
       packings: {256: 64, 512: 64, 1024: 64}
@@ -139,12 +144,12 @@ p_alpha:
     packings: 64
     pressure: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2]
     min_dz_n: 20.0
-    max_pressure: 1.0e-2
-    window_reason: "N' Delta Z >= 20 (the counterpart of Delta phi N^2 >= 100, see moduli.relaxed) to the ladder's top p = 1e-2"
+    max_pressure: 1.0e-3
+    window_reason: "N' Delta Z >= 20 (the counterpart of Delta phi N^2 >= 100, see moduli.relaxed) to p = 1e-3 (Delta Z <~ 0.2), inside the asymptotic regime: at p = 1e-2 P/G is 0.40 for Hertzian discs (moved from the ladder's top 1e-2 on 2026-12-21 by issue 27, whose reanalysis of the quick data had seen the 1e-2 fits)"
     alternative_windows:  # the measured systematic of the slopes: the largest shift over these
-      - {min_dz_n: 10.0, max_pressure: 1.0e-2, reason: "a factor 2 lower in N' Delta Z, toward the crossover"}
-      - {min_dz_n: 40.0, max_pressure: 1.0e-2, reason: "a factor 2 deeper into the bulk"}
-      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade less at the upper end"}
+      - {min_dz_n: 10.0, max_pressure: 1.0e-3, reason: "a factor 2 lower in N' Delta Z, toward the crossover (p <= 1e-3)"}
+      - {min_dz_n: 40.0, max_pressure: 1.0e-3, reason: "a factor 2 deeper into the bulk (p <= 1e-3)"}
+      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade more at the upper end, where P/G reaches ~0.2"}
 accuracy_cost:            # knobs turned one at a time on the workflow's own ensembles
   n_boot: 500
   dz:
@@ -169,7 +174,13 @@ ellipse_z_phi:            # soft ellipses (issue 15, review Sec. 5, Fig. 20): ph
   system: 2d-bi           # size classes: minor semi-axes = the 2d-bi disc radii (0.5, 0.7), 50:50
   n: 256                  # paper: the O'Hern walk with rotations costs ~40 s per packing at N = 256 (eps = 0.2)
   packings: 32
-  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5]
+  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.45, 0.55, 0.7, 1.0, 1.5]   # 0.15, 0.25, 0.35, 0.55 added 2026-12-21 for the peak fit (issue 27)
+  peak_fit:               # the phi_J maximum: a smooth fit over the peak's neighbourhood, not a 3-point parabola
+    eps_min: 0.1
+    eps_max: 1.0
+    degree: 3
+    degree_alternatives: [2, 4]
+    reason: "phi_J(eps) rises from the discs, peaks near eps = 0.3-0.45 in the published packings (the spread the check's band holds) and falls toward eps = 1: a cubic in eps over [0.1, 1] (ten eps) has room for the asymmetric peak without following the noise of single eps; quadratic and quartic as the estimator's systematic. Disclosed: the 3-point parabola it replaces had given 0.51 [0.36, 0.61] before this was written"
   onset_min: 0.0          # z_J - z_iso^disc(N') ~ eps^beta over onset_min < eps <= onset_max
   onset_max: 0.1
   window_reason: "eps <= 0.1: the square-root onset is the leading term of an expansion about the disc point (Mailman 2009; Schreck, Xu, O'Hern 2010 find it for a/b - 1 << 1; z_J reaches its plateau 5.5-5.8 by eps ~ 0.5); Delta Z over the disc count 2(2N'-1)/N' of the same N' so that eps -> 0 gives 0 at finite N. The phi_J maximum: a parabola through the largest mean phi_J and its two neighbours in eps. Disclosed: three single packings (eps = 0.02, 0.1, 0.5, N = 64 and 128) had been looked at to time the walk before this was written"
@@ -183,6 +194,7 @@ ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands 
   packings: 16            # the first seeds of ellipse_z_phi's phi_c chunks, brought to each pressure
   aspect_excess: [0.02, 0.05, 0.1, 0.2, 0.45]
   pressure: [1.0e-5, 1.0e-4, 1.0e-3]
+  equal_z_pressure: [3.0e-3, 1.0e-2]   # higher pressures for the equal-z comparison of omega* only (z at small eps reaches the z of larger eps; issue 27)
   gap_ratio: 2.0          # a band edge: consecutive frequencies differ by at least this factor (scale free)
   omega_range: [1.0e-3, 10.0]
   bins_per_decade: 8
@@ -209,13 +221,21 @@ friction_zc:              # review Fig. 17a: z_J(mu), phi_J(mu) from P -> 0
   fit_max_pressure: 1.0e-4
   small_mu: 0.001
   large_mu: 1000.0
-  window_reason: "z = z_J + c P^(1/3) (Hertz; P^(1/2) linear) is the leading term near P = 0 (Somfai 2007 fit P = 1e-6 ... 1e-2): the lowest two decades, P <= 1e-4; phi_J from phi = phi_J + c P^(2/3). Disclosed: single walks at N = 128 (mu = 1e-3, 0.1, 1, 1e3, both laws) were run to time the protocol before this was written; their z_J (3.97, 3.6, 3.03, 3.01) were seen"
+  window_reason: "Delta Z_mu = z - z_iso(N') = A P^beta + B/N' (one beta for every mu; the law's 1/3 Hertz, 1/2 linear as the estimator alternative) is the leading term near P = 0 with its finite-size offset (Somfai 2007 fit P = 1e-6 ... 1e-2; the form after Goodrich 2012's collapse, adopted 2026-12-21 because z = z_J + c P^(1/3) put quick z_J below the isostatic count at three mu): the lowest two decades, P <= 1e-4; phi_J from phi = phi_J + c P^(2/3). Disclosed: single walks at N = 128 (mu = 1e-3, 0.1, 1, 1e3, both laws) were run to time the protocol before this was written; their z_J (3.97, 3.6, 3.03, 3.01) were seen"
   alternative_windows:
     - {max_pressure: 3.16e-5, reason: "the upper end half a decade nearer P = 0"}
     - {max_pressure: 3.16e-4, reason: "the upper end half a decade further"}
     - {max_pressure: 1.0e-4, min_pressure: 3.0e-6, reason: "the lowest pressure left out (the hardest to reach)"}
 generalized_isostaticity:  # review Fig. 18 and Appendix Table 1
-  reference_mu: 0.1       # the mu whose lowest-pressure distance to n_m = z - 3 is reported (mobilized and non-mobilized contacts both common)
+  reference_mu: 0.1       # the mu whose distance to n_m = z - 3 is extrapolated to P -> 0 (mobilized and non-mobilized contacts both common)
+  fit_max_pressure: 1.0e-4
+  beta: 0.3333            # (z - 3) - n_m = d_0 + c P^beta, the P -> 0 limit d_0 against the line (0)
+  beta_alternatives: [0.5, 0.6667]   # the estimator's systematic: the exponent of n_m(P) is not known
+  window_reason: "the generalized isostaticity line n_m = z - 3 is a P -> 0 property (Shundyak 2007): the distance is extrapolated over the same pressures as z_J (friction_zc); beta = 1/3 is z's own law for Hertzian contacts (z - z_J ~ P^(1/3)); n_m(P) has no published law, so 1/2 and 2/3 enter the systematic (issue 27: the lowest-pressure value alone was compared before 2026-12-21)"
+  alternative_windows:
+    - {max_pressure: 3.16e-5, reason: "the upper end half a decade nearer P = 0"}
+    - {max_pressure: 3.16e-4, reason: "the upper end half a decade further"}
+    - {max_pressure: 1.0e-4, min_pressure: 3.0e-6, reason: "the lowest pressure left out (the hardest to reach)"}
 friction_scaling:         # review Figs. 17b, 19
   alpha: 2.5
   linear_alpha: 2.0

@@ -10,6 +10,7 @@ prelax_chunk_divisor: {64: 2, 128: 2}   # N -> k: relaxed-cell chunks of C(N) / 
 # phi_c protocols (jamrepro.protocols.jamming.PhiCProtocol): every figure's ensembles use
 # phi_c_protocol; phic_protocols compares the named ones on the same seeds.  Names appear in paths.
 phi_c_protocol: ohern
+rejam_unjammed: true      # a Delta phi rung that unjams is re-jammed with its own phi_c (O'Hern's walk from it, then the same Delta phi): the third selection rule of the ladder fits (issue 27); O'Hern-walk ensembles only
 phi_c_protocols:
   ohern:             {name: ohern}                                  # O'Hern 2003: from phi = 0.80 (2D) / 0.60 (3D) in 1e-3 steps halved at reversals
   quench_decompress: {name: quench_decompress}                      # the protocol before issue 13: quench at 0.86 / 0.66, then decompress
@@ -25,6 +26,10 @@ phic_protocols:           # review Sec. 3.1 footnote: does history matter for fr
   packings: {64: 64, 256: 16}    # N -> seeds, the same seeds for every protocol (halved at N = 128, 256 on 2026-12-18: the CI machine had become 1.5x slower; N = 128 at paper scale only since 2026-12-20)
   protocols: [ohern, quench_decompress, quench0.84]   # ohern_cycle (a sanity check, exactly reversible) at paper scale only since 2026-12-20 (CI budget); quench0.90 too, the same day (37 CPU s: the friction figures)
   reference: ohern        # each other protocol is compared with it seed by seed
+  shift_extrapolation:     # the shift's N -> infinity limit (a report): shift(N) = shift_inf + b N^(-1/(d nu))
+    nu: 0.71
+    nu_alternatives: [0.63, 0.79]   # O'Hern's nu -+ its error: the finite-size exponent's systematic
+    reason: "each protocol's phi_c(N) approaches its limit as N^(-1/(d nu)) (O'Hern 2003, nu = 0.71 +- 0.08), so their difference does too at leading order; two sizes determine the two parameters exactly (quick), three over-determine them (paper)"
   delta_phi: [1.0e-2, 1.0e-1]
 phic_width:
   n_min: {2d-bi: 32, 3d-mono: 64}   # fits use N >= n_min (reason below)
@@ -111,13 +116,13 @@ moduli:
     alphas: [2.0, 2.5]
     pressure: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2]   # two per decade
     min_dz_n: 20.0
-    max_pressure: 1.0e-2
+    max_pressure: 1.0e-3
     affine_max_pressure: [3.0e-4, 3.0e-5]   # per alpha (reason below)
-    window_reason: "N' Delta Z >= 20: a decade above the crossover of Goodrich 2012's collapse (N' Delta Z ~ 2 at Delta phi N^2 ~ 1), the counterpart of Delta phi N^2 >= 100 of the fixed-cell fits (N' Delta Z ~ (Delta phi N^2)^(1/2)); p <= 1e-2: the ladder's top. K: p <= 3e-4 (alpha = 2) and 3e-5 (alpha = 5/2), about the fixed-cell identity window Delta phi <= 1e-3 (p ~ 0.3 Delta phi for harmonic discs, p ~ Delta phi^(3/2) for Hertzian ones), where corrections of relative order Delta phi stay below the +-0.01 band. Disclosed: the Hertzian end was first 3e-4 too, which reaches Delta phi ~ 1.5e-2 (z 4.04 -> 4.35) and gave 0.349 against 1/3; it was lowered after that run to where its own reason puts it"
+    window_reason: "N' Delta Z >= 20: a decade above the crossover of Goodrich 2012's collapse (N' Delta Z ~ 2 at Delta phi N^2 ~ 1), the counterpart of Delta phi N^2 >= 100 of the fixed-cell fits (N' Delta Z ~ (Delta phi N^2)^(1/2)); p <= 1e-3 (Delta Z <~ 0.2), inside the asymptotic regime: at the ladder's top p = 1e-2 the pre-stress is no longer small (P/G = 0.17 harmonic, 0.40 Hertzian), so O(p) terms tilt the slopes (moved from 1e-2 on 2026-12-21 by issue 27, whose reanalysis of the quick data had seen the 1e-2 fits). K: p <= 3e-4 (alpha = 2) and 3e-5 (alpha = 5/2), about the fixed-cell identity window Delta phi <= 1e-3 (p ~ 0.3 Delta phi for harmonic discs, p ~ Delta phi^(3/2) for Hertzian ones), where corrections of relative order Delta phi stay below the +-0.01 band. Disclosed: the Hertzian end was first 3e-4 too, which reaches Delta phi ~ 1.5e-2 (z 4.04 -> 4.35) and gave 0.349 against 1/3; it was lowered after that run to where its own reason puts it"
     alternative_windows:  # the measured systematic of G, G/K: the largest shift over these
-      - {min_dz_n: 10.0, max_pressure: 1.0e-2, reason: "a factor 2 lower in N' Delta Z, toward the crossover"}
-      - {min_dz_n: 40.0, max_pressure: 1.0e-2, reason: "a factor 2 deeper into the bulk"}
-      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade less at the upper end"}
+      - {min_dz_n: 10.0, max_pressure: 1.0e-3, reason: "a factor 2 lower in N' Delta Z, toward the crossover (p <= 1e-3)"}
+      - {min_dz_n: 40.0, max_pressure: 1.0e-3, reason: "a factor 2 deeper into the bulk (p <= 1e-3)"}
+      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade more at the upper end, where P/G reaches ~0.1"}
     collapse:
       alpha: 2.0
       packings: {64: 32, 128: 16, 256: 16}   # whole relaxed-cell chunks (prelax_chunk_divisor); 64 and 32 at N = 64, 128 until 2026-12-20 (CI budget)
@@ -145,12 +150,12 @@ p_alpha:
     packings: 16
     pressure: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2]
     min_dz_n: 20.0
-    max_pressure: 1.0e-2
-    window_reason: "N' Delta Z >= 20 (the counterpart of Delta phi N^2 >= 100, see moduli.relaxed) to the ladder's top p = 1e-2"
+    max_pressure: 1.0e-3
+    window_reason: "N' Delta Z >= 20 (the counterpart of Delta phi N^2 >= 100, see moduli.relaxed) to p = 1e-3 (Delta Z <~ 0.2), inside the asymptotic regime: at p = 1e-2 P/G is 0.40 for Hertzian discs (moved from the ladder's top 1e-2 on 2026-12-21 by issue 27, whose reanalysis of the quick data had seen the 1e-2 fits)"
     alternative_windows:  # the measured systematic of the slopes: the largest shift over these
-      - {min_dz_n: 10.0, max_pressure: 1.0e-2, reason: "a factor 2 lower in N' Delta Z, toward the crossover"}
-      - {min_dz_n: 40.0, max_pressure: 1.0e-2, reason: "a factor 2 deeper into the bulk"}
-      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade less at the upper end"}
+      - {min_dz_n: 10.0, max_pressure: 1.0e-3, reason: "a factor 2 lower in N' Delta Z, toward the crossover (p <= 1e-3)"}
+      - {min_dz_n: 40.0, max_pressure: 1.0e-3, reason: "a factor 2 deeper into the bulk (p <= 1e-3)"}
+      - {min_dz_n: 20.0, max_pressure: 3.0e-3, reason: "half a decade more at the upper end, where P/G reaches ~0.2"}
 accuracy_cost:            # knobs turned one at a time on the workflow's own ensembles
   n_boot: 400             # 1000 -> 400 on 2026-12-20 (CI budget: the job is the workflow's last, 69 s): a 95 % half-width to ~5 %
   dz:
@@ -175,7 +180,13 @@ ellipse_z_phi:            # soft ellipses (issue 15, review Sec. 5, Fig. 20): ph
   system: 2d-bi           # size classes: minor semi-axes = the 2d-bi disc radii (0.5, 0.7), 50:50
   n: 64                   # quick: the O'Hern walk with rotations costs 2-15 s per packing at N = 64 (soft rotations at small eps)
   packings: 4
-  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.7, 1.0, 1.5]
+  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.45, 0.55, 0.7, 1.0, 1.5]   # 0.15, 0.25, 0.35, 0.55 added 2026-12-21 for the peak fit (issue 27)
+  peak_fit:               # the phi_J maximum: a smooth fit over the peak's neighbourhood, not a 3-point parabola
+    eps_min: 0.1
+    eps_max: 1.0
+    degree: 3
+    degree_alternatives: [2, 4]
+    reason: "phi_J(eps) rises from the discs, peaks near eps = 0.3-0.45 in the published packings (the spread the check's band holds) and falls toward eps = 1: a cubic in eps over [0.1, 1] (ten eps) has room for the asymmetric peak without following the noise of single eps; quadratic and quartic as the estimator's systematic. Disclosed: the 3-point parabola it replaces had given 0.51 [0.36, 0.61] before this was written"
   onset_min: 0.0          # z_J - z_iso^disc(N') ~ eps^beta over onset_min < eps <= onset_max
   onset_max: 0.1
   window_reason: "eps <= 0.1: the square-root onset is the leading term of an expansion about the disc point (Mailman 2009; Schreck, Xu, O'Hern 2010 find it for a/b - 1 << 1; z_J reaches its plateau 5.5-5.8 by eps ~ 0.5); Delta Z over the disc count 2(2N'-1)/N' of the same N' so that eps -> 0 gives 0 at finite N. The phi_J maximum: a parabola through the largest mean phi_J and its two neighbours in eps. Disclosed: three single packings (eps = 0.02, 0.1, 0.5, N = 64 and 128) had been looked at to time the walk before this was written"
@@ -189,6 +200,7 @@ ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands 
   packings: 4             # the first seeds of ellipse_z_phi's phi_c chunks, brought to each pressure
   aspect_excess: [0.02, 0.05, 0.1, 0.2, 0.45]
   pressure: [1.0e-5, 1.0e-4, 1.0e-3]
+  equal_z_pressure: [3.0e-3, 1.0e-2]   # higher pressures for the equal-z comparison of omega* only (z at small eps reaches the z of larger eps; issue 27)
   gap_ratio: 2.0          # a band edge: consecutive frequencies differ by at least this factor (scale free)
   omega_range: [1.0e-3, 10.0]
   bins_per_decade: 8
@@ -203,24 +215,31 @@ ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands 
 friction:                 # frictional discs (issue 16, review Sec. 4): one ensemble per (alpha, mu), made once and shared by the four friction figures
   system: 2d-bi
   n: 128                  # quick: a compression through the ladder costs 2-20 s per seed at N = 128 (Hertz); N = 512 at paper scale
-  packings: 3             # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps); 4 -> 3 on 2026-12-20 (CI budget)
+  packings: 12            # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps); 4 -> 3 on 2026-12-20 (CI budget); 3 -> 12 on 2026-12-21 (issue 27.6: z_J(mu -> 0), the GI distance and the slipping omega* were cheap to decide: 4.5, 9.5 and 10.5 seeds by their 3-seed half-widths, ~40 CPU s per seed for the eight ensembles)
   pressure: [1.0e-5, 3.16e-5, 1.0e-4, 1.0e-3]   # visited in this order by one compression per seed (3.16e-4 left out: CI budget)
   alpha: 2.5              # Hertz-Mindlin (F_n ~ delta^(3/2), k_t / k_n = 2(1 - nu)/(2 - nu), nu = 1/4)
   mu: [0.0, 0.001, 0.1, 1.0, 10.0, 1000.0]
   linear_alpha: 2.0       # linear normal law: z - z_J ~ P^(1/2) (methods note A1)
   linear_mu: [0.0, 1.0]
   compression: {phi_start: 0.7, max_step: 0.002, p_rtol: 0.05, max_target_steps: 500000}   # protocols.frictional.CompressionProtocol; max_target_steps: FIRE steps per target before it is recorded unreached (quick: 5e5, ~6 s at N = 128 (CI budget); the reached quick targets took at most 4.0e5 on 2026-12-20, a creeping target at mu >= 10 ran 3e6 steps and was not reached either)
-friction_chunk_work: 384  # frictional chunks: clip(friction_chunk_work // N, 1, 100) seeds (quick: all 3 seeds in one chunk)
+friction_chunk_work: 384  # frictional chunks: clip(friction_chunk_work // N, 1, 100) seeds (quick: 3 seeds per chunk, four chunks per ensemble)
 friction_zc:              # review Fig. 17a: z_J(mu), phi_J(mu) from P -> 0
   fit_max_pressure: 1.0e-3
   small_mu: 0.001
   large_mu: 1000.0
-  window_reason: "z = z_J + c P^(1/3) (Hertz; P^(1/2) linear) is the leading term near P = 0 (Somfai 2007 fit P = 1e-6 ... 1e-2); the quick ladder stops at 1e-3 (a Hertzian compression to 1e-2 needs 25 more steps of 2e-3), so the whole ladder is the window; phi_J from phi = phi_J + c P^(2/3). Disclosed: single walks at N = 128 (mu = 1e-3, 0.1, 1, 1e3, both laws) were run to time the protocol before this was written; their z_J (3.97, 3.6, 3.03, 3.01) were seen"
+  window_reason: "Delta Z_mu = z - z_iso(N') = A P^beta + B/N' (one beta for every mu; the law's 1/3 Hertz, 1/2 linear as the estimator alternative) is the leading term near P = 0 with its finite-size offset (Somfai 2007 fit P = 1e-6 ... 1e-2; the form after Goodrich 2012's collapse, adopted 2026-12-21 because z = z_J + c P^(1/3) put z_J below the isostatic count at three mu); the quick ladder stops at 1e-3 (a Hertzian compression to 1e-2 needs 25 more steps of 2e-3), so the whole ladder is the window; phi_J from phi = phi_J + c P^(2/3). Disclosed: single walks at N = 128 (mu = 1e-3, 0.1, 1, 1e3, both laws) were run to time the protocol before this was written; their z_J (3.97, 3.6, 3.03, 3.01) were seen"
   alternative_windows:
     - {max_pressure: 3.16e-4, reason: "the highest pressure left out (half a decade nearer P = 0)"}
     - {max_pressure: 1.0e-3, min_pressure: 3.0e-5, reason: "the lowest pressure left out (the hardest to reach)"}
 generalized_isostaticity:  # review Fig. 18 and Appendix Table 1
-  reference_mu: 0.1       # the mu whose lowest-pressure distance to n_m = z - 3 is reported (mobilized and non-mobilized contacts both common)
+  reference_mu: 0.1       # the mu whose distance to n_m = z - 3 is extrapolated to P -> 0 (mobilized and non-mobilized contacts both common)
+  fit_max_pressure: 1.0e-3
+  beta: 0.3333            # (z - 3) - n_m = d_0 + c P^beta, the P -> 0 limit d_0 against the line (0)
+  beta_alternatives: [0.5, 0.6667]   # the estimator's systematic: the exponent of n_m(P) is not known
+  window_reason: "the generalized isostaticity line n_m = z - 3 is a P -> 0 property (Shundyak 2007): the distance is extrapolated over the same pressures as z_J (friction_zc); beta = 1/3 is z's own law for Hertzian contacts (z - z_J ~ P^(1/3)); n_m(P) has no published law, so 1/2 and 2/3 enter the systematic (issue 27: the lowest-pressure value alone was compared before 2026-12-21)"
+  alternative_windows:
+    - {max_pressure: 3.16e-4, reason: "the highest pressure left out (half a decade nearer P = 0)"}
+    - {max_pressure: 1.0e-3, min_pressure: 3.0e-5, reason: "the lowest pressure left out (the hardest to reach)"}
 friction_scaling:         # review Figs. 17b, 19
   alpha: 2.5
   linear_alpha: 2.0

@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: jamrepro workflow configuration (quick or paper scale)
 type: object
-required: [scale, tol, n_boot, chunk_work, ellipse_chunk_work, systems, phi_c_protocol, phi_c_protocols, phic_protocols, phic_width, dz_sqrt, gr_divergence, dos, moduli,
+required: [scale, tol, n_boot, chunk_work, ellipse_chunk_work, systems, phi_c_protocol, rejam_unjammed, phi_c_protocols, phic_protocols, phic_width, dz_sqrt, gr_divergence, dos, moduli,
            p_alpha, accuracy_cost, ellipse_z_phi, ellipse_bands, friction, friction_chunk_work, friction_zc,
            generalized_isostaticity, friction_scaling, friction_snapshot]
 additionalProperties: false     # a misspelt key is an error, not silently ignored
@@ -47,10 +47,15 @@ properties:
       alternative_windows: {$ref: "#/$defs/friction_windows"}
   generalized_isostaticity:
     type: object
-    required: [reference_mu]
+    required: [reference_mu, fit_max_pressure, beta, beta_alternatives, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       reference_mu: {type: number, exclusiveMinimum: 0}
+      fit_max_pressure: {type: number, exclusiveMinimum: 0}
+      beta: {type: number, exclusiveMinimum: 0}
+      beta_alternatives: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      window_reason: {type: string, minLength: 20}
+      alternative_windows: {$ref: "#/$defs/friction_windows"}
   friction_scaling:
     type: object
     required: [alpha, linear_alpha, fit_max_pressure, min_excess, omega_range, bins_per_decade, window_reason,
@@ -91,6 +96,7 @@ properties:
         size_distribution: {type: string, enum: [bidisperse, monodisperse]}
   phi_c_protocol: {type: string, pattern: "^[a-z0-9_.]+$",
                    description: "the phi_c protocol of every figure's ensembles: a key of phi_c_protocols"}
+  rejam_unjammed: {type: boolean, description: "re-jam each unjammed Delta phi rung of O'Hern-walk ensembles with its own phi_c"}
   phi_c_protocols:
     type: object
     propertyNames: {pattern: "^[a-z0-9_.]+$"}           # the Snakefile's protocol wildcard
@@ -105,7 +111,7 @@ properties:
         cycle_depth: {type: number, minimum: 0, exclusiveMaximum: 0.2}
   phic_protocols:
     type: object
-    required: [system, alpha, packings, protocols, reference, delta_phi]
+    required: [system, alpha, packings, protocols, reference, delta_phi, shift_extrapolation]
     additionalProperties: false
     properties:
       system: {type: string}
@@ -118,6 +124,14 @@ properties:
       protocols: {type: array, items: {type: string}, minItems: 2}
       reference: {type: string, description: "the protocol every other one is compared with, seed by seed"}
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      shift_extrapolation:
+        type: object
+        required: [nu, nu_alternatives, reason]
+        additionalProperties: false
+        properties:
+          nu: {type: number, exclusiveMinimum: 0}
+          nu_alternatives: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          reason: {type: string, minLength: 20}
   gr_divergence:
     type: object
     required: [systems, delta_phi, window_reason, alternative_windows]
@@ -257,13 +271,23 @@ properties:
       relaxed: {$ref: "#/$defs/relaxed_moduli"}
   ellipse_z_phi:
     type: object
-    required: [system, n, packings, aspect_excess, onset_min, onset_max, window_reason, alternative_windows]
+    required: [system, n, packings, aspect_excess, peak_fit, onset_min, onset_max, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       system: {type: string}
       n: {type: integer, minimum: 16}
       packings: {type: integer, minimum: 2}
       aspect_excess: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 3}
+      peak_fit:
+        type: object
+        required: [eps_min, eps_max, degree, degree_alternatives, reason]
+        additionalProperties: false
+        properties:
+          eps_min: {type: number, minimum: 0}
+          eps_max: {type: number, exclusiveMinimum: 0}
+          degree: {type: integer, minimum: 2, maximum: 6}
+          degree_alternatives: {type: array, items: {type: integer, minimum: 2, maximum: 6}}
+          reason: {type: string, minLength: 20}
       window_reason: {type: string, minLength: 20}
       onset_min: {type: number, minimum: 0}
       onset_max: {type: number, exclusiveMinimum: 0}
@@ -279,8 +303,8 @@ properties:
             reason: {type: string, minLength: 10}
   ellipse_bands:
     type: object
-    required: [system, n, packings, aspect_excess, pressure, gap_ratio, omega_range, bins_per_decade, omega_s_pressure,
-               omega_s_min, omega_s_max, window_reason, alternative_windows]
+    required: [system, n, packings, aspect_excess, pressure, equal_z_pressure, gap_ratio, omega_range, bins_per_decade,
+               omega_s_pressure, omega_s_min, omega_s_max, window_reason, alternative_windows]
     additionalProperties: false
     properties:
       system: {type: string}
@@ -289,6 +313,7 @@ properties:
       aspect_excess: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 3}
       window_reason: {type: string, minLength: 20}
       pressure: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      equal_z_pressure: {type: array, items: {type: number, exclusiveMinimum: 0}}
       gap_ratio: {type: number, exclusiveMinimum: 1}
       omega_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
       bins_per_decade: {type: integer, minimum: 2}

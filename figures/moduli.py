@@ -79,7 +79,7 @@ if relaxed:
             rx[-2].plot(dz[ok], (s.relaxed_G / s.relaxed_K).values[ok], "o-", ms=4, label=fr"$\alpha$={alpha:g}")
         a2 = ds.sel(system=system, relaxed_alpha=2.0) if 2.0 in ds.relaxed_alpha.values else None
         if a2 is not None and "relaxed_collapse_fit" in ds:
-            A, beta, B = ds.relaxed_collapse_fit.values
+            A, beta, B = ds.relaxed_collapse_fit.sel(fit_parameter=["A", "beta", "B"]).values
             for n in ds.n.values:
                 s = a2.sel(n=n)
                 y = s.relaxed_G.values

@@ -96,10 +96,10 @@ def test_workflow_chunks_of_the_ellipse_figures():
             assert f"_e{c.aspect_excess:g}_a2_N{ez['n']}_" in src.path
             # the band packings ellipse_z_phi reads are the ones the bands compress
             assert src.path in {x.path for r in g["ellipse_z_phi"].values() for x in r.chunks(cfg)}
-        assert plan.ellipse_pressures(cfg, eb["n"], ref.aspect_excess) == sorted(eb["pressure"])
+        assert plan.ellipse_pressures(cfg, eb["n"], ref.aspect_excess) == sorted(set(eb["pressure"]) | set(eb["equal_z_pressure"]))
     assert plan.ellipse_pressures(cfg, eb["n"], 0.0) == []        # eps = 0: only its phi_c chunk
     assert plan.chunk_size(cfg, 64, "ellipse-phic") == max(4, cfg["ellipse_chunk_work"] // 64)
-    bad = dict(cfg, ellipse_bands=dict(eb, aspect_excess=[0.02, 0.05, 0.15]))
+    bad = dict(cfg, ellipse_bands=dict(eb, aspect_excess=[0.02, 0.05, 0.17]))
     with pytest.raises(ValueError, match="subset"):
         plan.check_config(bad)
 

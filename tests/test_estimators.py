@@ -34,3 +34,46 @@ def test_samples_outside_the_window_are_ignored_and_few_samples_give_nan():
 def test_the_one_gap_scale_is_the_nth_smallest_pooled_gap():
     packs = [{"h": np.array([0.3, 0.01, 0.5])}, {"h": np.array([0.02, 0.2])}, {"h": np.array([0.001])}]
     assert one_gap_scale(packs, "h") == 0.02          # three packings: the third smallest of six gaps
+
+
+def test_the_shift_limit_of_two_sizes_is_the_exact_solution_of_the_finite_size_form():
+    from jamrepro.analysis.phic_protocols import shift_limit
+    x, s_inf, b = 0.704, 0.003, 0.05
+    sizes = np.array([64, 256])
+    s = s_inf + b * sizes ** -x
+    reps = s[:, None] + np.random.default_rng(0).normal(0, 1e-4, (2, 200))
+    est, r = shift_limit(sizes, reps, s, x)
+    assert est == pytest.approx(s_inf, abs=1e-15)
+    # a replica is the exact two-point solution too (weights do not matter with two points)
+    n = sizes.astype(float)
+    exact = (reps[1] * n[1] ** x - reps[0] * n[0] ** x) / (n[1] ** x - n[0] ** x)
+    assert np.allclose(r, exact, rtol=0, atol=1e-14)
+    assert np.isnan(shift_limit(sizes[:1], reps[:1], s[:1], x)[0])
+
+
+def test_the_frictional_isostatic_counts():
+    from jamrepro.analysis.friction import isostatic_count
+    # 2 N_c = 3 N' - 1 with friction, N_c = 2 (N' - 1) + 1 without: z = 2 N_c / N'
+    for n in (16, 128, 1000):
+        assert isostatic_count(n, 0.5) == pytest.approx((3 * n - 1) / n, rel=1e-15)
+        assert isostatic_count(n, 0.0) * n / 2 == pytest.approx(2 * (n - 1) + 1, rel=1e-15)
+
+
+def test_the_rejam_table_fills_only_unjammed_rungs_whose_rejam_is_jammed():
+    import xarray as xr
+    from jamrepro.analysis.dz_sqrt import rejam_table, rung_table
+    seed = np.array([0, 0, 1, 1, 2, 2])
+    target = np.array([1e-3, 1e-2] * 3)
+    jammed = np.array([1, 1, 0, 1, 0, 1])
+    rejam = np.array([np.nan, np.nan, 1, np.nan, 0, np.nan])       # seed 1 re-jammed, seed 2 unjammed again
+    ds = xr.Dataset({"seed": ("packing", seed), "delta_phi_target": ("packing", target),
+                     "jammed": ("packing", jammed), "converged": ("packing", np.ones(6, int)),
+                     "z": ("packing", np.array([4.1, 4.3, 0.0, 4.3, 0.0, 4.35])),
+                     "rejam_jammed": ("packing", rejam), "rejam_z": ("packing", np.array([np.nan, np.nan, 4.08, np.nan,
+                                                                                          0.0, np.nan]))})
+    _, plain = rung_table(ds, "z")
+    _, filled = rejam_table(ds, "z")
+    assert np.isnan(plain[1, 0]) and filled[1, 0] == 4.08          # the re-jammed rung enters
+    assert np.isnan(filled[2, 0])                                   # one that unjammed again does not
+    np.testing.assert_array_equal(np.delete(filled.ravel(), 2), np.delete(plain.ravel(), 2))
+    assert rejam_table(ds.drop_vars(["rejam_jammed", "rejam_z"]), "z") is None

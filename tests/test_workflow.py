@@ -82,21 +82,21 @@ KNOWN_DEVIATIONS = {
         "read as an edge at count 1; every other gap of the 60 spectra lies at a predicted count (the quartic "
         "band's top at N'(6 - z)/2 - 1, the rotational band's top N_c - 2N' + 1 above it). The rule was changed "
         "once after seeing data (from the largest gap, which read merged bands as mismatches) and is not changed again"),
-    ("friction_zc", "friction_zj_isostatic_bound"): (
-        (1, 4),
-        "the P -> 0 limits of z = z_J + c P^(1/3) at N = 128 lie below the finite-N' isostatic count for mu = 0 "
-        "(3.92 against 2(2N' - 1)/N' = 3.98) and mu >= 10 (2.95-2.96 against (3N' - 1)/N' = 2.99), although every "
-        "packing lies above it (z = 3.06 at P = 1e-5, mu = 1e3): z flattens toward the count at small P N^2 (as for "
-        "frictionless discs, Goodrich 2012), which the large-N fit form does not know. friction_zj_small_mu compares "
-        "two limits of the same form (like with like); friction_zj_large_mu's band 3 +- 0.1 holds both the limit "
-        "and the lowest-pressure z"),
+    ("friction_scaling", "friction_g_over_k_exponent"): (
+        (0.65, 0.9),
+        "G/K ~ (z - 3)^0.76 [0.73, 0.80] over every (mu > 0, P) point at N = 128 (12 seeds) against 1: G/K / (z - 3) "
+        "falls from ~1.1 at z - 3 ~ 0.1 to 0.5 at z - 3 = 1.5 (G/K saturates near 0.7 at mu = 1e-3), and at large mu "
+        "alone the slope is 0.78 over z - 3 = 0.07 ... 0.46, where N' (z - 3) is 8 ... 55 contacts: the finite-size "
+        "floor of G that flattens the frictionless relaxed-cell G/K too (moduli_relaxed_GK_dz_slope); with 3 seeds it "
+        "read 0.86 [0.72, 1.04], inconclusive. The paper scale (N = 512) decides; the window is not moved after the fact"),
     ("generalized_isostaticity", "friction_gi_distance"): (
-        (0.3, 0.75),
-        "(z - 3) - n_m = 0.51 [0.40, 0.61] at mu = 0.1, P = 1e-5, N = 128 against Shundyak's approach to the line "
-        "(0 as P -> 0 for slowly compressed packings): with this protocol the last FIRE relaxation unloads contacts "
-        "that slid, just inside their cones (17 % of the contacts at mu = 1e-3, 14 % at 0.1 lie 1e-9 ... 1e-3 from "
-        "the cone: friction_mobilization_gap), so they do not count as mobilized and n_m stays well below z - 3; "
-        "the packings are static and obey n_m <= z - 3 (0 violations)"),
+        (0.2, 0.75),
+        "the P -> 0 limit of (z - 3) - n_m = d_0 + c P^(1/3) is 0.45 [0.28, 0.62] at mu = 0.1, N = 128, 12 seeds, "
+        "against Shundyak's approach to the line (0 as P -> 0 for slowly compressed packings); at mu >= 1 the limits "
+        "are 0.01, -0.02, -0.03 (on the line), at mu = 1e-3 0.40. Counting contacts within 1e-3 or 1e-2 of their cone "
+        "as mobilized lowers the lowest-pressure distance only from 0.48 to 0.37 or 0.29, so unloaded slid contacts are "
+        "part of the gap, not all of it; the likelier rest is the preparation (a quasi-static compression in 2e-3 "
+        "steps, not slowly equilibrated): the slow preparation on the same seeds is not run yet (issue 27)"),
     ("phic_protocols", "phic_history_shift"): (
         (-0.002, 0.015),
         "history matters at N <= 256: quenches from above jamming jam 0.0025-0.010 higher than O'Hern's "
@@ -188,8 +188,11 @@ def test_checks(workflow, fig):
             assert c["status"] in ("pass", "inconclusive"), (c["key"], c["regime"].get("system"), c)
     # every figure runs at least one real comparison with a published value (accuracy_cost: with
     # the central-limit slope, its diagnostic), with a finite interval
-    # (friction_snapshot draws one packing: its check is that the packing is static, an identity)
-    kinds = {"accuracy_cost": ("diagnostic",), "friction_snapshot": ("identity",)}.get(fig, ("published",))
+    # (friction_snapshot draws one packing: its check is that the packing is static, an identity;
+    # phic_protocols has no published number to meet, issue 27: its shifts and their N -> infinity
+    # limit are reports with finite intervals)
+    kinds = {"accuracy_cost": ("diagnostic",), "friction_snapshot": ("identity",),
+             "phic_protocols": ("report",)}.get(fig, ("published",))
     assert [c for c in checks if c["kind"] in kinds and None not in c["ci95"]]
     identities = [c for c in checks if c["kind"] in ("consistency", "sanity", "identity") and not
                   (KNOWN_DEVIATIONS.get((fig, c["key"], c["regime"].get("check"))) or KNOWN_DEVIATIONS.get((fig, c["key"])))]

@@ -34,7 +34,7 @@ from scipy.optimize import curve_fit, minimize_scalar
 from . import windows
 from .checks import make_check
 from .fits import bootstrap, bootstrap_joint, power_law
-from .tables import fit_mask, seed_table, usable
+from .tables import SELECTION_RULE, fit_mask, seed_table, usable
 
 #: search interval of the collapse exponent
 BETA_RANGE = (0.2, 1.2)
@@ -61,6 +61,27 @@ def rung_table(ds: xr.Dataset, var: str):
     k = np.flatnonzero(ok)
     tab[np.searchsorted(seeds, ds.seed.values[k]), np.searchsorted(targets, ds.delta_phi_target.values[k])] = \
         ds[var].values[k]
+    return targets, tab
+
+
+def rejam_table(ds: xr.Dataset, var: str):
+    """:func:`rung_table` with each unjammed rung replaced by its re-jammed packing (the same Delta phi
+    above its own phi_c, ``rejam_<var>``) where that one is jammed and converged: (targets, table),
+    or None when the ensemble was made without re-jamming; the selection "unjammed rungs re-jammed".
+
+    Args: ds, a Delta phi ensemble; var, one of z, pressure, isostatic_excess, n_rattlers or
+    excess_iso (2 isostatic_excess / N', computed here for the re-jammed packings).
+    """
+    if "rejam_jammed" not in ds:
+        return None
+    targets, tab = rung_table(ds, var)
+    if var == "excess_iso":
+        alt = 2.0 * ds.rejam_isostatic_excess.values / (ds.sizes["particle"] - ds.rejam_n_rattlers.values)
+    else:
+        alt = ds[f"rejam_{var}"].values
+    seeds = np.unique(ds.seed.values)
+    k = np.flatnonzero(ds.rejam_jammed.values == 1)
+    tab[np.searchsorted(seeds, ds.seed.values[k]), np.searchsorted(targets, ds.delta_phi_target.values[k])] = alt[k]
     return targets, tab
 
 
@@ -132,14 +153,15 @@ def collapse_exponent(curves) -> float:
     return float(res.x)
 
 
-def collapse_fit(curves) -> np.ndarray:
+def collapse_fit(curves, beta_range=BETA_RANGE) -> np.ndarray:
     """(A, beta, B) of Delta Z = A Delta phi^beta + B / N' fitted over every size at once.
 
     The bulk law with its leading finite-size correction; in the collapse variable it reads
     N' Delta Z = A N' Delta phi^beta + B.  Least squares in log(N' Delta Z), with N' (the mean
     number of non-rattlers) per point.
 
-    Args: curves, [(N' (T,), Delta phi (T,), N' Delta Z (T,) > 0), ...] over sizes.
+    Args: curves, [(N' (T,), Delta phi (T,), N' Delta Z (T,) > 0), ...] over sizes; beta_range, the
+    bounds of beta's search.
     Returns: (3,) A, beta, B (1); NaN when there are fewer than four points or the fit fails.
     """
     n = np.concatenate([c[0] for c in curves])
@@ -151,7 +173,7 @@ def collapse_fit(curves) -> np.ndarray:
     model = lambda nx, a, beta, b: np.log(np.maximum(a * nx[0] * nx[1] ** beta + b, 1e-300))  # noqa: E731
     try:
         p, _ = curve_fit(model, (n, x), np.log(y), p0=(1.0, 0.5, 0.0),
-                         bounds=([1e-6, BETA_RANGE[0], -FIT_B_BOUND], [1e3, BETA_RANGE[1], FIT_B_BOUND]), maxfev=5000)
+                         bounds=([1e-6, beta_range[0], -FIT_B_BOUND], [1e3, beta_range[1], FIT_B_BOUND]), maxfev=5000)
     except (RuntimeError, ValueError):
         return np.full(3, np.nan)
     return p
@@ -185,7 +207,7 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
         collapse_max_dphi, collapse_n_prime (mean N' per point); the three checks).
     """
     sizes = sorted(ensembles)
-    tabs, groups, n_prime = {}, [], {}   # N -> Delta phi targets; per size (S, T, 2) of N' Delta Z and p
+    tabs, groups, n_prime, every, rejammed = {}, [], {}, [], []   # N -> Delta phi targets; per size (S, T, 2) of N' Delta Z and p
     first = ensembles[sizes[0]]
     d = int(first.attrs["dimension"])
     for n in sizes:
@@ -196,6 +218,19 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
         _, ratt, _ = _table(ds, "n_rattlers")
         tabs[n], n_prime[n] = targets, n - ratt.mean(axis=0)
         groups.append(np.stack([n_dz, pres], axis=-1))
+        # selection: the per-rung means over every jammed packing (one row)
+        r_t, all_ndz = rung_table(ds.assign(n_excess=2.0 * ds.isostatic_excess), "n_excess")
+        _, all_p = rung_table(ds, "pressure")
+        with np.errstate(invalid="ignore"):
+            every.append(np.stack([np.nanmean(all_ndz, axis=0), np.nanmean(all_p, axis=0)], axis=-1)[None]
+                         if np.array_equal(r_t, targets) else np.full((1, targets.size, 2), np.nan))
+            rj_ndz = rejam_table(ds.assign(n_excess=2.0 * ds.isostatic_excess,
+                                           rejam_n_excess=2.0 * ds.rejam_isostatic_excess)
+                                 if "rejam_jammed" in ds else ds, "n_excess")
+            rj_p = rejam_table(ds, "pressure")
+            rejammed.append(np.stack([np.nanmean(rj_ndz[1], axis=0), np.nanmean(rj_p[1], axis=0)], axis=-1)[None]
+                            if rj_ndz is not None and np.array_equal(rj_ndz[0], targets)
+                            else np.full((1, targets.size, 2), np.nan))
 
     def curves_of(resampled, window, fit_min):
         scatter, scatter_p, bulk = [], [], []
@@ -214,6 +249,8 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
         return np.concatenate([[collapse_exponent(scatter), collapse_exponent(scatter_p)], collapse_fit(bulk)])
 
     est, lo, hi, _ = bootstrap(groups, estimates, n_boot, seed=5)    # beta, beta_p, A, beta_fit, B
+    shifts = [estimates(every) - est, estimates(rejammed) - est]
+    selection = np.max([np.where(np.isfinite(x), np.abs(x), 0.0) for x in shifts], axis=0)
     x_all = np.unique(np.concatenate([tabs[n] for n in sizes]))
     # the scatter windows move max_dphi only; the fit's windows are masks over every (size, Delta phi)
     scatter_alt = [w for w in alternatives if "fit_min_dphi_n2" not in w]
@@ -232,17 +269,20 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
                                central=fit_points({}))
     regime = {"dim": d, "alpha": float(first.attrs["alpha"]), "N": sizes,
               "packings": [int(g.shape[0]) for g in groups], "fit_delta_phi_max": max_dphi,
+              "selection": SELECTION_RULE,
               "window_reason": "Delta phi <= max_dphi: above it the pressure-Delta phi relation curves; every "
                                "Delta phi N^2 below is part of the collapse (the crossover is what it tests)",
               "method": "beta minimizing the scatter between sizes of log(N' Delta Z) vs log(Delta phi N^(1/beta))"}
     b_lo, b_hi = _bounded(lo[3], hi[3], *BETA_RANGE)
     checks = [make_check("dz_collapse_exponent", float(est[0]), float(lo[0]), float(hi[0]), regime,
                          "Goodrich-Liu-Nagel collapse, N' Delta Z against Delta phi N^(1/beta) over sizes",
-                         **windows.check_terms(alt, "beta", float(est[0]))),
+                         **windows.check_terms(alt, "beta", float(est[0])),
+                         systematic={"selection": float(selection[0])}),
               make_check(f"dz_collapse_pressure_exponent_a{regime['alpha']:g}", float(est[1]), float(lo[1]),
                          float(hi[1]), dict(regime, method="beta_p minimizing the scatter of log(N' Delta Z) vs "
                                                            "log(p N^(1/beta_p)), p the mean pressure per point"),
-                         "the same collapse against the pressure", **windows.check_terms(alt, "beta_p", float(est[1]))),
+                         "the same collapse against the pressure", **windows.check_terms(alt, "beta_p", float(est[1])),
+                         systematic={"selection": float(selection[1])}),
               make_check("dz_collapse_fit_exponent", float(est[3]), b_lo, b_hi,
                          dict(regime, fit_min_dphi_n2=fit_min_dphi_n2,
                               method="Delta Z = A Delta phi^beta + B / N' over every size at Delta phi N^2 >= "
@@ -252,7 +292,8 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
                          f"A = {est[2]:.3f}, B = {est[4]:.3f} (intervals in the dataset); the lower end "
                          f"Delta phi N^2 >= {fit_min_dphi_n2:g} was set after a fit over every Delta phi N^2 "
                          "had failed (see the config's window_reason): chosen after seeing data",
-                         **windows.check_terms(fit_alt, "beta_fit", float(est[3])))]
+                         **windows.check_terms(fit_alt, "beta_fit", float(est[3])),
+                         systematic={"selection": float(selection[3])})]
     ndz = np.full((len(sizes), len(x_all)), np.nan)
     prs = np.full((len(sizes), len(x_all)), np.nan)
     npr = np.full((len(sizes), len(x_all)), np.nan)
@@ -335,6 +376,15 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
             per_rung = _slopes_of_means(np.nanmean(all_dzi, axis=0), np.nanmean(all_p, axis=0), targets, fit) \
                 if np.array_equal(rungs, targets) else np.full(4, np.nan)
         selection = np.where(np.isfinite(per_rung), np.abs(per_rung - est), 0.0)
+        # the third rule: unjammed rungs re-jammed with their own phi_c
+        rj = [rejam_table(ds_x, v) for v in ("excess_iso", "pressure", "z")]
+        per_rejam, oh_rejam, rejammed = np.full(4, np.nan), np.nan, {}
+        if rj[0] is not None and np.array_equal(rj[0][0], targets):
+            with np.errstate(invalid="ignore"):
+                per_rejam = _slopes_of_means(np.nanmean(rj[0][1], axis=0), np.nanmean(rj[1][1], axis=0), targets, fit)
+            selection = np.maximum(selection, np.where(np.isfinite(per_rejam), np.abs(per_rejam - est), 0.0))
+            rejammed = {f"{t:g}": float(np.mean(np.isfinite(rj[0][1][:, k]) & np.isnan(all_dzi[:, k])))
+                        for k, t in enumerate(rungs)}
         unjammed = {f"{t:g}": float(np.mean(np.isnan(all_dzi[:, k]))) for k, t in enumerate(rungs)}
         # O'Hern's z_0: z = z_c + z_0 Delta phi^(1/2), z_c free, Delta phi N^2 >= min_dphi_n2 up to 0.1
         ofit = fit_mask(targets, n, min_dphi_n2, ohern_max_dphi)
@@ -343,6 +393,8 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         with np.errstate(invalid="ignore"):
             oh_rung = ohern_prefactor(targets, np.nanmean(all_z, axis=0), ofit)[0] \
                 if np.array_equal(rungs, targets) else np.nan
+            if rj[2] is not None and np.array_equal(rj[2][0], targets):
+                oh_rejam = ohern_prefactor(targets, np.nanmean(rj[2][1], axis=0), ofit)[0]
         oh_alt = windows.evaluate(alternatives, lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), ohern_max_dphi),
                                   targets, lambda f: {"z0_ohern": ohern_prefactor(targets, z.mean(axis=0), f)[0]},
                                   central=ofit)
@@ -364,9 +416,15 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(z.shape[0]),
                   "packings_dropped_unjammed_or_unconverged": dropped,
                   "selection": "seeds jammed and converged at every Delta phi (seed-complete); systematic "
-                               "'selection': the shift to the per-rung means over every jammed packing; re-jamming "
-                               "unjammed rungs with their own phi_c: not run",
+                               "'selection': the larger shift to the per-rung means over every jammed packing and "
+                               "over every jammed packing with the unjammed rungs re-jammed with their own phi_c"
+                               + ("" if rejammed else " (not run: the ensemble was made without re-jamming)"),
+                  "beta_by_selection": {"seed_complete": float(est[0]), "every_jammed": float(per_rung[0]),
+                                        "rejammed": float(per_rejam[0])},
+                  "beta_pressure_by_selection": {"seed_complete": float(est[3]), "every_jammed": float(per_rung[3]),
+                                                 "rejammed": float(per_rejam[3])},
                   "unjammed_fraction_by_delta_phi": unjammed,
+                  "rejammed_fraction_by_delta_phi": rejammed,
                   "selection_systematic_measured": bool(np.all(np.isfinite(per_rung))),
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())] if fit.any() else [],
                   "fit_points": int(fit.sum()),
@@ -380,14 +438,17 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                                  regime, "log-log fit of <z - z_iso(N')> against the mean pressure",
                                  **windows.check_terms(alt, "beta_pressure", est[3]),
                                  systematic={"selection": float(selection[3])}))
-        oh_sel = abs(oh_rung - oh[0]) if np.isfinite(oh_rung) else 0.0
+        oh_sel = max(abs(oh_rung - oh[0]) if np.isfinite(oh_rung) else 0.0,
+                     abs(oh_rejam - oh[0]) if np.isfinite(oh_rejam) else 0.0)
         checks.append(make_check(f"dz_prefactor_{d}d", float(oh[0]), float(oh_lo[0]), float(oh_hi[0]),
                                  dict(regime, fit_delta_phi=[float(targets[ofit].min()), float(targets[ofit].max())]
                                       if ofit.any() else [], fit_points=int(ofit.sum()),
                                       fit_rule=f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {ohern_max_dphi:g}",
                                       method="O'Hern's estimator: z = z_c + z_0 Delta phi^(1/2), z_c free, linear "
                                              "least squares on <z>"),
-                                 f"z_c = {oh[1]:.4f} [{oh_lo[1]:.4f}, {oh_hi[1]:.4f}]; the review quotes z_0 for 2D "
+                                 f"z_c = {oh[1]:.4f} [{oh_lo[1]:.4f}, {oh_hi[1]:.4f}]; z_0 by selection: every "
+                                 f"jammed packing {oh_rung:.3f}, unjammed rungs re-jammed {oh_rejam:.3f}; "
+                                 "the review quotes z_0 for 2D "
                                  f"N = 1024 and 3D N = 512 (this N = {n})",
                                  **windows.check_terms(oh_alt, "z0_ohern", oh[0]), systematic={"selection": oh_sel}))
         checks.append(make_check(f"dz_prefactor_window_{d}d", float(est[2]), float(lo[2]), float(hi[2]), regime,

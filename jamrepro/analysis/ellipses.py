@@ -174,18 +174,31 @@ def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     alt = windows.evaluate(settings["alternative_windows"], onset_mask, np.where(eps > 0, eps, np.nan),
                            lambda m: {"beta": onset(dz, m)}, central)
 
-    def peak(samples):
-        y = np.array([np.mean(s) for s in samples])
-        k = int(np.argmax(y))
-        if k in (0, y.size - 1):
-            raise ValueError("the maximum of phi_J lies at an end of the eps range")
-        c2, c1, c0 = np.polyfit(eps[k - 1:k + 2], y[k - 1:k + 2], 2)
-        if c2 >= 0:
-            raise ValueError("no maximum")
-        x = -c1 / (2 * c2)
-        return np.array([x, c0 - c1 ** 2 / (4 * c2)])
+    pf = settings["peak_fit"]
+    in_peak = (eps >= pf["eps_min"] * (1 - 1e-9)) & (eps <= pf["eps_max"] * (1 + 1e-9))
+    grid = np.linspace(pf["eps_min"], pf["eps_max"], 2001)
 
-    pk, pk_lo, pk_hi, _ = bootstrap(phi, peak, n_boot)
+    def peak(samples, degree=int(pf["degree"])):
+        """(eps, phi_J) at the maximum of a degree-``degree`` polynomial in eps fitted to the mean
+        phi_J over [eps_min, eps_max]; NaN where the maximum lies at an end of the range."""
+        y = np.array([np.mean(s) for s in samples])[in_peak]
+        c = np.polyfit(eps[in_peak], y, degree)
+        f = np.polyval(c, grid)
+        k = int(np.argmax(f))
+        if k in (0, grid.size - 1):
+            return np.array([np.nan, np.nan])
+        return np.array([grid[k], f[k]])
+
+    pk, pk_lo, pk_hi, pk_reps = bootstrap(phi, peak, n_boot)
+    at_edge = float(np.mean(np.isnan(pk_reps[:, 0])))
+    pk_alt = {d: peak(phi, int(d)) for d in pf["degree_alternatives"]}
+    pk_sys = [max((abs(v[i] - pk[i]) for v in pk_alt.values() if np.isfinite(v[i])), default=0.0) for i in (0, 1)]
+    peak_rule = (f"maximum of a degree-{pf['degree']} polynomial in eps fitted to the mean phi_J over "
+                 f"{pf['eps_min']:g} <= eps <= {pf['eps_max']:g} ({int(in_peak.sum())} eps); degrees "
+                 f"{pf['degree_alternatives']} as the estimator's systematic")
+    peak_note = (f"{at_edge:.1%} of the bootstrap replicas put the maximum at an end of the range (left out of the "
+                 "interval); other degrees: " + ", ".join(f"{d}: eps {v[0]:.3f}, phi_J {v[1]:.4f}"
+                                                           for d, v in pk_alt.items()))
     packs = min(x.size for x in phi)
     reg = _regime(ens[eps[0]], n, packs, aspect_excess=eps.tolist())
     disc = float(np.mean(phi[0])) if eps[0] == 0 else float("nan")
@@ -199,12 +212,14 @@ def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
                    dict(reg, rule="N_c >= 3N' - 1 counted over every packing with eps > 0"),
                    note="per eps: " + ", ".join(f"{e:g}: {h}" for e, h in zip(eps, n_hyper))),
         make_check("ellipse_phi_j_peak_aspect", float(pk[0]), float(pk_lo[0]), float(pk_hi[0]),
-                   dict(reg, rule="vertex of the parabola through the largest mean phi_J and its neighbours in eps"),
-                   note=f"phi_J of the discs by the same code and protocol: {disc:.4f}"),
+                   dict(reg, rule=peak_rule, window_reason=pf["reason"]),
+                   note=f"phi_J of the discs by the same code and protocol: {disc:.4f}; " + peak_note,
+                   systematic={"estimator": float(pk_sys[0])}),
         make_check("ellipse_phi_j_peak_height", float(pk[1]), float(pk_lo[1]), float(pk_hi[1]),
-                   dict(reg, rule="the parabola's maximum"),
+                   dict(reg, rule=peak_rule),
                    note=f"rise from the same code's disc phi_J ({disc:.4f}): {pk[1] - disc:.4f}; the published rise "
-                        f"from the large-N disc value 0.842 is 0.049-0.055"),
+                        f"from the large-N disc value 0.842 is 0.049-0.055",
+                   systematic={"estimator": float(pk_sys[1])}),
     ]
     data = xr.Dataset(
         {"phi_j": ("aspect_excess", mean(phi), {"long_name": "phi_J (band phi minus its Delta phi estimate)", "units": "1"}),
@@ -334,6 +349,8 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
                              dict(reg, points=int(ok.sum()), rule="omega*: half plateau of the translational band's "
                                   "DOS (modes above the rotational band's exact count); bootstrap over (eps, p) points"),
                              note=f"against 6 - z instead: slope {power_law(6.0 - z[ok], y)[0]:.3f}"))
+    eq_data, eq_check = _omega_star_equal_z(eps, packings, settings, edges, ratio, n_boot, reg)
+    checks.append(eq_check)
     centres = np.sqrt(edges[1:] * edges[:-1])
     data = xr.Dataset(
         {"dos": (("aspect_excess", "pressure", "omega"), dos, {"long_name": "D(omega) per mode", "units": "omega^-1"}),
@@ -356,4 +373,85 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
         coords={"aspect_excess": ("aspect_excess", eps, {"long_name": "a/b - 1", "units": "1"}),
                 "pressure": ("pressure", pressures, {"long_name": "target pressure", "units": "eps d_small^-2"}),
                 "omega": ("omega", centres, {"long_name": "frequency (bin centre)", "units": "(eps/(m d_small^2))^(1/2)"})})
-    return data, checks
+    return xr.merge([data, eq_data]), checks
+
+
+def _omega_star_equal_z(eps, packings, settings, edges, ratio, n_boot, reg):
+    """Does omega* depend on z alone (Zeravcic 2009)?  At each eps, z and omega* of the translational
+    band over the union of the band pressures and ``equal_z_pressure`` (higher pressures raise z at
+    small eps into the z range of larger eps); for each pair of eps whose z ranges overlap, ln omega*
+    of each, interpolated linearly in z to the middle of the overlap, and their difference (larger
+    eps minus smaller); the check is the mean difference over the pairs, bootstrap over packings
+    within each (eps, p).
+
+    Returns: (dataset over aspect_excess, z_pressure: z_equal_z, omega_star_equal_z; the check
+    ellipse_omega_star_equal_z).
+    """
+    pz = np.array(sorted({float(p) for p in settings["pressure"]} | {float(p) for p in settings["equal_z_pressure"]}))
+    cells, index = [], {}
+    for a, e in enumerate(eps):
+        for b, pt in enumerate(pz):
+            sel = packings[e].get(float(pt), [])
+            if not sel:
+                continue
+            counts = [spectrum_counts(p, ratio) for _, p in sel]
+            index[a, b] = len(cells)
+            cell = np.empty(len(counts), dtype=object)          # (z, translational frequencies) per packing
+            cell[:] = [(2.0 * c.n_contacts / c.n_prime, c.omega[c.translational_start:]) for c in counts]
+            cells.append(cell)
+
+    def tables(samples):
+        z = np.full((eps.size, pz.size), np.nan)
+        w = np.full((eps.size, pz.size), np.nan)
+        for (a, b), k in index.items():
+            z[a, b] = np.mean([x[0] for x in samples[k]])
+            w[a, b] = omega_star(edges, density_of_states([x[1] for x in samples[k]], edges))
+        return z, w
+
+    def pairs(z, w):
+        out = []
+        for a in range(eps.size):
+            for c in range(a + 1, eps.size):
+                ok_a, ok_c = np.isfinite(z[a]) & np.isfinite(w[a]), np.isfinite(z[c]) & np.isfinite(w[c])
+                if ok_a.sum() < 2 or ok_c.sum() < 2:
+                    continue
+                lo, hi = max(z[a, ok_a].min(), z[c, ok_c].min()), min(z[a, ok_a].max(), z[c, ok_c].max())
+                if hi <= lo:
+                    continue
+                zm = 0.5 * (lo + hi)
+                la = np.interp(zm, *_sorted(z[a, ok_a], np.log(w[a, ok_a])))
+                lc = np.interp(zm, *_sorted(z[c, ok_c], np.log(w[c, ok_c])))
+                out.append((a, c, zm, lc - la))
+        return out
+
+    def stat(samples):
+        d = [x[3] for x in pairs(*tables(samples))]
+        return float(np.mean(d)) if d else np.nan
+
+    z0, w0 = tables(cells)
+    found = pairs(z0, w0)
+    est, lo, hi, _ = bootstrap(cells, stat, n_boot) if found else (np.nan, np.nan, np.nan, None)
+    check = make_check("ellipse_omega_star_equal_z", float(est), float(lo), float(hi),
+                       dict(reg, pressure=pz.tolist(), pairs=[[float(eps[a]), float(eps[c]), round(float(zm), 4)]
+                                                               for a, c, zm, _ in found],
+                            rule="ln omega*(larger eps) - ln omega*(smaller eps) at equal z (the middle of the "
+                                 "overlap of their z ranges over pressure, linear in z), mean over the pairs; "
+                                 "omega* by the half-plateau rule on the translational band; bootstrap over packings"),
+                       note="per pair (eps, eps, z: difference): " + ", ".join(
+                           f"({eps[a]:g}, {eps[c]:g}, {zm:.3f}: {d:+.3f})" for a, c, zm, d in found)
+                       + "; along pressure at fixed eps omega* rises with z: " + ", ".join(
+                           f"{e:g}: {np.nanmin(w0[a]):.3f}-{np.nanmax(w0[a]):.3f} over z {np.nanmin(z0[a]):.3f}-"
+                           f"{np.nanmax(z0[a]):.3f}" for a, e in enumerate(eps)))
+    data = xr.Dataset({"z_equal_z": (("aspect_excess", "z_pressure"), z0, {"long_name": "mean z of non-rattlers",
+                                                                          "units": "1"}),
+                       "omega_star_equal_z": (("aspect_excess", "z_pressure"), w0,
+                                              {"long_name": "translational band's omega*", "units": "omega"})},
+                      coords={"z_pressure": ("z_pressure", pz, {"long_name": "target pressure of the equal-z "
+                                                                             "comparison", "units": "eps d_small^-2"})})
+    return data, check
+
+
+def _sorted(x, y):
+    """(x, y) sorted by x (for np.interp)."""
+    k = np.argsort(x)
+    return x[k], y[k]

@@ -8,9 +8,12 @@ Only packings that reached their target and are static by every criterion enter;
 out is recorded.  z is counted on the backbone with the frictional rattler rule (< 2 contacts), at
 mu = 0 with the frictionless one (< 3: a frictionless disc needs three contacts).
 
-z_J(mu) and phi_J(mu) are the P -> 0 limits of the fits z = z_J + c P^beta and phi = phi_J + c P^(1/(alpha-1))
-over P <= fit_max_pressure, with beta the scaling the literature uses (1/3 for Hertz, 1/2 for linear
-contacts: z - z_J ~ Delta phi^(1/2), P ~ Delta phi^(alpha-1)); friction_scaling then fits beta free.
+z_J(mu) is the P -> 0 limit of the frictional counterpart of the finite-size collapse (Goodrich 2012):
+Delta Z_mu = z - z_iso(N') = A P^beta + B / N', with z_iso(N') = (3N' - 1)/N' for mu > 0 and
+2(2N' - 1)/N' for mu = 0 (the isostatic counts every static packing respects), one beta free for
+every mu; so z_J(N) = z_iso(N') + B/N' at the lowest pressure's N'.  The same fit with beta fixed at
+the law's value (1/3 Hertz, 1/2 linear: z - z_J ~ Delta phi^(1/2), P ~ Delta phi^(alpha-1)) is the
+estimator alternative that enters the systematic.  phi_J(mu) is the limit of phi = phi_J + c P^(1/(alpha-1)).
 """
 from __future__ import annotations
 
@@ -52,6 +55,17 @@ def law_beta(alpha: float) -> float:
     Args: alpha, the normal law's exponent (> 1).
     """
     return 0.5 / (alpha - 1.0)
+
+
+def isostatic_count(n_prime: np.ndarray, mu: float) -> np.ndarray:
+    """The finite-N' isostatic contact number of 2D discs in a periodic box: with friction 2 N_c force
+    components balance 3N' degrees of freedom less the 2 translations, plus one for the pressure, so
+    z = (3N' - 1)/N'; without, N_c = 2(N' - 1) + 1, z = 2(2N' - 1)/N' (Goodrich 2012's count).
+
+    Args: n_prime, backbone particle counts (any shape); mu, the friction coefficient (0: frictionless).
+    """
+    n_prime = np.asarray(n_prime, float)
+    return (3.0 * n_prime - 1.0) / n_prime if mu > 0 else 2.0 * (2.0 * n_prime - 1.0) / n_prime
 
 
 def _table(ds: xr.Dataset, var: str, seeds: np.ndarray, pressures: np.ndarray) -> np.ndarray:
@@ -157,44 +171,64 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     tabs, seeds, left_out = tables({k: ens[k] for k in labels}, meta, P)
     z = np.stack([tabs[k]["z"] for k in labels], axis=1)          # (S, M, T)
     phi = np.stack([tabs[k]["phi"] for k in labels], axis=1)
+    n_prime = np.stack([tabs[k]["n_prime"] for k in labels], axis=1)
+    dz = np.stack([z[:, k] - isostatic_count(n_prime[:, k], u) for k, u in enumerate(mus)], axis=1)
     mask = P <= settings["fit_max_pressure"] * (1 + 1e-9)
-    bz = np.full(mus.size, law_beta(alpha))
+    b_law = np.full(mus.size, law_beta(alpha))
     bphi = np.full(mus.size, 1.0 / (alpha - 1.0))
+    lowest = int(np.argmin(P))
+
+    def z_limits(dz_t, n_t, w, law=False):
+        """z_J per mu: z_iso(N' at the lowest P) + the P -> 0 limit of Delta Z_mu = A P^beta + B/N'."""
+        beta = b_law if law else np.full(mus.size, _free_beta(dz_t, P, w))
+        with np.errstate(invalid="ignore"):
+            n_low = np.nanmean(n_t[:, :, lowest], axis=0)
+        count = np.array([isostatic_count(n, u) for n, u in zip(n_low, mus)])
+        return count + _limits(dz_t, P, w, beta)
 
     def stat(t):
-        return np.concatenate([_limits(t[:, 0], P, mask, bz), _limits(t[:, 1], P, mask, bphi)])
+        return np.concatenate([z_limits(t[:, 0], t[:, 2], mask), _limits(t[:, 1], P, mask, bphi)])
 
-    both = np.stack([z, phi], axis=1)                               # (S, 2, M, T)
+    both = np.stack([dz, phi, n_prime], axis=1)                     # (S, 3, M, T)
     est, lo, hi, _ = bootstrap_joint(both, stat, n_boot)
     m = mus.size
     zj, zlo, zhi = est[:m], lo[:m], hi[:m]
     pj, plo, phi_hi = est[m:], lo[m:], hi[m:]
+    zj_law = z_limits(dz, n_prime, mask, law=True)
+    beta_free = _free_beta(dz, P, mask)
     regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": int(ens[labels[0]].sizes["particle"]),
-              "packings_per_mu": int(seeds.size), "fit": f"z = z_J + c P^{law_beta(alpha):.4g} over P <= "
-              f"{settings['fit_max_pressure']:g}", "rattlers": RATTLER_RULE, "protocol": PROTOCOL,
+              "packings_per_mu": int(seeds.size), "fit": "Delta Z_mu = z - z_iso(N') = A P^beta + B/N', one free beta "
+              f"for every mu (here {beta_free:.3f}), over P <= {settings['fit_max_pressure']:g}; estimator alternative: "
+              f"beta = {law_beta(alpha):.4g} (the law's)", "rattlers": RATTLER_RULE, "protocol": PROTOCOL,
               "packings_left_out": left_out}
     checks = []
     k0, k1 = int(np.flatnonzero(mus == 0.0)[0]), int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["small_mu"]))))
 
     def diff_stat(t):
-        lim = _limits(t, P, mask, bz)
+        lim = z_limits(t[:, 0], t[:, 1], mask)
         return lim[k1] - lim[k0]
-    d_est, d_lo, d_hi, _ = bootstrap_joint(z, diff_stat, n_boot)
-    recs, shifts = _windowed(settings, P, lambda w: np.subtract(*_limits(z, P, w, bz)[[k1, k0]]), mask, "difference")
+    zn = np.stack([dz, n_prime], axis=1)
+    d_est, d_lo, d_hi, _ = bootstrap_joint(zn, diff_stat, n_boot)
+    recs, shifts = _windowed(settings, P, lambda w: np.subtract(*z_limits(dz, n_prime, w)[[k1, k0]]), mask, "difference")
     sys_d = max((abs(s - d_est) for s in shifts), default=0.0)
+    est_d = float(abs((zj_law[k1] - zj_law[k0]) - d_est))
     checks.append(make_check("friction_zj_small_mu", float(d_est), float(d_lo), float(d_hi),
                              {**regime, "mu": float(mus[k1]), "reference_mu": 0.0}, tol_systematic=sys_d, windows=recs,
+                             systematic={"estimator": est_d},
                              note=f"z_J(mu={mus[k1]:g}) = {zj[k1]:.4f} [{zlo[k1]:.4f}, {zhi[k1]:.4f}], z_c(mu=0) = "
-                                  f"{zj[k0]:.4f} [{zlo[k0]:.4f}, {zhi[k0]:.4f}]; paired seeds"))
+                                  f"{zj[k0]:.4f} [{zlo[k0]:.4f}, {zhi[k0]:.4f}]; paired seeds; with the law's beta "
+                                  f"{zj_law[k1] - zj_law[k0]:.4f}"))
     kl = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["large_mu"]))))
-    recs, shifts = _windowed(settings, P, lambda w: _limits(z, P, w, bz)[kl], mask, "z_J")
+    recs, shifts = _windowed(settings, P, lambda w: z_limits(dz, n_prime, w)[kl], mask, "z_J")
     with np.errstate(invalid="ignore"):
         z_low = np.nanmean(z[:, :, int(np.argmin(P))], axis=0)
         n_low = np.nanmean(np.stack([tabs[k]["n_prime"] for k in labels], axis=1)[:, :, int(np.argmin(P))], axis=0)
     checks.append(make_check("friction_zj_large_mu", float(zj[kl]), float(zlo[kl]), float(zhi[kl]),
                              {**regime, "mu": float(mus[kl])},
                              tol_systematic=max((abs(s - zj[kl]) for s in shifts), default=0.0), windows=recs,
-                             note=f"z at the lowest pressure {P.min():g}: {z_low[kl]:.4f} against the finite-N' "
+                             systematic={"estimator": float(abs(zj_law[kl] - zj[kl]))},
+                             note=f"with the law's beta {zj_law[kl]:.4f}; "
+                                  f"z at the lowest pressure {P.min():g}: {z_low[kl]:.4f} against the finite-N' "
                                   f"isostatic count {(3.0 * n_low[kl] - 1.0) / n_low[kl]:.4f} "
                                   "(friction_zj_isostatic_bound)"))
     # the finite-N' isostatic counts z_J cannot lie below: frictionless 2(2N' - 1)/N', frictional (3N' - 1)/N'
@@ -214,7 +248,12 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     data = xr.Dataset(
         {"z": (("seed", "mu", "pressure"), z, {"long_name": "backbone contact number", "units": "1"}),
          "phi": (("seed", "mu", "pressure"), phi, {"long_name": "packing fraction, rattlers included", "units": "1"}),
-         "z_j": (("mu",), zj, {"long_name": "z_J, the P -> 0 limit of z", "units": "1"}),
+         "delta_z_mu": (("seed", "mu", "pressure"), dz,
+                        {"long_name": "Delta Z_mu = z - z_iso(N'), the contacts above the finite-N' isostatic count",
+                         "units": "1"}),
+         "z_j": (("mu",), zj, {"long_name": "z_J, the P -> 0 limit of z_iso(N') + Delta Z_mu", "units": "1"}),
+         "z_j_law_beta": (("mu",), zj_law, {"long_name": "z_J with beta fixed at the law's value (estimator "
+                                                         "alternative)", "units": "1"}),
          "z_j_low": (("mu",), zlo, {"long_name": "z_J, 2.5 % bootstrap quantile", "units": "1"}),
          "z_j_high": (("mu",), zhi, {"long_name": "z_J, 97.5 % bootstrap quantile", "units": "1"}),
          "phi_j": (("mu",), pj, {"long_name": "phi_J, the P -> 0 limit of phi", "units": "1"}),
@@ -228,7 +267,7 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
                            {"long_name": "published 2D z_J(mu), approximate (Somfai 2007; Shundyak 2007; status M?)",
                             "units": "1"})},
         coords={"seed": seeds, "mu": mus, "pressure": P})
-    data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE, alpha=alpha)
+    data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE, alpha=alpha, beta_free=beta_free)
     return _labelled(data), checks
 
 
@@ -273,16 +312,32 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     kr = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["reference_mu"]))))
     low = int(np.argmin(P))
     dist = (z - 3.0) - nm                                               # (S, M, T)
+    mask = P <= settings["fit_max_pressure"] * (1 + 1e-9)
+    beta = float(settings["beta"])
 
-    def d_stat(t):
-        with np.errstate(invalid="ignore"):
-            return float(np.nanmean(t[:, kr, low]))
-    d_est, d_lo, d_hi, _ = bootstrap_joint(dist, d_stat, n_boot)
+    def d_limit(t, w=mask, b=beta):
+        """d_0 of (z - 3) - n_m = d_0 + c P^beta at the reference mu (seed means)."""
+        import warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            m = np.nanmean(t[:, kr, :], axis=0)
+        return limit_fit(P[w], m[w], b)[0]
+    d_est, d_lo, d_hi, _ = bootstrap_joint(dist, d_limit, n_boot)
+    recs, shifts = _windowed(settings, P, lambda w: d_limit(dist, w), mask, "distance")
+    alts = [d_limit(dist, mask, float(b)) for b in settings["beta_alternatives"]]
     with np.errstate(invalid="ignore"):
         per_mu = np.nanmean(dist[:, :, low], axis=0)
-    checks.append(make_check("friction_gi_distance", d_est, float(d_lo), float(d_hi),
-                             {**regime, "mu": float(mus[kr]), "pressure": float(P[low])},
-                             note="(z - 3) - n_m at the lowest pressure per mu: " +
+        limits = [limit_fit(P[mask], np.nanmean(dist[:, k, :], axis=0)[mask], beta)[0] for k in range(mus.size)]
+    checks.append(make_check("friction_gi_distance", float(d_est), float(d_lo), float(d_hi),
+                             {**regime, "mu": float(mus[kr]), "fit": f"(z - 3) - n_m = d_0 + c P^{beta:.4g} over P <= "
+                              f"{settings['fit_max_pressure']:g}, seed means; estimator alternatives beta = "
+                              f"{settings['beta_alternatives']}", "window_reason": settings["window_reason"]},
+                             tol_systematic=max((abs(v - d_est) for v in shifts), default=0.0), windows=recs,
+                             systematic={"estimator": max((abs(v - d_est) for v in alts), default=0.0)},
+                             note="P -> 0 limit d_0 per mu: " + ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, limits)
+                                                                       if u > 0)
+                                  + "; with the other beta: " + ", ".join(f"{v:.3f}" for v in alts)
+                                  + f"; at the lowest pressure {P[low]:g}: " +
                                   ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, per_mu) if u > 0)))
     lu = []
     for k in labels:
@@ -318,6 +373,8 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
          "rank_generalized": (("seed", "mu", "pressure"), r_g,
                               {"long_name": "rank with mobilized f_t = +-mu f_n", "units": "1"}),
          "gi_distance": (("mu",), per_mu, {"long_name": "(z - 3) - n_m at the lowest pressure, seed mean", "units": "1"}),
+         "gi_distance_limit": (("mu",), np.array(limits), {"long_name": "P -> 0 limit d_0 of (z - 3) - n_m = d_0 + c "
+                                                                        "P^beta, seed means", "units": "1"}),
          "log_unmobilization_count": (("mu", "log_bin"), hist,
                                       {"long_name": "histogram of log10(1 - |f_t|/(mu f_n)) over contacts", "units": "1"}),
          "log_bin_edges": (("log_edge",), edges, {"long_name": "log10(1 - xi) bin edges", "units": "1"})},

@@ -26,7 +26,7 @@ from ..observables.moduli import elastic_moduli
 from . import windows
 from .checks import make_check
 from .fits import bootstrap_joint
-from .tables import fit_mask, per_packing_rows, seed_table, slope
+from .tables import SELECTION_RULE, fit_mask, per_packing_rows, seed_table, selection_shift, slope
 
 QUANTITIES = ("P", "K", "G", "K_affine", "G_affine", "z", "dz_iso", "G_negative")
 EXPONENT = {"P": lambda a: a - 1.0, "K": lambda a: a - 2.0, "G": lambda a: a - 1.5,
@@ -104,6 +104,8 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
 
         est, lo, hi, _ = bootstrap_joint(stack, stat, n_boot)
         w_est, w_lo, w_hi, _ = bootstrap_joint(stack, lambda t: stat(t, True), n_boot)
+        full = seed_table(rows, QUANTITIES, complete=False)[2]
+        selection = selection_shift(stat, np.stack([full[q] for q in QUANTITIES], axis=-1), est)
         names = [f"{q}_exponent" for q in EXPONENT] + ["GK_dz_slope"]
         alt = windows.evaluate(
             alternatives, lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])), targets,
@@ -119,7 +121,7 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
             return f"; {where} instead: {w_est[k]:.3f} [{w_lo[k]:.3f}, {w_hi[k]:.3f}]"
 
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(len(seeds)),
-                  "packings_dropped": dropped + singular,
+                  "packings_dropped": dropped + singular, "selection": SELECTION_RULE,
                   "G_negative_fraction_in_window": float(tab["G_negative"][:, bulk].mean())}
         rules = {True: f"Delta phi <= {affine_max_dphi:g} (affine-dominated: no Delta phi N^2 condition)",
                  False: f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g} (bulk window)"}
@@ -128,11 +130,12 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
             terms = {} if q in AFFINE_LIKE else windows.check_terms(alt, names[k], float(est[k]))
             checks.append(make_check(f"moduli_{q}_exponent_a{alpha:g}", float(est[k]), float(lo[k]), float(hi[k]),
                                      r, f"log-log slope of <{q}> against Delta phi; bootstrap over packings"
-                                     + other_note(k, q), **terms))
+                                     + other_note(k, q), **terms, systematic={"selection": float(selection[k])}))
         checks.append(make_check(f"moduli_GK_dz_slope_a{alpha:g}", float(est[-1]), float(lo[-1]), float(hi[-1]),
                                  dict(regime, fit_delta_phi=window("G"), fit_rule=rules[False]),
                                  "log-log slope of <G>/<K> against Delta Z = <z - z_iso(N')>" + other_note(-1, "G"),
-                                 **windows.check_terms(alt, "GK_dz_slope", float(est[-1]))))
+                                 **windows.check_terms(alt, "GK_dz_slope", float(est[-1])),
+                                 systematic={"selection": float(selection[-1])}))
         mean, sem = stack.mean(0), stack.std(0, ddof=1) / np.sqrt(len(seeds))
         vars_ = {q: (("delta_phi",), mean[:, qi[q]], {"long_name": ATTRS[q][0], "units": ATTRS[q][1]})
                  for q in QUANTITIES}

@@ -3,7 +3,11 @@
 
 Per packing and strain (compression; simple shears xy and yx pooled) the backbone contacts give
 u_par, u_perp and alpha = atan2(u_perp, u_par) in [0, pi] (:mod:`jamrepro.observables.nonaffine`).
-Typical values are means over contacts of |u_par| and u_perp, per unit strain.  The width of
+Typical values are means over contacts of |u_par| and u_perp, per unit strain; the u_perp exponents
+under shear are fitted on the non-affine part u_j - u_i (the part that diverges near J: the affine
+e r_ij adds an O(1) background per unit strain that flattens the slope where u_perp is not yet
+large), the full u_perp reported beside them (under compression the affine part is radial, so
+both are the same).  The width of
 the peak at pi/2 is w = median over contacts of |alpha - pi/2| (near J |alpha - pi/2| ~ u_par/u_perp,
 so w ~ Delta z is the review's Eq. (15)).  Fits over the bulk window: u against Delta phi (the
 published exponents) and against Delta Z = z - z_iso(N') (the review's own variable; u_par ~
@@ -24,12 +28,12 @@ from ..observables.nonaffine import contact_displacements
 from . import windows
 from .checks import make_check
 from .fits import bootstrap_joint
-from .tables import fit_mask, per_packing_rows, seed_table, slope
+from .tables import SELECTION_RULE, fit_mask, per_packing_rows, seed_table, selection_shift, slope
 
 ANGLE_BINS = 91          # odd: one bin is centred on pi/2
 EDGES = np.linspace(0.0, np.pi, ANGLE_BINS + 1)
 SCALARS = ("z", "dz_iso", "ndz_iso", "u_par_shear", "u_perp_shear", "w_shear", "u_par_compression", "u_perp_compression",
-           "w_compression")
+           "w_compression", "u_perp_shear_nonaffine")
 
 
 def per_packing(p) -> dict | None:
@@ -49,6 +53,7 @@ def per_packing(p) -> dict | None:
     except SingularResponseError:
         return None
     shear = [contact_displacements(p, net, r) for k, r in resp.items() if k.startswith("shear_")]
+    shear_na = [contact_displacements(p, net, r, affine=False) for k, r in resp.items() if k.startswith("shear_")]
     comp = contact_displacements(p, net, resp["compression"], sign=-1.0)
     a_s = np.concatenate([c.angle for c in shear])
     out = {"z": net.z, "dz_iso": 2.0 * net.isostatic_excess / max(p.n - net.n_rattlers, 1),
@@ -58,7 +63,8 @@ def per_packing(p) -> dict | None:
            "w_shear": float(np.median(np.abs(a_s - np.pi / 2))),
            "u_par_compression": float(np.mean(np.abs(comp.u_par))),
            "u_perp_compression": float(np.mean(comp.u_perp)),
-           "w_compression": float(np.median(np.abs(comp.angle - np.pi / 2)))}
+           "w_compression": float(np.median(np.abs(comp.angle - np.pi / 2))),
+           "u_perp_shear_nonaffine": float(np.mean(np.concatenate([c.u_perp for c in shear_na])))}
     hs, _ = np.histogram(a_s, EDGES)
     hc, _ = np.histogram(comp.angle, EDGES)
     out.update({f"hs{b}": float(hs[b]) for b in range(ANGLE_BINS)})
@@ -100,7 +106,7 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
         flat = np.concatenate([sc.reshape(S, -1), hs[:, peak_t, :]], axis=1)   # rows = packings
         nsc = sc.shape[1] * sc.shape[2]
 
-        U = ("u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression")
+        U = ("u_par_shear", "u_perp_shear_nonaffine", "u_par_compression", "u_perp_compression")
 
         def stat(t, fit=fit):
             m = t[:, :nsc].reshape(-1, sc.shape[1], sc.shape[2]).mean(0)
@@ -110,16 +116,21 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
             return np.array([slope(dz[fit], m[fit, qi["w_shear"]]), peak] + u_dphi
                             + [slope(dz[fit], m[fit, qi["w_compression"]]), u_dphi[3] - u_dphi[1],
                                slope(m[fit, qi["z"]] - 2 * d, m[fit, qi["w_shear"]])]
-                            + [slope(dz[fit], m[fit, qi[k]]) for k in U])
+                            + [slope(dz[fit], m[fit, qi[k]]) for k in U]
+                            + [slope(targets[fit], m[fit, qi["u_perp_shear"]]), slope(dz[fit], m[fit, qi["u_perp_shear"]])])
 
         est, lo, hi, _ = bootstrap_joint(flat, stat, n_boot)
+        fa = seed_table(rows, keys, complete=False)[2]
+        full = np.concatenate([np.stack([fa[k] for k in SCALARS], axis=-1).reshape(len(fa["z"]), -1),
+                               np.stack([fa[f"hs{b}"] for b in range(ANGLE_BINS)], axis=-1)[:, peak_t, :]], axis=1)
+        selection = selection_shift(stat, full, est)
         names = ["width_slope", "peak", "u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression",
                  "width_slope_compression", "u_perp_difference"]
         alt = windows.evaluate(settings["alternative_windows"],
                                lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])),
                                targets, lambda f: dict(zip(names, stat(flat, f))), central=fit)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": S,
-                  "packings_dropped": dropped + singular,
+                  "packings_dropped": dropped + singular, "selection": SELECTION_RULE,
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())],
                   "fit_rule": f"Delta phi N^2 >= {settings['min_dphi_n2']:g} and Delta phi <= "
                               f"{settings['max_dphi']:g}"}
@@ -127,20 +138,26 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                                  "log-log slope of w = <median |alpha - pi/2|> (shear) against Delta Z = "
                                  f"z - z_iso(N'); against z - 2d {est[8]:.3f}; the compression slope is "
                                  f"{est[6]:.3f} [{lo[6]:.3f}, {hi[6]:.3f}]",
-                                 **windows.check_terms(alt, "width_slope", float(est[0]))))
+                                 **windows.check_terms(alt, "width_slope", float(est[0])),
+                                 systematic={"selection": float(selection[0])}))
         checks.append(make_check("p_alpha_shear_peak", float(est[1]), float(lo[1]), float(hi[1]),
                                  dict(regime, delta_phi=float(targets[peak_t]), z=float(zmean[peak_t])),
                                  f"centre of the highest of {ANGLE_BINS} bins of the pooled shear P(alpha)"))
         for k, key in enumerate(("u_par_shear_exponent", "u_perp_shear_exponent", "u_par_compression_exponent",
                                  "u_perp_compression_exponent")):
+            full = (f"; u_perp with the affine part: {est[13]:.3f} [{lo[13]:.3f}, {hi[13]:.3f}] against Delta phi, "
+                    f"{est[14]:.3f} against Delta Z") if key == "u_perp_shear_exponent" else ""
             checks.append(make_check(key, float(est[2 + k]), float(lo[2 + k]), float(hi[2 + k]), regime,
-                                     "log-log slope against Delta phi of the mean over contacts, per unit strain; "
-                                     f"against Delta Z: {est[9 + k]:.3f} [{lo[9 + k]:.3f}, {hi[9 + k]:.3f}]",
-                                     **windows.check_terms(alt, names[2 + k], float(est[2 + k]))))
+                                     "log-log slope against Delta phi of the mean over contacts, per unit strain"
+                                     + (" (u_perp: its non-affine part)" if key == "u_perp_shear_exponent" else "")
+                                     + f"; against Delta Z: {est[9 + k]:.3f} [{lo[9 + k]:.3f}, {hi[9 + k]:.3f}]" + full,
+                                     **windows.check_terms(alt, names[2 + k], float(est[2 + k])),
+                                     systematic={"selection": float(selection[2 + k])}))
         checks.append(make_check("u_perp_compression_shear_difference", float(est[7]), float(lo[7]), float(hi[7]),
                                  regime, "u_perp exponent under compression minus under shear, same packings "
                                  "(bootstrap over packings keeps the pairing)",
-                                 **windows.check_terms(alt, "u_perp_difference", float(est[7]))))
+                                 **windows.check_terms(alt, "u_perp_difference", float(est[7])),
+                                 systematic={"selection": float(selection[7])}))
         m = sc.mean(0)
 
         def pdf(h):
@@ -161,7 +178,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                                   "u_par_compression_exponent", "u_perp_compression_exponent",
                                   "w_compression_slope", "u_perp_compression_shear_difference", "w_slope_z_minus_2d",
                                   "u_par_shear_dz_exponent", "u_perp_shear_dz_exponent",
-                                  "u_par_compression_dz_exponent", "u_perp_compression_dz_exponent")):
+                                  "u_par_compression_dz_exponent", "u_perp_compression_dz_exponent",
+                                  "u_perp_shear_full_exponent", "u_perp_shear_full_dz_exponent")):
             v[name] = ((), est[k], {"long_name": name.replace("_", " "), "units": "1"})
         v["n_packings"] = ((), S, {"long_name": "packings averaged", "units": "1"})
         v["N"] = ((), n, {"long_name": "number of particles", "units": "1"})
@@ -203,22 +221,29 @@ def analyze_relaxed(packings: dict, settings: dict, n_boot: int = 1000) -> tuple
             m = t.mean(0)
             dz = m[fit, qi["dz_iso"]]
             return np.array([slope(dz, m[fit, qi["w_shear"]]), slope(dz, m[fit, qi["u_par_shear"]]),
-                             slope(dz, m[fit, qi["u_perp_shear"]])])
+                             slope(dz, m[fit, qi["u_perp_shear_nonaffine"]]), slope(dz, m[fit, qi["u_perp_shear"]])])
 
         est, lo, hi, _ = bootstrap_joint(sc, stat, n_boot)
+        fa = seed_table(rows, SCALARS, complete=False)[2]
+        selection = selection_shift(stat, np.stack([fa[k] for k in SCALARS], axis=-1), est)
         alt = windows.evaluate(settings["alternative_windows"],
                                lambda w: bulk_mask(targets, ndz, float(w["min_dz_n"]), float(w["max_pressure"])),
                                targets, lambda f: dict(zip(names, stat(sc, f))), central=fit)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(len(seeds)),
                   "packings_dropped": dropped + singular, "protocol": "pressure_relaxed (shear-stabilized, relaxed cell)",
+                  "selection": SELECTION_RULE,
                   "fit_pressure": [float(targets[fit].min()), float(targets[fit].max())] if fit.any() else None,
                   "fit_rule": f"N' Delta Z >= {settings['min_dz_n']:g} and p <= {settings['max_pressure']:g}",
                   "window_reason": settings["window_reason"], "dz_definition": DZ_DEFINITION.format(floor=d * (d + 1) - 2)}
         for k, (key, name) in enumerate(zip(keys, names)):
+            full = (f"; u_perp of the non-affine part (with the affine part: {est[3]:.3f} [{lo[3]:.3f}, {hi[3]:.3f}])"
+                    if name == "u_perp" else "")
             checks.append(make_check(key, float(est[k]), float(lo[k]), float(hi[k]), regime,
                                      "log-log slope against Delta Z = <z - z_iso(N')> of the mean over contacts "
-                                     "(w: median |alpha - pi/2|), simple shears xy and yx pooled; bootstrap over packings",
-                                     **windows.check_terms(alt, name, float(est[k]))))
+                                     "(w: median |alpha - pi/2|), simple shears xy and yx pooled; bootstrap over packings"
+                                     + full,
+                                     **windows.check_terms(alt, name, float(est[k])),
+                                     systematic={"selection": float(selection[k])}))
         m = sc.mean(0)
         v = {f"relaxed_{k}": (("pressure",), m[:, qi[k]],
                               {"long_name": f"{k.replace('_', ' ')} (relaxed cell)",

@@ -9,7 +9,14 @@ each seed gives a *paired* comparison with the reference protocol (O'Hern's walk
 
 with a bootstrap 95 % interval over seeds, the fraction of seeds that land on the same packing
 (|difference| < 1e-7, the band's width in phi), and a two-sample Kolmogorov-Smirnov test of the
-two phi_c distributions.  Beside phi_c: its mean, standard deviation and skewness per protocol
+two phi_c distributions.  No paper publishes "no shift" for a pair of these protocols, so the shifts
+are reported, with their size dependence: each protocol's shift extrapolated to N -> infinity by
+the finite-size form of phi_c itself (O'Hern 2003: phi_c(N) = phi* - a N^(-1/(d nu))), so
+
+    shift(N) = shift_inf + b N^(-1/(d nu)),
+
+and whether shift_inf excludes zero (a protocol dependence that survives the thermodynamic limit,
+as Chaudhuri, Berthier, Sastry PRL 104, 165701 (2010) find in 3D).  Beside phi_c: its mean, standard deviation and skewness per protocol
 and N, and z and the pressure at fixed Delta phi (paired shifts as well).  Only seeds whose
 search ended in the band (and, at fixed Delta phi, jammed and converged packings) count.
 """
@@ -42,7 +49,27 @@ def _skew(x):
     return float(stats.skew(x)) if len(x) > 2 else np.nan
 
 
-def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 1000, system: str = ""):
+def shift_limit(sizes, replicas, estimates, x: float) -> tuple[float, np.ndarray]:
+    """shift_inf of shift(N) = shift_inf + b N^(-x), weighted least squares over the sizes.
+
+    Args: sizes (K,) N; replicas (K, B) bootstrap replicas of each size's mean shift (independent
+    seeds per N, so replicas of different sizes pair freely); estimates (K,) the shifts; x, the
+    finite-size exponent 1/(d nu).  Returns: (shift_inf, its (B,) replicas); NaN with < 2 sizes.
+    """
+    n = np.asarray(sizes, float)
+    ok = np.isfinite(estimates) & np.all(np.isfinite(replicas), axis=1)
+    if ok.sum() < 2:
+        return np.nan, np.full(replicas.shape[1], np.nan)
+    w = 1.0 / np.maximum(np.var(replicas[ok], axis=1, ddof=1), 1e-300) ** 0.5
+    A = np.stack([np.ones(ok.sum()), n[ok] ** -x], axis=1) * w[:, None]
+
+    def fit(y):
+        return np.linalg.lstsq(A, y * w, rcond=None)[0][0]
+    return float(fit(np.asarray(estimates)[ok])), np.array([fit(replicas[ok, b]) for b in range(replicas.shape[1])])
+
+
+def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 1000, system: str = "",
+            extrapolation: dict | None = None):
     """phi_c statistics per protocol and N, paired shifts against ``reference`` and their checks.
 
     Args:
@@ -52,9 +79,11 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
         delta_phi: the fixed Delta phi (1) at which z and the pressure are compared.
         n_boot: bootstrap replicas over seeds.
         system: the system's name, for the checks' regime.
-    Returns: (dataset over protocol, N, seed, delta_phi; checks phic_history_shift per protocol
-        other than the reference and per N, phic_cycle_shift (a sanity check) for O'Hern's walk
-        with a decompress-recompress cycle).
+        extrapolation: {"nu": nu, "nu_alternatives": [...], "reason": ...}: the finite-size form
+            of the shift's N -> infinity limit (None: no limit).
+    Returns: (dataset over protocol, N, seed, delta_phi; reports phic_history_shift per protocol
+        other than the reference and per N, phic_history_shift_limit per protocol, and the
+        identity phic_cycle_shift for O'Hern's walk with a decompress-recompress cycle).
     """
     protocols = [reference] + sorted({p for p, _ in phic} - {reference})
     sizes = sorted({n for _, n in phic})
@@ -82,6 +111,8 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
     z_shift = np.full((P, N, T, 3), np.nan)
     p_ratio = np.full((P, N, T, 3), np.nan)
     n_pairs = np.zeros((P, N), int)
+    shift_reps = np.full((P, N, n_boot), np.nan)
+    limit = np.full((P, 3), np.nan)
     checks = []
     r = protocols.index(reference)
     fns = {"mean": np.mean, "sd": lambda x: np.std(x, ddof=1), "skew": _skew}
@@ -100,8 +131,9 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
             n_pairs[i, j] = diff.size
             if diff.size < 4:
                 continue
-            est, lo, hi, _ = bootstrap([diff], lambda g: np.mean(g[0]), n_boot, seed=100 + 10 * i + j)
+            est, lo, hi, reps = bootstrap([diff], lambda g: np.mean(g[0]), n_boot, seed=100 + 10 * i + j)
             shift[i, j] = est, lo, hi
+            shift_reps[i, j] = reps
             same[i, j] = float(np.mean(np.abs(diff) < SAME_PACKING))
             res = stats.ks_2samp(phi_c[i, j][np.isfinite(phi_c[i, j])], phi_c[r, j][np.isfinite(phi_c[r, j])])
             ks[i, j] = res.statistic, res.pvalue
@@ -128,6 +160,34 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
                 f"paired over {diff.size} seeds; same packing (|diff| < {SAME_PACKING:g}) for "
                 f"{same[i, j]:.0%}; phi_c sd {stat['sd'][i, j, 0]:.4f} vs {stat['sd'][r, j, 0]:.4f}; "
                 f"two-sample KS D = {ks[i, j, 0]:.3f}, p = {ks[i, j, 1]:.2g}"))
+    dim = int(phic[reference, sizes[0]].attrs["dimension"])
+    for i, proto in enumerate(protocols):
+        fields = json.loads(phic[proto, sizes[0]].attrs["phi_c_protocol_parameters"])
+        if i == r or extrapolation is None or N < 2 or (fields.get("cycle_depth") and fields["name"] == "ohern"):
+            continue
+        x = 1.0 / (dim * extrapolation["nu"])
+        est, reps = shift_limit(sizes, shift_reps[i], shift[i, :, 0], x)
+        if not np.isfinite(est):
+            continue
+        lo, hi = np.nanquantile(reps, [0.025, 0.975])
+        limit[i] = est, lo, hi
+        alts = [shift_limit(sizes, shift_reps[i], shift[i, :, 0], 1.0 / (dim * nu))[0]
+                for nu in extrapolation.get("nu_alternatives", [])]
+        sys_nu = max((abs(a - est) for a in alts), default=0.0)
+        half = float(np.hypot(0.5 * (hi - lo), sys_nu))
+        verdict = ("excludes zero: a protocol dependence that survives N -> infinity" if abs(est) > half else
+                   "does not exclude zero")
+        regime = {"system": system, "dim": dim, "alpha": float(phic[proto, sizes[0]].attrs["alpha"]),
+                  "N": [int(n) for n in sizes], "packings": int(n_pairs[i].sum()), "protocol": proto,
+                  "reference": reference, "check": f"{proto} vs {reference}, N -> infinity",
+                  "fit": f"shift(N) = shift_inf + b N^(-1/(d nu)), nu = {extrapolation['nu']:g}, weighted least "
+                         "squares over the sizes", "window_reason": extrapolation.get("reason", "")}
+        checks.append(make_check(
+            "phic_history_shift_limit", float(est), float(lo), float(hi), regime,
+            "shift per N: " + ", ".join(f"{n}: {v:.4f} [{a:.4f}, {b:.4f}]" for n, (v, a, b) in zip(sizes, shift[i]))
+            + f"; nu alternatives {extrapolation.get('nu_alternatives', [])}: "
+            + ", ".join(f"{a:.4f}" for a in alts) + f"; the combined interval {verdict}",
+            systematic={"finite_size_exponent": float(sys_nu)}))
     ci = ("estimate", "low", "high")
     ds = xr.Dataset(
         {"phi_c": (("protocol", "N", "seed"), phi_c, {"long_name": "phi_c of each seed (NaN: not in the band)",
@@ -139,6 +199,9 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
                                                                 "units": "1"}),
          "phi_c_shift": (("protocol", "N", "ci"), shift, {"long_name": "paired phi_c shift against the reference, 95 % CI",
                                                     "units": "1"}),
+         "phi_c_shift_limit": (("protocol", "ci"), limit,
+                               {"long_name": "N -> infinity limit of the paired phi_c shift, shift(N) = shift_inf "
+                                             "+ b N^(-1/(d nu)), 95 % CI", "units": "1"}),
          "same_packing_fraction": (("protocol", "N"), same, {"long_name": "fraction of seeds with the reference's "
                                                              f"phi_c to {SAME_PACKING:g}", "units": "1"}),
          "ks_statistic": (("protocol", "N"), ks[..., 0], {"long_name": "two-sample Kolmogorov-Smirnov D against "

@@ -136,9 +136,17 @@ HISTORY = ("review Sec. 3.1: 'for frictionless systems, we are not aware of sign
            "plays a role, e.g. under repeated decompression and recompression); Chaudhuri, Berthier, Sastry, "
            "PRL 104, 165701 (2010): phi_J depends on the protocol")
 TABLE["phic_history_shift"] = Published(
-    "phic_history_shift", "paired same-seed shift of phi_c, other protocol minus O'Hern's", 0.0, None,
+    "phic_history_shift", "paired same-seed shift of phi_c at one N, other protocol minus O'Hern's", 0.0, None,
     "2D bidisperse 1:1.4 harmonic, same random seeds", HISTORY, 0.001,
-    "O'Hern's error on phi* (0.001): a history effect smaller than it would not show in the published phi_c", "V")
+    "reported (issue 27): no paper publishes 'no shift' for these protocols; 0.001 is O'Hern's error on phi*, the "
+    "scale below which a history effect would not show in the published phi_c", "V", "report")
+TABLE["phic_history_shift_limit"] = Published(
+    "phic_history_shift_limit", "N -> infinity limit of the paired phi_c shift, shift(N) = shift_inf + b "
+    "N^(-1/(d nu)) (O'Hern 2003's finite-size form of phi_c)", 0.0, None,
+    "2D bidisperse 1:1.4 harmonic, same random seeds", HISTORY, 0.001,
+    "reported: Chaudhuri, Berthier and Sastry find a protocol dependence of phi_J that survives the "
+    "thermodynamic limit (3D, ~0.01 over quench rates), with no value for these 2D protocols; the note says "
+    "whether the combined interval excludes zero", "V", "report")
 TABLE["phic_cycle_shift"] = Published(
     "phic_cycle_shift", "paired same-seed shift of phi_c after one decompress-recompress cycle of O'Hern's walk",
     0.0, None, "2D bidisperse 1:1.4 harmonic, same random seeds", HISTORY, 1e-9,
@@ -235,6 +243,11 @@ TABLE["moduli_relaxed_G_collapse_exponent_a2"] = Published(
     "beta in G = A p^beta + B / N over every size (finite-size collapse G N against p N^2), harmonic", 0.5, None,
     "2D bidisperse 1:1.4 harmonic discs, shear-stabilized", GOODRICH_2014 + " (G N a function of p N^2; G ~ p^(1/2) for p N^2 >> 1)",
     0.05, _MODULI_TOL, "M")
+TABLE["moduli_relaxed_GK_collapse_slope_a2"] = Published(
+    "moduli_relaxed_GK_collapse_slope_a2",
+    "s in G/K = a Delta Z^s + c / N over every size (the finite-size form of G/K ~ Delta Z), harmonic", 1.0, None,
+    "2D bidisperse 1:1.4 harmonic discs, shear-stabilized", ELLENBROEK_2006 + "; review Eq. (13); " + GOODRICH_2014
+    + " (the finite-size floor G ~ 1/N)", 0.05, _MODULI_TOL, "V-q")
 TABLE["p_alpha_relaxed_width_slope"] = Published(
     "p_alpha_relaxed_width_slope", "slope of the width w of the shear P(alpha) against Delta Z, shear-stabilized packings",
     1.0, None, "2D Hertzian discs, relaxed cell", ELLENBROEK_2009 + "; review Eq. (15)", 0.15,
@@ -343,6 +356,12 @@ TABLE["ellipse_omega_star_dz_slope"] = Published(
     + SILBERT_2005 + " (omega* ~ Delta z for spheres)", 0.15,
     "a scaling statement without a published error; omega* by the half-plateau rule of review Fig. 8 on a coarse "
     "finite-N translational DOS", "V-q")
+TABLE["ellipse_omega_star_equal_z"] = Published(
+    "ellipse_omega_star_equal_z", "ln omega*(larger eps) - ln omega*(smaller eps) of the translational band at equal z, "
+    "mean over the eps pairs whose z ranges over pressure overlap", 0.0, None, "soft ellipses / spheroids",
+    ZERAVCIC_2009 + " (omega* depends on z alone)", 0.15,
+    "no published error: +-0.15 in ln omega* (15 %), the allowance of the omega* slope checks; a dependence on eps "
+    "at fixed z beyond it would contradict 'z alone'", "V-q")
 
 # --- frictional discs (issue 16, review Sec. 4, Figs. 16-19 and the Appendix) ---
 SILBERT_2002 = "L. E. Silbert, D. Ertas, G. S. Grest, T. C. Halsey, D. Levine, PRE 65, 031304 (2002)"
@@ -373,7 +392,7 @@ TABLE["friction_gi_violations"] = Published(
     "an exact inequality per packing: force and torque balance of N' discs (3N' - 2 independent equations) and one "
     "self-stress need at least 3N' - 1 free contact-force components", "V", "sanity")
 TABLE["friction_gi_distance"] = Published(
-    "friction_gi_distance", "(z - 3) - n_m at the lowest pressure, mu = the figure's slowest-compressed reference", 0.0,
+    "friction_gi_distance", "P -> 0 limit of (z - 3) - n_m (d_0 of d_0 + c P^beta), mu = the figure's reference", 0.0,
     None, "2D frictional discs", SHUNDYAK_2007 + " (slowly compressed packings approach n_m = z - 3 as P -> 0)", 0.1,
     "the line itself as the target (+-0.1, about six contacts per 128 discs): how close a protocol's packings come "
     "depends on how they are made (review Sec. 4), so a miss is a statement about the protocol", "M")

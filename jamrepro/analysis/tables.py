@@ -32,13 +32,15 @@ def usable(ds, targets=None, in_band: bool = False) -> np.ndarray:
     return ok if targets is None else ok & at_targets(ds, targets)
 
 
-def seed_table(per_target: dict, keys, seeds=None) -> tuple[np.ndarray, np.ndarray, dict, int]:
+def seed_table(per_target: dict, keys, seeds=None, complete: bool = True) -> tuple[np.ndarray, np.ndarray, dict, int]:
     """Per-packing values arranged as rows = seeds, columns = Delta phi targets.
 
     Args:
         per_target: Delta phi -> [(seed, {key: value}), ...].
         keys: the value names to tabulate.
         seeds: candidate rows (default: every seed that appears).
+        complete: keep only the seeds with a value at every target (the seed-complete selection);
+            False keeps every seed, NaN where it has none (every packing per rung).
     Returns: (targets (T,), seeds kept (S,), {key: (S, T) array}, number of seeds dropped).
     """
     targets = np.array(sorted(per_target))
@@ -52,7 +54,32 @@ def seed_table(per_target: dict, keys, seeds=None) -> tuple[np.ndarray, np.ndarr
             for key in keys:
                 tab[key][index[s], t_i] = row[key]
     good = np.all([~np.isnan(v).any(axis=1) for v in tab.values()], axis=0)
+    if not complete:
+        good = np.ones(len(seeds), bool)
     return targets, np.array(seeds)[good], {k: v[good] for k, v in tab.items()}, int((~good).sum())
+
+
+#: the selection rule of every ladder fit, and how its systematic is measured (issue 27)
+SELECTION_RULE = ("seeds with a usable packing at every rung (seed-complete, paired over rungs); systematic "
+                  "'selection': the shift of the same fit to the per-rung means over every usable packing")
+
+
+def selection_shift(statistic, full: np.ndarray, estimate) -> np.ndarray:
+    """The selection systematic of a ladder fit: |statistic on the per-rung means over every usable
+    packing - the seed-complete estimate| (0 where the former is not finite).
+
+    Args: statistic, the fit of a (S, T, ...) table that averages over axis 0 (``t.mean(axis=0)``);
+    full, the (S, T, ...) table of every seed with NaN where a rung has no usable packing;
+    estimate, the statistic on the seed-complete table.  Returns: (shape of estimate) >= 0.
+    """
+    with np.errstate(invalid="ignore"):
+        import warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            means = np.nanmean(full, axis=0)[None]
+            alt = np.asarray(statistic(means), float)
+    shift = np.abs(alt - np.asarray(estimate, float))
+    return np.where(np.isfinite(shift), shift, 0.0)
 
 
 def fit_mask(targets: np.ndarray, n: int, min_dphi_n2: float, max_dphi: float) -> np.ndarray:

@@ -74,7 +74,31 @@ VARIABLES = {
     "jammed": ("state has finite energy (1) or relaxed to zero energy (0)", "1"),
     "in_band": ("phi_c search ended in the energy band (1) or across a jump (0)", "1"),
     "seed": ("random seed of the initial positions", "1"),
+    "rejam_phi_c": ("an unjammed rung re-jammed with its own phi_c (issue 27): that phi_c (NaN: not re-jammed)", "1"),
+    "rejam_jammed": ("the re-jammed rung at rejam_phi_c + Delta phi is jammed and converged (1), not (0); NaN: not "
+                     "re-jammed", "1"),
+    "rejam_z": ("z of non-rattlers of the re-jammed rung", "1"),
+    "rejam_isostatic_excess": ("N_c - [d(N'-1)+1] of the re-jammed rung", "1"),
+    "rejam_n_rattlers": ("rattlers of the re-jammed rung", "1"),
+    "rejam_pressure": ("pressure of the re-jammed rung", "eps d_small^-d"),
 }
+
+#: the re-jam variables (written only by ensembles made with ``rejam_unjammed``)
+REJAM = ("rejam_phi_c", "rejam_jammed", "rejam_z", "rejam_isostatic_excess", "rejam_n_rattlers", "rejam_pressure")
+
+
+def _rejam_variables(rec: PackingRecord) -> dict:
+    """The re-jam variables of one record (NaN where the rung was not re-jammed)."""
+    out = dict.fromkeys(REJAM, np.nan)
+    if rec.rejam is None:
+        return out
+    res = rec.rejam.result
+    net = contact_network(res.packing)
+    ok = bool(res.converged and res.jammed)
+    out.update(rejam_phi_c=rec.rejam.phi_c, rejam_jammed=float(ok), rejam_pressure=res.pressure,
+               rejam_z=net.z if res.jammed else 0.0, rejam_isostatic_excess=float(net.isostatic_excess),
+               rejam_n_rattlers=float(net.n_rattlers))
+    return out
 
 
 def _variables(rec: PackingRecord) -> dict:
@@ -151,7 +175,8 @@ def jammed_seeds(phic: xr.Dataset) -> list[JammedSeed]:
 
 
 def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress=None,
-                      alpha: float | None = None, seeds: range | None = None) -> xr.Dataset:
+                      alpha: float | None = None, seeds: range | None = None,
+                      rejam_unjammed: bool = False) -> xr.Dataset:
     """Compress every phi_c packing of a ``"phi_c"`` ensemble to each Delta phi (protocol (c)).
 
     This is how figures share packings: one phi_c ensemble feeds the phi_c statistics and,
@@ -168,6 +193,10 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
         seeds: compress only the packings of these seeds (None: all; a Delta phi chunk cut from
             a larger phi_c chunk, ``pipeline.plan.chunk_size``); every one must lie in the
             ensemble's seeds (ValueError otherwise).
+        rejam_unjammed: re-jam every converged rung that unjammed with its own phi_c (O'Hern's
+            walk from it, ``protocols.ensembles.rejam``) and store the ``rejam_*`` variables;
+            only for ensembles whose phi_c protocol is O'Hern's (ValueError otherwise: a re-jam
+            by another walk would mix protocols).
     Returns: a "delta_phi" ensemble dataset (``source_protocol`` "phi_c" in its parameters, and
         ``phi_c_walk_alpha``, the law of the phi_c walk), one packing per (seed, Delta phi);
         non-converged compressions are flagged, not dropped.
@@ -176,10 +205,15 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
     values = [float(v) for v in delta_phis]
     if not values:
         raise ValueError("delta_phis must be a non-empty list")
-    records = compress_seeds(jammed, values, tol, progress, alpha)
+    if rejam_unjammed and protocol_name(params) != "ohern":
+        raise ValueError(f"rejam_unjammed: re-jamming walks O'Hern's protocol, the ensemble's is "
+                         f"{protocol_name(params)!r}")
+    records = compress_seeds(jammed, values, tol, progress, alpha, rejam_unjammed)
     walked = float(params["alpha"])
     params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c",
                   alpha=walked if alpha is None else float(alpha), phi_c_walk_alpha=walked)
+    if rejam_unjammed:
+        params.update(rejam_unjammed=True)
     return _dataset(records, _sizes(phic), params)
 
 
@@ -254,7 +288,7 @@ def _ladder_ensemble(phic, pressures, tol, progress, ladders, extra: dict, seeds
 
 
 def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> xr.Dataset:
-    rows = [_variables(r) for r in records]
+    rows = [_variables(r) | (_rejam_variables(r) if params.get("rejam_unjammed") else {}) for r in records]
 
     def stack(key):
         return np.stack([r[key] for r in rows])

@@ -200,12 +200,15 @@ class ElasticTensor:
         names: Voigt names (n,).
         relaxed, affine: B (n, n), after and before the non-affine relaxation.
         stress: sigma (d, d) of the packing, eps / d_small^d (compressive positive).
+        prestress: the pre-stress terms -tr(sigma e_k e_l) + tr(e_l) tr(sigma e_k) (n, n), included
+            in ``relaxed`` and ``affine``; B - prestress is the energy's D alone.
     """
 
     names: tuple
     relaxed: np.ndarray
     affine: np.ndarray
     stress: np.ndarray
+    prestress: np.ndarray
 
     @property
     def dim(self) -> int:
@@ -221,9 +224,12 @@ class ElasticTensor:
         d = self.dim
         return float(B[:d, :d].sum()) / d ** 2
 
-    def shear_moduli(self, relaxed: bool = True) -> np.ndarray:
-        """G along each vector of :func:`shear_basis` (d(d+1)/2 - 1 values, eps / d_small^d)."""
+    def shear_moduli(self, relaxed: bool = True, prestress: bool = True) -> np.ndarray:
+        """G along each vector of :func:`shear_basis` (d(d+1)/2 - 1 values, eps / d_small^d);
+        prestress False: of the energy's D alone, without the O(p) pre-stress terms."""
         B = self.relaxed if relaxed else self.affine
+        if not prestress:
+            B = B - self.prestress
         v = shear_basis(self.dim)
         return np.einsum("ka,ab,kb->k", v, B, v)
 
@@ -274,4 +280,4 @@ def elastic_tensor(p, net: ContactNetwork | None = None, model=None) -> ElasticT
     for k in range(n):
         for l in range(n):
             corr[k, l] = -np.trace(sigma @ E[k] @ E[l]) + np.trace(E[l]) * np.trace(sigma @ E[k])
-    return ElasticTensor(names, rel + corr, aff + corr, sigma)
+    return ElasticTensor(names, rel + corr, aff + corr, sigma, corr)

@@ -28,11 +28,13 @@ class ContactDisplacements:
 
 
 def contact_displacements(p, net: ContactNetwork, response: StrainResponse,
-                          sign: float = 1.0) -> ContactDisplacements:
+                          sign: float = 1.0, affine: bool = True) -> ContactDisplacements:
     """u_par, u_perp and alpha of every backbone contact for the strain ``sign * response.strain``.
 
     Args: p, the state; net, its contact network; response, from ``moduli.strain_responses``;
-    sign, +1 or -1.  Central-force models: the relative displacement of the centres.
+    sign, +1 or -1; affine, False for the non-affine part u_j - u_i alone (the part that diverges
+    near J; under compression the affine part has no perpendicular component).  Central-force
+    models: the relative displacement of the centres.
 
     ``sign = -1`` with the dilation gives compression (the review's convention: affine
     compression has u_par = -eps r_ij < 0).
@@ -41,7 +43,7 @@ def contact_displacements(p, net: ContactNetwork, response: StrainResponse,
         raise ValueError(f"sign must be +1 or -1, got {sign!r}")
     c = net.backbone_contacts()
     n = c.normal
-    du = sign * (c.branch @ response.strain.T + response.u[c.j] - response.u[c.i])
+    du = sign * ((c.branch @ response.strain.T if affine else 0.0) + response.u[c.j] - response.u[c.i])
     u_par = np.einsum("ma,ma->m", du, n)
     u_perp = np.linalg.norm(du - u_par[:, None] * n, axis=1)
     return ContactDisplacements(u_par, u_perp, np.arctan2(u_perp, u_par))

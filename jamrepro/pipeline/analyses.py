@@ -48,7 +48,7 @@ def phic_protocols_data(refs, ens, settings, n_boot, context=None):
     Args:
         refs: label -> EnsembleRef of the figure (kinds "phic" and "dphi" per protocol and N).
         ens: label -> the lazily opened ensemble dataset.
-        settings: the ``phic_protocols`` config block: system, reference, delta_phi.
+        settings: the ``phic_protocols`` config block: system, reference, delta_phi, shift_extrapolation.
         n_boot: bootstrap replicas.
         context: unused.
     Returns: (dataset, checks) of :func:`jamrepro.analysis.phic_protocols.analyze`.
@@ -57,7 +57,7 @@ def phic_protocols_data(refs, ens, settings, n_boot, context=None):
     for label, ref in refs.items():
         (phic if ref.kind == "phic" else dphi)[ref.protocol, ref.n] = ens[label]
     return phic_protocols.analyze(phic, dphi, settings["reference"], settings["delta_phi"], n_boot=n_boot,
-                                  system=settings["system"])
+                                  system=settings["system"], extrapolation=settings["shift_extrapolation"])
 
 
 #: figures whose ensembles may come from several phi_c protocols (every other one refuses to mix)
@@ -270,7 +270,8 @@ def ellipse_bands_data(refs, ens, settings, n_boot, context=None):
     Returns: (dataset, checks) of :func:`jamrepro.analysis.ellipses.analyze_bands`.
     """
     by_eps = {refs[k].aspect_excess: ens[k] for k in refs}
-    packs = {e: packings_by_pressure(ds, settings["pressure"], in_band=True) for e, ds in by_eps.items()}
+    pressures = list(settings["pressure"]) + list(settings["equal_z_pressure"])
+    packs = {e: packings_by_pressure(ds, pressures, in_band=True) for e, ds in by_eps.items()}
     return ellipses.analyze_bands(by_eps, packs, settings, n_boot)
 
 

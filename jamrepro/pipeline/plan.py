@@ -469,12 +469,12 @@ def friction_groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
 
 
 def ellipse_pressures(config: dict, n: int, aspect_excess: float) -> list[float]:
-    """The pressure ladder of the (N, aspect_excess) ellipse ensemble: ellipse_bands' pressures
-    where it reads that ensemble, else none.  Args: config; n; aspect_excess.  Returns: sorted P (eps/d_small^2).
+    """The pressure ladder of the (N, aspect_excess) ellipse ensemble: ellipse_bands' pressures and
+    its equal_z_pressure where it reads that ensemble, else none.  Args: config; n; aspect_excess.  Returns: sorted P (eps/d_small^2).
     """
     b = config["ellipse_bands"]
     if int(n) == int(b["n"]) and float(aspect_excess) in {float(x) for x in b["aspect_excess"]}:
-        return sorted(float(p) for p in b["pressure"])
+        return sorted({float(p) for p in b["pressure"]} | {float(p) for p in b.get("equal_z_pressure", [])})
     return []
 
 
@@ -755,6 +755,12 @@ def fit_windows(config: dict) -> dict[str, dict]:
     out["gr_divergence"] = {"values": {s: [v["h_min"], v["h_max"]] for s, v in sorted(gr["systems"].items())},
                             "reason": gr["window_reason"]}
     alternatives("gr_divergence", gr)
+    pk = config["ellipse_z_phi"]["peak_fit"]
+    out["ellipse_z_phi.peak_fit"] = {"values": {k: pk[k] for k in ("eps_min", "eps_max", "degree", "degree_alternatives")},
+                                     "reason": pk["reason"]}
+    ext = config["phic_protocols"]["shift_extrapolation"]
+    out["phic_protocols.shift_extrapolation"] = {"values": {"nu": ext["nu"], "nu_alternatives": ext["nu_alternatives"]},
+                                                 "reason": ext["reason"]}
     for fig, keys in (("dos", ("min_dphi_n2", "max_dphi")), ("moduli", ("min_dphi_n2", "max_dphi", "affine_max_dphi")),
                       ("p_alpha", ("min_dphi_n2", "max_dphi"))):
         out[fig] = {"values": {k: config[fig][k] for k in keys}, "reason": config[fig]["window_reason"]}
@@ -775,6 +781,7 @@ def fit_windows(config: dict) -> dict[str, dict]:
     for fig, keys in (("ellipse_z_phi", ("onset_min", "onset_max")),
                       ("ellipse_bands", ("gap_ratio", "omega_s_pressure", "omega_s_min", "omega_s_max")),
                       ("friction_zc", ("fit_max_pressure",)),
+                      ("generalized_isostaticity", ("fit_max_pressure", "beta", "beta_alternatives")),
                       ("friction_scaling", ("fit_max_pressure", "min_excess"))):
         out[fig] = {"values": {k: config[fig][k] for k in keys}, "reason": config[fig]["window_reason"]}
         alternatives(fig, config[fig])

@@ -153,6 +153,38 @@ class PackingRecord:
     delta_phi_target: float
     pressure_target: float
     seed: int
+    rejam: "Rejam | None" = None
+
+
+@dataclass(frozen=True)
+class Rejam:
+    """An unjammed rung re-jammed with its own phi_c (issue 27): O'Hern's walk from the unjammed
+    state to a new band packing, then the same Delta phi above that packing's phi_c.
+
+    Args:
+        phi_c: the new jamming packing fraction (1).
+        result: the minimized state at phi_c + Delta phi (a MinimizeResult; it may unjam again).
+    """
+
+    phi_c: float
+    result: MinimizeResult
+
+
+def rejam(res: MinimizeResult, delta_phi: float, tol: float, band=ENERGY_BAND) -> Rejam | None:
+    """Re-jam an unjammed compression with its own phi_c: O'Hern's walk from the unjammed state
+    ``res`` (it compresses until jammed, then brackets the band), then ``delta_phi`` above the
+    new phi_c.  None when the walk fails (logged).
+
+    Args: res, the converged, unjammed state of a rung; delta_phi, the rung's Delta phi (1); tol,
+    the force-residual target; band, O'Hern's E/N band (eps).
+    """
+    try:
+        jam = find_phi_c(res, "ohern", band=band, tol=tol)
+    except (NotConvergedError, RuntimeError) as err:
+        log.warning("re-jam walk failed (%s)", err)
+        return None
+    return Rejam(jam.phi_c, compress_packing(jam.result.packing, jam.phi_c, delta_phi, tol=tol,
+                                             raise_on_fail=False))
 
 
 @dataclass(frozen=True)
@@ -226,7 +258,7 @@ def generate(spec: EnsembleSpec, progress=None) -> tuple[list[PackingRecord], li
 
 
 def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, progress=None,
-                   alpha: float | None = None) -> list[PackingRecord]:
+                   alpha: float | None = None, rejam_unjammed: bool = False) -> list[PackingRecord]:
     """Protocol (c) for stored phi_c packings: each compressed to every Delta phi (flagged, not fatal
     when a minimization does not converge).
 
@@ -238,6 +270,8 @@ def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, prog
         alpha: the pair law to compress with (None: the stored one); another law than the stored
             one only where the walk of that law is the stored one's
             (``jamming.walk_alpha``: alpha < 2 from harmonic phi_c packings, the law switched at the band).
+        rejam_unjammed: a converged rung that unjammed is also re-jammed with its own phi_c
+            (:func:`rejam`, the record's ``rejam``): the third selection rule of the ladder fits.
     Returns: records, seed-major: every Delta phi of the first seed, then of the next.
     """
     records = []
@@ -250,8 +284,9 @@ def compress_seeds(seeds: list[JammedSeed], delta_phis, tol: float = 1e-12, prog
             start = replace(start, alpha=float(alpha))
         for v in delta_phis:
             res = compress_packing(start, s.phi_c, v, tol=tol, raise_on_fail=False)
+            again = rejam(res, v, tol) if rejam_unjammed and res.converged and not res.jammed else None
             records.append(PackingRecord(res, s.phi_c, s.phi_band, s.wall_time_phi_c, s.in_band, v,
-                                         float("nan"), s.seed))
+                                         float("nan"), s.seed, again))
         if progress:
             progress(k + 1, len(seeds))
     return records
