@@ -41,6 +41,7 @@ wildcard_constraints:
     mu="[0-9.e+-]+|inf",
     eps="[0-9.]+",
     proto="[a-z0-9_.]+",
+    fproto="frictional_compression|frictional_compression_slow",
     p="[0-9]+",
 
 
@@ -113,7 +114,7 @@ rule ensemble_dphi_tol:
     params:
         delta_phi=config["dz_sqrt"]["delta_phi"],
         tol=lambda w: float(w.tol),
-        rejam=lambda w: bool(config["rejam_unjammed"]) and config["phi_c_protocols"][w.proto]["name"] == "ohern",
+        rejam=False,   # the tolerance knob compares the central fit; its re-jammed selection is the main ladder's
     threads: 1
     priority: PRIORITY["dphi"]
     resources:
@@ -188,31 +189,31 @@ rule merge_ellipse_ensemble:
 rule friction_compression:
     """Frictional discs (mu, alpha) from dilute random starts compressed quasi-statically through the
     pressure ladder (protocols.frictional); every packing's network, ranks and response measured."""
-    output: f"{R}/ensembles/friction/frictional_compression/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
+    output: f"{R}/ensembles/friction/{{fproto}}/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.nc"
     params:
         n=lambda w: int(w.n), alpha=lambda w: float(w.alpha), mu=lambda w: float(w.mu),
         seed0=lambda w: int(w.seed0), seed1=lambda w: int(w.seed1), pressure=config["friction"]["pressure"],
-        compression=config["friction"]["compression"],
+        compression=lambda w: plan.friction_compression(config, w.fproto),
     threads: 1
     # independent of every frictionless chain: they fill cores the long chains leave idle
     priority: PRIORITY["friction"]
     resources:
         mem_mb=lambda w: 500 + int(w.n),
         runtime=lambda w: 10 + int(w.n) // 4,
-    log: f"{R}/logs/friction_compression/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
-    benchmark: f"{R}/benchmarks/friction_compression/friction_frictional_compression_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
+    log: f"{R}/logs/friction_compression/{{fproto}}_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.log"
+    benchmark: f"{R}/benchmarks/friction_compression/friction_{{fproto}}_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_s{{seed0}}-{{seed1}}.tsv"
     script: "jamrepro/pipeline/friction_compression.py"
 
 
 rule merge_friction_ensemble:
     """Chunks of one frictional ensemble into one file (as merge_ensemble)."""
-    input: lambda w: plan.chunks(config, "friction", w.system, float(w.alpha), int(w.n), int(w.p), mu=float(w.mu))
-    output: f"{R}/ensembles/merged/friction/frictional_compression/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
+    input: lambda w: plan.chunks(config, "friction", w.system, float(w.alpha), int(w.n), int(w.p), w.fproto, mu=float(w.mu))
+    output: f"{R}/ensembles/merged/friction/{{fproto}}/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.nc"
     threads: 1
     priority: PRIORITY["merge"]
     resources: mem_mb=1000, runtime=30
-    log: f"{R}/logs/merge_friction_ensemble/{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.log"
-    benchmark: f"{R}/benchmarks/merge_friction_ensemble/merged-friction_frictional_compression_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
+    log: f"{R}/logs/merge_friction_ensemble/{{fproto}}_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.log"
+    benchmark: f"{R}/benchmarks/merge_friction_ensemble/merged-friction_{{fproto}}_{{system}}_m{{mu}}_a{{alpha}}_N{{n}}_p{{p}}.tsv"
     script: "jamrepro/pipeline/merge.py"
 
 
@@ -232,7 +233,9 @@ def figure_data_params(fig):
     return dict(figure=fig, scale=config["scale"], n_boot=config["n_boot"],
                 # the frictional figures' ensembles name their compression as their protocol
                 protocols=json.dumps({**config["phi_c_protocols"],
-                                      plan.FRICTION_PROTOCOL: config["friction"]["compression"]}, sort_keys=True),
+                                      **{f: plan.friction_compression(config, f)
+                                         for f in (plan.FRICTION_PROTOCOL, plan.FRICTION_SLOW_PROTOCOL)}},
+                                     sort_keys=True),
                 groups=json.dumps({k: dataclasses.asdict(r) for k, r in GROUPS[fig].items()}, sort_keys=True),
                 settings=json.dumps({**config[fig], "friction": config["friction"]} if fig in plan.FRICTION_FIGURES
                                     else config[fig], sort_keys=True),

@@ -48,7 +48,8 @@ dz_sqrt:
   delta_phi: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
   min_dphi_n2: 100.0      # pre-registered window (issue 13), reason below
   max_dphi: 1.0e-2
-  window_reason: "Delta phi N^2 >= 100: bulk scaling needs Delta phi N^2 >> 1 (Goodrich 2012); Delta phi <= 1e-2: above it the pressure-Delta phi relation itself curves"
+  ohern_max_dphi: 0.1     # O'Hern's z_0 estimator z = z_c + z_0 Delta phi^(1/2): from Delta phi N^2 >= min_dphi_n2 up to here (reason below)
+  window_reason: "Delta phi N^2 >= 100: bulk scaling needs Delta phi N^2 >> 1 (Goodrich 2012); Delta phi <= 1e-2: above it the pressure-Delta phi relation itself curves; O'Hern's z_0 up to Delta phi = 0.1, O'Hern 2003's own range (z_c free absorbs the finite-size offset; registered in the config on 2026-12-21, a module constant since issue 27)"
   alternative_windows:    # the measured systematic: the largest shift of an exponent over these
     - {min_dphi_n2: 30.0, max_dphi: 1.0e-2, reason: "a factor ~3 lower, into the finite-size crossover"}
     - {min_dphi_n2: 300.0, max_dphi: 1.0e-2, reason: "a factor ~3 deeper into the bulk"}
@@ -67,7 +68,8 @@ dz_sqrt:
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 3.0, reason: "the fit's lower end a factor ~3 lower, into the crossover"}
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 30.0, reason: "the fit's lower end a factor ~3 higher"}
 gr_divergence:
-  window_reason: "h from 10 h* (h*: the gap below which a packing holds one gap on average, measured per ensemble and gap set; below a few h* the count is finite-N discreteness) to h_max = 1e-2 (above, the tail merges into the first-shell background); h_min is the anchor of the alternatives, which move the lower end by their ratio to it"
+  h_star_factor: 10.0     # the window's lower end in units of h* (reason below)
+  window_reason: "h from 10 h* (h*: the gap below which a packing holds one gap on average, measured per ensemble and gap set; below a few h* the count is finite-N discreteness) to h_max = 1e-2 (above, the tail merges into the first-shell background); h_min is the anchor of the alternatives, which move the lower end by their ratio to it (the factor 10 registered in the config on 2026-12-21, a module constant since issue 27)"
   alternative_windows:    # the measured systematic of gamma: the largest shift over these (every system)
     - {h_min: 3.0e-7, h_max: 1.0e-2, reason: "lower end half a decade lower (3 h*, into the discreteness)"}
     - {h_min: 3.0e-6, h_max: 1.0e-2, reason: "lower end half a decade higher (30 h*)"}
@@ -180,7 +182,7 @@ ellipse_z_phi:            # soft ellipses (issue 15, review Sec. 5, Fig. 20): ph
     eps_max: 1.0
     degree: 3
     degree_alternatives: [2, 4]
-    reason: "phi_J(eps) rises from the discs, peaks near eps = 0.3-0.45 in the published packings (the spread the check's band holds) and falls toward eps = 1: a cubic in eps over [0.1, 1] (ten eps) has room for the asymmetric peak without following the noise of single eps; quadratic and quartic as the estimator's systematic. Disclosed: the 3-point parabola it replaces had given 0.51 [0.36, 0.61] before this was written"
+    reason: "phi_J(eps) rises from the discs, peaks near eps = 0.3-0.45 in the published packings (the spread the check's band holds) and falls toward eps = 1: a cubic in eps over [0.1, 1] (eight eps at quick scale, ten at paper scale) has room for the asymmetric peak without following the noise of single eps; quadratic and quartic as the estimator's systematic. Disclosed: the 3-point parabola it replaces had given 0.51 [0.36, 0.61] before this was written"
   onset_min: 0.0          # z_J - z_iso^disc(N') ~ eps^beta over onset_min < eps <= onset_max
   onset_max: 0.1
   window_reason: "eps <= 0.1: the square-root onset is the leading term of an expansion about the disc point (Mailman 2009; Schreck, Xu, O'Hern 2010 find it for a/b - 1 << 1; z_J reaches its plateau 5.5-5.8 by eps ~ 0.5); Delta Z over the disc count 2(2N'-1)/N' of the same N' so that eps -> 0 gives 0 at finite N. The phi_J maximum: a parabola through the largest mean phi_J and its two neighbours in eps. Disclosed: three single packings (eps = 0.02, 0.1, 0.5, N = 64 and 128) had been looked at to time the walk before this was written"
@@ -216,6 +218,10 @@ friction:                 # frictional discs (issue 16, review Sec. 4): one ense
   linear_alpha: 2.0       # linear normal law: z - z_J ~ P^(1/2) (methods note A1)
   linear_mu: [0.0, 1.0]
   compression: {phi_start: 0.7, max_step: 0.002, p_rtol: 0.05, max_target_steps: 3000000}   # protocols.frictional.CompressionProtocol; max_target_steps: FIRE steps per target before it is recorded unreached
+  slow:                   # the slow preparation of the same seeds (issue 27): generalized_isostaticity compares its P -> 0 distance to n_m = z - 3 like with like (Shundyak 2007: slowly compressed packings)
+    mu: [0.1]
+    packings: 16
+    compression: {phi_start: 0.7, max_step: 0.0002, p_rtol: 0.05, max_target_steps: 30000000}   # ten times smaller compression steps; ten times the FIRE budget per target
 friction_chunk_work: 1024  # frictional chunks: clip(friction_chunk_work // N, 1, 100) seeds
 friction_zc:              # review Fig. 17a: z_J(mu), phi_J(mu) from P -> 0
   fit_max_pressure: 1.0e-4

@@ -51,7 +51,8 @@ dz_sqrt:
   delta_phi: [1.0e-6, 3.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
   min_dphi_n2: 100.0      # pre-registered window (issue 13), reason below
   max_dphi: 1.0e-2
-  window_reason: "Delta phi N^2 >= 100: bulk scaling needs Delta phi N^2 >> 1 (Goodrich 2012); Delta phi <= 1e-2: above it the pressure-Delta phi relation itself curves"
+  ohern_max_dphi: 0.1     # O'Hern's z_0 estimator z = z_c + z_0 Delta phi^(1/2): from Delta phi N^2 >= min_dphi_n2 up to here (reason below)
+  window_reason: "Delta phi N^2 >= 100: bulk scaling needs Delta phi N^2 >> 1 (Goodrich 2012); Delta phi <= 1e-2: above it the pressure-Delta phi relation itself curves; O'Hern's z_0 up to Delta phi = 0.1, O'Hern 2003's own range (z_c free absorbs the finite-size offset; registered in the config on 2026-12-21, a module constant since issue 27)"
   alternative_windows:    # the measured systematic: the largest shift of an exponent over these
     - {min_dphi_n2: 30.0, max_dphi: 1.0e-2, reason: "a factor ~3 lower, into the finite-size crossover"}
     - {min_dphi_n2: 300.0, max_dphi: 1.0e-2, reason: "a factor ~3 deeper into the bulk"}
@@ -70,7 +71,8 @@ dz_sqrt:
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 3.0, reason: "the fit's lower end a factor ~3 lower, into the crossover"}
       - {max_dphi: 1.0e-2, fit_min_dphi_n2: 30.0, reason: "the fit's lower end a factor ~3 higher"}
 gr_divergence:
-  window_reason: "h from 10 h* (h*: the gap below which a packing holds one gap on average, measured per ensemble and gap set; below a few h* the count is finite-N discreteness) to h_max = 1e-2 (above, the tail merges into the first-shell background); h_min is the anchor of the alternatives, which move the lower end by their ratio to it"
+  h_star_factor: 10.0     # the window's lower end in units of h* (reason below)
+  window_reason: "h from 10 h* (h*: the gap below which a packing holds one gap on average, measured per ensemble and gap set; below a few h* the count is finite-N discreteness) to h_max = 1e-2 (above, the tail merges into the first-shell background); h_min is the anchor of the alternatives, which move the lower end by their ratio to it (the factor 10 registered in the config on 2026-12-21, a module constant since issue 27)"
   alternative_windows:    # the measured systematic of gamma: the largest shift over these (every system)
     - {h_min: 3.0e-7, h_max: 1.0e-2, reason: "lower end half a decade lower (3 h*, into the discreteness)"}
     - {h_min: 3.0e-6, h_max: 1.0e-2, reason: "lower end half a decade higher (30 h*)"}
@@ -103,7 +105,7 @@ moduli:
   # (2026-12-20), and 5 of 8 quick packings unjammed at some Delta phi in 1e-3 ... 7e-3 (README)
   alphas: [2.0, 2.5]
   systems:
-    2d-bi: {n: 256, packings: 32}
+    2d-bi: {n: 256, packings: 32, packings_alpha: {2.5: 16}}   # Hertzian 32 -> 16 on 2026-12-21 (CI budget, issue 27: the fixed-cell G and G/K are reports now, and the Hertzian ladder's second chunk cost 240 CPU s)
   # extra points between 1e-3 and 1e-2, where the two fit windows meet at N = 256
   delta_phi: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3, 5.0e-3, 7.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
   min_dphi_n2: 100.0
@@ -175,18 +177,18 @@ accuracy_cost:            # knobs turned one at a time on the workflow's own ens
   moduli:
     system: 2d-bi
     alpha: 2.5
-    packings: [4, 8, 16, 32]
+    packings: [4, 8, 16]   # up to the Hertzian moduli ensemble's 16 (32 until 2026-12-21)
 ellipse_z_phi:            # soft ellipses (issue 15, review Sec. 5, Fig. 20): phi_J and z_J near P -> 0 against a/b - 1
   system: 2d-bi           # size classes: minor semi-axes = the 2d-bi disc radii (0.5, 0.7), 50:50
   n: 64                   # quick: the O'Hern walk with rotations costs 2-15 s per packing at N = 64 (soft rotations at small eps)
   packings: 4
-  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.45, 0.55, 0.7, 1.0, 1.5]   # 0.15, 0.25, 0.35, 0.55 added 2026-12-21 for the peak fit (issue 27)
+  aspect_excess: [0.0, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.35, 0.45, 0.7, 1.0, 1.5]   # 0.15, 0.35 added 2026-12-21 for the peak fit (issue 27; the paper's 0.25, 0.55 too, beyond the CI budget)
   peak_fit:               # the phi_J maximum: a smooth fit over the peak's neighbourhood, not a 3-point parabola
     eps_min: 0.1
     eps_max: 1.0
     degree: 3
     degree_alternatives: [2, 4]
-    reason: "phi_J(eps) rises from the discs, peaks near eps = 0.3-0.45 in the published packings (the spread the check's band holds) and falls toward eps = 1: a cubic in eps over [0.1, 1] (ten eps) has room for the asymmetric peak without following the noise of single eps; quadratic and quartic as the estimator's systematic. Disclosed: the 3-point parabola it replaces had given 0.51 [0.36, 0.61] before this was written"
+    reason: "phi_J(eps) rises from the discs, peaks near eps = 0.3-0.45 in the published packings (the spread the check's band holds) and falls toward eps = 1: a cubic in eps over [0.1, 1] (eight eps at quick scale, ten at paper scale) has room for the asymmetric peak without following the noise of single eps; quadratic and quartic as the estimator's systematic. Disclosed: the 3-point parabola it replaces had given 0.51 [0.36, 0.61] before this was written"
   onset_min: 0.0          # z_J - z_iso^disc(N') ~ eps^beta over onset_min < eps <= onset_max
   onset_max: 0.1
   window_reason: "eps <= 0.1: the square-root onset is the leading term of an expansion about the disc point (Mailman 2009; Schreck, Xu, O'Hern 2010 find it for a/b - 1 << 1; z_J reaches its plateau 5.5-5.8 by eps ~ 0.5); Delta Z over the disc count 2(2N'-1)/N' of the same N' so that eps -> 0 gives 0 at finite N. The phi_J maximum: a parabola through the largest mean phi_J and its two neighbours in eps. Disclosed: three single packings (eps = 0.02, 0.1, 0.5, N = 64 and 128) had been looked at to time the walk before this was written"
@@ -215,13 +217,17 @@ ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands 
 friction:                 # frictional discs (issue 16, review Sec. 4): one ensemble per (alpha, mu), made once and shared by the four friction figures
   system: 2d-bi
   n: 128                  # quick: a compression through the ladder costs 2-20 s per seed at N = 128 (Hertz); N = 512 at paper scale
-  packings: 12            # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps); 4 -> 3 on 2026-12-20 (CI budget); 3 -> 12 on 2026-12-21 (issue 27.6: z_J(mu -> 0), the GI distance and the slipping omega* were cheap to decide: 4.5, 9.5 and 10.5 seeds by their 3-seed half-widths, ~40 CPU s per seed for the eight ensembles)
+  packings: 9             # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps); 4 -> 3 on 2026-12-20 (CI budget); 3 -> 9 on 2026-12-21 (issue 27.6: z_J(mu -> 0), the GI distance and the slipping omega* were cheap to decide: 4.5, 9.5 and 10.5 seeds by their 3-seed half-widths, ~40 CPU s per seed for the eight ensembles; 12 did not fit the CI budget)
   pressure: [1.0e-5, 3.16e-5, 1.0e-4, 1.0e-3]   # visited in this order by one compression per seed (3.16e-4 left out: CI budget)
   alpha: 2.5              # Hertz-Mindlin (F_n ~ delta^(3/2), k_t / k_n = 2(1 - nu)/(2 - nu), nu = 1/4)
   mu: [0.0, 0.001, 0.1, 1.0, 10.0, 1000.0]
   linear_alpha: 2.0       # linear normal law: z - z_J ~ P^(1/2) (methods note A1)
   linear_mu: [0.0, 1.0]
   compression: {phi_start: 0.7, max_step: 0.002, p_rtol: 0.05, max_target_steps: 500000}   # protocols.frictional.CompressionProtocol; max_target_steps: FIRE steps per target before it is recorded unreached (quick: 5e5, ~6 s at N = 128 (CI budget); the reached quick targets took at most 4.0e5 on 2026-12-20, a creeping target at mu >= 10 ran 3e6 steps and was not reached either)
+  slow:                   # the slow preparation of the same seeds (issue 27): generalized_isostaticity compares its P -> 0 distance to n_m = z - 3 like with like (Shundyak 2007: slowly compressed packings)
+    mu: [0.1]
+    packings: 3
+    compression: {phi_start: 0.7, max_step: 0.0002, p_rtol: 0.05, max_target_steps: 5000000}   # ten times smaller compression steps; ten times the FIRE budget per target
 friction_chunk_work: 384  # frictional chunks: clip(friction_chunk_work // N, 1, 100) seeds (quick: 3 seeds per chunk, four chunks per ensemble)
 friction_zc:              # review Fig. 17a: z_J(mu), phi_J(mu) from P -> 0
   fit_max_pressure: 1.0e-3

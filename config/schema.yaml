@@ -15,7 +15,7 @@ properties:
   friction_chunk_work: {type: integer, minimum: 16}
   friction:
     type: object
-    required: [system, n, packings, pressure, alpha, mu, linear_alpha, linear_mu, compression]
+    required: [system, n, packings, pressure, alpha, mu, linear_alpha, linear_mu, compression, slow]
     additionalProperties: false
     properties:
       system: {type: string}
@@ -26,15 +26,15 @@ properties:
       mu: {type: array, items: {type: number, minimum: 0}, minItems: 3}
       linear_alpha: {type: number, exclusiveMinimum: 1}
       linear_mu: {type: array, items: {type: number, minimum: 0}, minItems: 1}
-      compression:
+      compression: {$ref: "#/$defs/compression"}
+      slow:
         type: object
-        required: [phi_start, max_step, p_rtol, max_target_steps]
+        required: [mu, packings, compression]
         additionalProperties: false
         properties:
-          phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.8}
-          max_step: {type: number, exclusiveMinimum: 0, maximum: 0.05}
-          p_rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
-          max_target_steps: {type: integer, minimum: 1000}
+          mu: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+          packings: {type: integer, minimum: 2}
+          compression: {$ref: "#/$defs/compression"}
   friction_zc:
     type: object
     required: [fit_max_pressure, small_mu, large_mu, window_reason, alternative_windows]
@@ -134,9 +134,10 @@ properties:
           reason: {type: string, minLength: 20}
   gr_divergence:
     type: object
-    required: [systems, delta_phi, window_reason, alternative_windows]
+    required: [systems, delta_phi, h_star_factor, window_reason, alternative_windows]
     additionalProperties: false
     properties:
+      h_star_factor: {type: number, minimum: 1}
       window_reason: {type: string, minLength: 20}
       systems:
         type: object
@@ -189,7 +190,7 @@ properties:
           additionalProperties: {type: integer, minimum: 8}
   dz_sqrt:
     type: object
-    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, window_reason, alternative_windows, collapse]
+    required: [alphas, systems, delta_phi, min_dphi_n2, max_dphi, ohern_max_dphi, window_reason, alternative_windows, collapse]
     additionalProperties: false
     properties:
       alphas: {type: array, items: {type: number, exclusiveMinimum: 1}, minItems: 1}
@@ -206,6 +207,7 @@ properties:
       delta_phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}, minItems: 4}
       min_dphi_n2: {type: number, minimum: 0}
       max_dphi: {type: number, exclusiveMinimum: 0}
+      ohern_max_dphi: {type: number, exclusiveMinimum: 0, maximum: 1}
       window_reason: {type: string, minLength: 20}
       alternative_windows:
         type: array
@@ -393,6 +395,15 @@ properties:
           alpha: {type: number, exclusiveMinimum: 1}
           packings: {type: array, items: {type: integer, minimum: 2}, minItems: 2}
 $defs:
+  compression:
+    type: object
+    required: [phi_start, max_step, p_rtol, max_target_steps]
+    additionalProperties: false
+    properties:
+      phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.8}
+      max_step: {type: number, exclusiveMinimum: 0, maximum: 0.05}
+      p_rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
+      max_target_steps: {type: integer, minimum: 1000}
   friction_windows:       # alternative pressure windows of the friction fits
     type: array
     items:

@@ -17,6 +17,10 @@ for k, mu in enumerate(ds.mu.values):
     z, nm = ds.z.values[:, k], ds.n_m.values[:, k]
     ax[0].plot(z.ravel(), nm.ravel(), "o", ms=3, alpha=0.4, color=f"C{k}")
     ax[0].plot(np.nanmean(z, axis=0), np.nanmean(nm, axis=0), "-", color=f"C{k}", label=fr"$\mu = {mu:g}$")
+if "z_slow" in ds:                                   # the slow preparation on the same seeds (issue 27)
+    zs, ns = ds.z_slow.values, ds.n_m_slow.values
+    ax[0].plot(np.nanmean(zs, axis=0), np.nanmean(ns, axis=0), "k^-", ms=5, lw=1,
+               label=f"slow preparation, $\\mu$ = {float(ds.attrs.get('slow_mu', np.nan)):g}")
 zz = np.linspace(3.0, 4.2, 10)
 ax[0].plot(zz, zz - 3.0, "k--", lw=1, label="$n_m = z - 3$")
 ax[0].set(xlabel="$z$", ylabel="$n_m$ (mobilized contacts per disc)", title="no stable packing above the line")

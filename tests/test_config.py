@@ -62,6 +62,8 @@ def test_misspelt_keys_are_rejected_by_name(path, typo):
     (lambda c: c["friction"].update(mu=[0.1, 1.0, 10.0]), "friction.mu must hold 0"),
     (lambda c: c["friction_snapshot"].update(mu=3.0), "friction_snapshot.mu = 3.0 must be one of friction.mu"),
     (lambda c: c["friction"].update(pressure=[1e-3, 1e-4, 1e-2]), "friction.pressure must increase"),
+    (lambda c: c["friction"]["slow"].update(mu=[0.2]), "friction.slow.mu must lie in friction.mu"),
+    (lambda c: c["friction"]["slow"].update(packings=100), "friction.slow.packings"),
 ])
 def test_cross_field_rules_fail_at_parse_time(edit, match):
     cfg = _load("quick")
@@ -164,7 +166,17 @@ def test_frictional_ensembles_are_made_once_shared_and_run_no_frictionless_code(
     cfg = _load("quick")
     groups = plan.groups(cfg)
     zc = {r.path for r in groups["friction_zc"].values()}
-    assert zc == {r.path for r in groups["generalized_isostaticity"].values()}
+    gi = groups["generalized_isostaticity"]
+    slow = {k: r for k, r in gi.items() if r.protocol == plan.FRICTION_SLOW_PROTOCOL}
+    assert zc == {r.path for k, r in gi.items() if k not in slow}
+    # the slow preparation: its own protocol's files, the first seeds of the same ensembles, at its mu only
+    assert sorted(r.mu for r in slow.values()) == sorted(cfg["friction"]["slow"]["mu"])
+    for r in slow.values():
+        assert f"/{plan.FRICTION_SLOW_PROTOCOL}/" in r.path and r.packings >= cfg["friction"]["slow"]["packings"]
+        assert plan.friction_compression(cfg, r.protocol)["max_step"] < plan.friction_compression(
+            cfg, plan.FRICTION_PROTOCOL)["max_step"]
+    with pytest.raises(ValueError, match="protocol must be"):
+        plan.friction_compression(cfg, "ohern")
     assert zc < {r.path for r in groups["friction_scaling"].values()}
     assert {r.path for r in groups["friction_snapshot"].values()} <= zc
     assert len(zc) == len(cfg["friction"]["mu"])

@@ -165,7 +165,7 @@ def test_figures_select_only_jammed_converged_packings(monkeypatch):
     for name in ("gr", "dos", "p_alpha", "moduli"):
         monkeypatch.setattr(getattr(analyses, name), "analyze", capture(name))
     settings = {"systems": {"2d-bi": {"h_min": 1e-3, "h_max": 1e-1}}, "delta_phi": [1e-2], "min_dphi_n2": 0.0,
-                "max_dphi": 0.1, "affine_max_dphi": 0.1, "alternative_windows": []}
+                "max_dphi": 0.1, "affine_max_dphi": 0.1, "alternative_windows": [], "h_star_factor": 10.0}
     for entry in (analyses.gr_divergence_data, analyses.dos_data, analyses.p_alpha_data, analyses.moduli_data):
         entry(refs, {"2d-bi": ds}, settings, 10)
     assert len(seen["gr"]) == 1 and np.array_equal(seen["gr"][0].positions, packing_from_dataset(ds, 2).positions)

@@ -89,14 +89,16 @@ KNOWN_DEVIATIONS = {
         "alone the slope is 0.78 over z - 3 = 0.07 ... 0.46, where N' (z - 3) is 8 ... 55 contacts: the finite-size "
         "floor of G that flattens the frictionless relaxed-cell G/K too (moduli_relaxed_GK_dz_slope); with 3 seeds it "
         "read 0.86 [0.72, 1.04], inconclusive. The paper scale (N = 512) decides; the window is not moved after the fact"),
-    ("generalized_isostaticity", "friction_gi_distance"): (
-        (0.2, 0.75),
-        "the P -> 0 limit of (z - 3) - n_m = d_0 + c P^(1/3) is 0.45 [0.28, 0.62] at mu = 0.1, N = 128, 12 seeds, "
-        "against Shundyak's approach to the line (0 as P -> 0 for slowly compressed packings); at mu >= 1 the limits "
-        "are 0.01, -0.02, -0.03 (on the line), at mu = 1e-3 0.40. Counting contacts within 1e-3 or 1e-2 of their cone "
-        "as mobilized lowers the lowest-pressure distance only from 0.48 to 0.37 or 0.29, so unloaded slid contacts are "
-        "part of the gap, not all of it; the likelier rest is the preparation (a quasi-static compression in 2e-3 "
-        "steps, not slowly equilibrated): the slow preparation on the same seeds is not run yet (issue 27)"),
+    ("generalized_isostaticity", "friction_gi_distance_slow"): (
+        (0.4, 1.2),
+        "the slow preparation (compression steps ten times smaller, the first 3 seeds, mu = 0.1, N = 128) lies "
+        "further from n_m = z - 3 as P -> 0 than the workflow's compression: d_0 = 0.74 [0.55, 1.03] against 0.52 on "
+        "the same seeds (paired shift fast - slow -0.22 [-0.74, 0.12]; 0.47 [0.28, 0.66] over all 9 fast seeds), "
+        "against Shundyak's approach to the line (0 as P -> 0). So smaller steps of this quasi-static protocol do "
+        "not bring the packings to the line. Counting contacts within 1e-3 or 1e-2 of their cone as mobilized "
+        "lowers the fast lowest-pressure distance only from 0.48 to 0.37 or 0.29: unloaded slid contacts are part "
+        "of the gap, not all of it. At mu >= 1 the fast limits lie on the line (0.02, -0.02, -0.04). What "
+        "preparation Shundyak's packings had that these lack is not identified (a known deviation)"),
     ("phic_protocols", "phic_history_shift"): (
         (-0.002, 0.015),
         "history matters at N <= 256: quenches from above jamming jam 0.0025-0.010 higher than O'Hern's "
@@ -106,12 +108,12 @@ KNOWN_DEVIATIONS = {
 
 def _snakemake(*args):
     return subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", *args], cwd=ROOT,
-                          capture_output=True, text=True, timeout=1500)
+                          capture_output=True, text=True, timeout=1800)
 
 
 @pytest.fixture(scope="module")
 def workflow():
-    run = background_workflow(timeout=1500) or _snakemake()     # started at collection (conftest)
+    run = background_workflow(timeout=1800) or _snakemake()     # started at collection (conftest)
     assert run.returncode == 0, run.stderr[-4000:]
     return {f: json.loads((ROOT / "results" / "quick" / f"{f}.check.json").read_text()) for f in FIGURES}
 

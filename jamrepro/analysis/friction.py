@@ -38,7 +38,8 @@ COORDS = {"seed": ("random seed of the start", "1"), "mu": ("friction coefficien
           "pressure": ("target pressure", "eps/d_small^2"), "mu_friction": ("friction coefficient (mu > 0)", "1"),
           "mu_hertz": ("friction coefficient, Hertzian ensembles", "1"),
           "mu_linear": ("friction coefficient, linear ensembles", "1"),
-          "seed_hertz": ("random seed, Hertzian ensembles", "1"), "seed_linear": ("random seed, linear ensembles", "1")}
+          "seed_hertz": ("random seed, Hertzian ensembles", "1"), "seed_linear": ("random seed, linear ensembles", "1"),
+          "seed_slow": ("random seed, slow preparation (the first seeds of the other ensembles)", "1")}
 
 
 def _labelled(data: xr.Dataset) -> xr.Dataset:
@@ -271,13 +272,17 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     return _labelled(data), checks
 
 
-def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) -> tuple[xr.Dataset, list[dict]]:
+def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
+               slow: tuple[dict, dict] | None = None) -> tuple[xr.Dataset, list[dict]]:
     """Figure generalized_isostaticity (review Fig. 18, Appendix Table 1): n_m against z per mu and
     pressure, the line n_m = z - 3, and the equilibrium matrix's ranks.
 
-    Args as :func:`analyze_zc`; settings, the ``generalized_isostaticity`` block (reference_mu).
+    Args as :func:`analyze_zc`; settings, the ``generalized_isostaticity`` block (reference_mu, the
+    P -> 0 fit); slow, (ensembles, meta) of the slow preparation on the same seeds (None: none).
     Returns: (dataset over mu, pressure, seed; checks friction_gi_violations,
-    friction_self_stress_missing, friction_gi_distance).
+    friction_self_stress_missing, friction_gi_distance (this protocol's P -> 0 distance to the line,
+    a report when a slow preparation exists), friction_gi_distance_slow (the like-with-like
+    comparison: Shundyak's slowly compressed packings) and friction_gi_slow_shift (paired, report)).
     """
     labels = sorted(ens, key=lambda k: meta[k][1])
     alpha = meta[labels[0]][0]
@@ -315,20 +320,26 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     mask = P <= settings["fit_max_pressure"] * (1 + 1e-9)
     beta = float(settings["beta"])
 
-    def d_limit(t, w=mask, b=beta):
-        """d_0 of (z - 3) - n_m = d_0 + c P^beta at the reference mu (seed means)."""
+    def d0(t, w=mask, b=beta):
+        """d_0 of (z - 3) - n_m = d_0 + c P^beta over the seed means of a (S, T) table."""
         import warnings
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            m = np.nanmean(t[:, kr, :], axis=0)
+            m = np.nanmean(t, axis=0)
         return limit_fit(P[w], m[w], b)[0]
+
+    def d_limit(t, w=mask, b=beta):
+        """d_0 at the reference mu of a (S, M, T) stack."""
+        return d0(t[:, kr, :], w, b)
     d_est, d_lo, d_hi, _ = bootstrap_joint(dist, d_limit, n_boot)
     recs, shifts = _windowed(settings, P, lambda w: d_limit(dist, w), mask, "distance")
     alts = [d_limit(dist, mask, float(b)) for b in settings["beta_alternatives"]]
     with np.errstate(invalid="ignore"):
         per_mu = np.nanmean(dist[:, :, low], axis=0)
         limits = [limit_fit(P[mask], np.nanmean(dist[:, k, :], axis=0)[mask], beta)[0] for k in range(mus.size)]
-    checks.append(make_check("friction_gi_distance", float(d_est), float(d_lo), float(d_hi),
+    have_slow = bool(slow and slow[0])
+    checks.append(make_check("friction_gi_distance_fast" if have_slow else "friction_gi_distance",
+                             float(d_est), float(d_lo), float(d_hi),
                              {**regime, "mu": float(mus[kr]), "fit": f"(z - 3) - n_m = d_0 + c P^{beta:.4g} over P <= "
                               f"{settings['fit_max_pressure']:g}, seed means; estimator alternatives beta = "
                               f"{settings['beta_alternatives']}", "window_reason": settings["window_reason"]},
@@ -339,6 +350,36 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
                                   + "; with the other beta: " + ", ".join(f"{v:.3f}" for v in alts)
                                   + f"; at the lowest pressure {P[low]:g}: " +
                                   ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, per_mu) if u > 0)))
+    slow_vars = {}
+    if have_slow:
+        s_ens, s_meta = slow
+        s_label = next(k for k in s_ens if np.isclose(s_meta[k][1], mus[kr]))
+        s_tab, s_seeds, s_left = tables({s_label: s_ens[s_label]}, s_meta, P)
+        s_dist = (s_tab[s_label]["z"] - 3.0) - s_tab[s_label]["n_m"]                     # (S', T)
+        # the slow seeds' fast packings, for the paired shift (the slow seeds are the first fast ones)
+        pair = np.stack([dist[np.searchsorted(seeds, s_seeds)][:, kr, :], s_dist], axis=1)   # (S', 2, T)
+        s_est, s_lo, s_hi, _ = bootstrap_joint(s_dist, d0, n_boot)
+        s_recs, s_shifts = _windowed(settings, P, lambda w: d0(s_dist, w), mask, "distance")
+        s_alts = [d0(s_dist, mask, float(b)) for b in settings["beta_alternatives"]]
+        f_est, f_lo, f_hi, _ = bootstrap_joint(pair, lambda t: d0(t[:, 0]) - d0(t[:, 1]), n_boot)
+        s_regime = {**regime, "mu": float(mus[kr]), "packings": int(s_seeds.size), "packings_left_out": s_left,
+                    "protocol": PROTOCOL + "; slow preparation: " + str(s_ens[s_label].attrs.get("phi_c_protocol_parameters")),
+                    "fit": checks[-1]["regime"]["fit"], "window_reason": settings["window_reason"]}
+        checks.append(make_check("friction_gi_distance_slow", float(s_est), float(s_lo), float(s_hi), s_regime,
+                                 tol_systematic=max((abs(v - s_est) for v in s_shifts), default=0.0), windows=s_recs,
+                                 systematic={"estimator": max((abs(v - s_est) for v in s_alts), default=0.0)},
+                                 note=f"the slow preparation's P -> 0 limit d_0 at mu = {mus[kr]:g} on seeds "
+                                      f"{s_seeds.tolist()}; with the other beta: " + ", ".join(f"{v:.3f}" for v in s_alts)
+                                      + f"; the same seeds' fast limit {d0(pair[:, 0]):.3f}"))
+        checks.append(make_check("friction_gi_slow_shift", float(f_est), float(f_lo), float(f_hi), s_regime,
+                                 note="d_0 (fast) - d_0 (slow), paired over the slow seeds"))
+        slow_vars = {"z_slow": (("seed_slow", "pressure"), s_tab[s_label]["z"],
+                                {"long_name": f"backbone contact number, slow preparation, mu = {mus[kr]:g}", "units": "1"}),
+                     "n_m_slow": (("seed_slow", "pressure"), s_tab[s_label]["n_m"],
+                                  {"long_name": f"fully mobilized contacts per non-rattler, slow preparation, mu = "
+                                                f"{mus[kr]:g}", "units": "1"}),
+                     "gi_distance_limit_slow": ((), float(s_est), {"long_name": "P -> 0 limit of (z - 3) - n_m, slow "
+                                                                                 "preparation", "units": "1"})}
     lu = []
     for k in labels:
         ds = ens[k]
@@ -377,9 +418,11 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
                                                                         "P^beta, seed means", "units": "1"}),
          "log_unmobilization_count": (("mu", "log_bin"), hist,
                                       {"long_name": "histogram of log10(1 - |f_t|/(mu f_n)) over contacts", "units": "1"}),
-         "log_bin_edges": (("log_edge",), edges, {"long_name": "log10(1 - xi) bin edges", "units": "1"})},
-        coords={"seed": seeds, "mu": mus, "pressure": P})
-    data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE, alpha=alpha, mobilized_threshold=1e-6)
+         "log_bin_edges": (("log_edge",), edges, {"long_name": "log10(1 - xi) bin edges", "units": "1"}),
+         **slow_vars},
+        coords={"seed": seeds, "mu": mus, "pressure": P, **({"seed_slow": s_seeds} if have_slow else {})})
+    data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE, alpha=alpha, mobilized_threshold=1e-6,
+                      **({"slow_mu": float(mus[kr])} if have_slow else {}))
     return _labelled(data), checks
 
 

@@ -10,7 +10,7 @@ far less noisy than a histogram of g(h), and plotted; the exponent is the maximu
 gamma of the gap density p(h) ~ h^-gamma truncated to the window (``fits.truncated_power_law_mle``;
 gaps pooled over packings, bootstrap over packings), not a least-squares fit of log Z.
 
-Window (pre-registered rule): from ``H_STAR_FACTOR`` h* to the config's h_max, where h* is the
+Window (pre-registered rule): from ``h_star_factor`` h* (config; default :data:`H_STAR_FACTOR`) to the config's h_max, where h* is the
 gap below which a packing holds one gap on average (the n-th smallest of the pooled gaps of n
 packings), measured per ensemble and gap set: below a few h* the count is the finite-N
 discreteness, not the law.  The config's alternative windows move each end by their ratio to
@@ -35,7 +35,7 @@ from .fits import bootstrap, truncated_power_law_mle
 from .published import CHARBONNEAU_2014, GAMMA_MEAN_FIELD
 
 H_BINS = np.logspace(-10, 0, 41)
-#: the window starts this many h* above the gap where a packing holds one gap (module docstring)
+#: the default of h_star_factor: the window starts this many h* above the gap where a packing holds one gap
 H_STAR_FACTOR = 10.0
 #: gamma per half decade of h, from the window's lower end up to this gap
 H_LOCAL_MAX = 1e-1
@@ -95,7 +95,8 @@ def cumulative_excess(packs, h):
     return np.mean([2.0 * np.searchsorted(pk["h"], h) / pk["n_backbone"] for pk in packs], axis=0)
 
 
-def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float = 2.2, alternatives=()):
+def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float = 2.2, alternatives=(),
+            h_star_factor: float = H_STAR_FACTOR):
     """g(h), g(xi), the contact weight and the fitted gamma per system (module docstring).
 
     The exponent is fitted at each system's smallest Delta phi; only 3D systems get a
@@ -110,6 +111,7 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
             0.8 <= xi < xi_max.  xi_max times the largest diameter must not exceed half the box.
         alternatives: alternative h windows [{"h_min", "h_max", "reason"}, ...]; the largest shift
             of gamma over them is its measured systematic (:mod:`.windows`).
+        h_star_factor: the window's lower end in units of h* (the config's ``h_star_factor``).
     Returns: (dataset over system, delta_phi, h, xi: z_excess_cumulative, g_h, g_xi,
         contact_weight, gamma, fit_h_min, fit_h_max, n_packings (all 1); checks).
     """
@@ -141,7 +143,7 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                 fits = {}
                 for gset, (key, check_key) in GAP_SETS.items():
                     h_star = one_gap_scale(packs, key)
-                    h_lo = H_STAR_FACTOR * h_star
+                    h_lo = h_star_factor * h_star
                     g_est, g_lo, g_hi, _ = bootstrap([np.array(packs, dtype=object)],
                                                      lambda gs, key=key, h_lo=h_lo: gamma_mle(list(gs[0]), key, h_lo,
                                                                                               h_hi), n_boot)
@@ -157,7 +159,7 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
                                       h_lo=h_lo, alt=alt, bands=bands, local=local, check=check_key)
                 regime = {"system": system, "dim": d, "alpha": float(first.alpha),
                           "N": int(first.n), "packings": len(packs), "delta_phi": target,
-                          "fit_rule": f"h from {H_STAR_FACTOR:g} h* (h*: one gap per packing below it, measured "
+                          "fit_rule": f"h from {h_star_factor:g} h* (h*: one gap per packing below it, measured "
                                       f"per ensemble) to h_max = {h_hi:g} (above, the tail merges into the first "
                                       "shell); maximum likelihood of the truncated gap density"}
                 g_all.append(fits)
@@ -189,7 +191,7 @@ def analyze(packings: dict, fit_range: dict, n_boot: int = 1000, xi_max: float =
              "h_star": (("gaps",), [g_all[-1][k]["h_star"] for k in GAP_SETS],
                         {"long_name": "gap below which a packing holds one gap on average", "units": "1"}),
              "fit_h_min": (("gaps",), [g_all[-1][k]["h_lo"] for k in GAP_SETS],
-                           {"long_name": f"lower end of the fit range in h ({H_STAR_FACTOR:g} h*)", "units": "1"}),
+                           {"long_name": f"lower end of the fit range in h ({h_star_factor:g} h*)", "units": "1"}),
              "fit_h_max": ((), fit_range[system][1], {"long_name": "upper end of the fit range in h", "units": "1"}),
              "gamma_local": (("gaps", "h_band"), _bands(g_all[-1]),
                              {"long_name": "maximum-likelihood gamma per half decade of h (band lower ends "

@@ -396,6 +396,21 @@ TABLE["friction_gi_distance"] = Published(
     None, "2D frictional discs", SHUNDYAK_2007 + " (slowly compressed packings approach n_m = z - 3 as P -> 0)", 0.1,
     "the line itself as the target (+-0.1, about six contacts per 128 discs): how close a protocol's packings come "
     "depends on how they are made (review Sec. 4), so a miss is a statement about the protocol", "M")
+TABLE["friction_gi_distance_slow"] = Published(
+    "friction_gi_distance_slow", "P -> 0 limit of (z - 3) - n_m of the slow preparation (compression steps ten "
+    "times smaller, the same seeds), mu = the figure's reference", 0.0, None, "2D frictional discs",
+    SHUNDYAK_2007 + " (slowly compressed packings approach n_m = z - 3 as P -> 0)", 0.1,
+    "the line itself as the target (+-0.1, about six contacts per 128 discs), compared like with like: the claim is "
+    "about slowly compressed packings", "M")
+TABLE["friction_gi_distance_fast"] = Published(
+    "friction_gi_distance_fast", "P -> 0 limit of (z - 3) - n_m of the workflow's compression (d_0 of d_0 + c P^beta)",
+    0.0, None, "2D frictional discs", SHUNDYAK_2007, 0.1,
+    "reported beside the slow preparation's (friction_gi_distance_slow): the published approach to the line is a "
+    "property of slowly compressed packings, which this protocol's steps of 2e-3 are not", "M", "report")
+TABLE["friction_gi_slow_shift"] = Published(
+    "friction_gi_slow_shift", "d_0 of the workflow's compression minus d_0 of the slow preparation, paired seeds", 0.0,
+    None, "2D frictional discs", SHUNDYAK_2007, 0.1, "reported: how much of the distance the preparation makes", "M",
+    "report")
 TABLE["friction_self_stress_missing"] = Published(
     "friction_self_stress_missing", "static packings whose measured contact forces (f_n, f_t) are not a self-stress of "
     "the frictional equilibrium matrix (3N' force and torque rows by 2 N_c columns): |A f| / |f| > 1e-6", 0.0, None,

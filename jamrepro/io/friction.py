@@ -136,12 +136,14 @@ def _row(rec, n: int, seed: int, wall: float) -> dict:
 
 
 def friction_ensemble(n: int, mu: float, alpha: float, seeds, pressures, proto: CompressionProtocol | None = None,
-                      progress=None) -> xr.Dataset:
+                      progress=None, name: str = PROTOCOL) -> xr.Dataset:
     """One chunk of a frictional ensemble: every seed compressed through ``pressures``.
 
     Args: n discs; mu (>= 0, inf allowed); alpha, the normal law (2 linear, 2.5 Hertz); seeds;
-    pressures, the increasing targets; proto, the protocol; progress, optional callable(done, total).
-    Returns: the dataset (module docstring), protocol "frictional_compression" in its attributes.
+    pressures, the increasing targets; proto, the protocol; progress, optional callable(done, total);
+    name, the protocol's name as the workflow knows it ("frictional_compression", or
+    "frictional_compression_slow" for the slow preparation of the same protocol family).
+    Returns: the dataset (module docstring), the protocol's name in its attributes.
     """
     proto = proto or CompressionProtocol()
     seeds = [int(s) for s in seeds]
@@ -166,14 +168,14 @@ def friction_ensemble(n: int, mu: float, alpha: float, seeds, pressures, proto: 
     ds = xr.Dataset(data, coords={"packing": np.arange(len(rows))})
     ds["radius"] = (("particle",), _radii(n), {"long_name": "disc radii", "units": "d_small"})
     params = {"n": int(n), "mu": float(mu), "alpha": float(alpha), "seeds": seeds,
-              "values": [float(x) for x in pressures], "protocol": PROTOCOL,
+              "values": [float(x) for x in pressures], "protocol": name,
               "compression": {k: getattr(proto, k) for k in proto.__dataclass_fields__},
               "kappa": MINDLIN_RATIO}
     ds.attrs.update(
         title=f"jamrepro frictional ensemble: 2D bidisperse discs N={n} mu={mu:g} alpha={alpha:g}",
-        dimension=2, alpha=float(alpha), eps=1.0, size_distribution="bidisperse", protocol=PROTOCOL,
+        dimension=2, alpha=float(alpha), eps=1.0, size_distribution="bidisperse", protocol=name,
         tolerance=proto.force_tol, seed=np.array(seeds, dtype=np.int64), failed_seeds=np.zeros(0, np.int64),
-        phi_c_protocol=PROTOCOL, phi_c_protocol_parameters=json.dumps(params["compression"], sort_keys=True),
+        phi_c_protocol=name, phi_c_protocol_parameters=json.dumps(params["compression"], sort_keys=True),
         mu=float(mu), kappa=MINDLIN_RATIO, rattler_rules=json.dumps(RATTLER_RULES, sort_keys=True),
         units_note="lengths in small diameters, energies in eps, forces eps/d_small",
         **provenance(params))

@@ -61,7 +61,7 @@ def phic_protocols_data(refs, ens, settings, n_boot, context=None):
 
 
 #: figures whose ensembles may come from several phi_c protocols (every other one refuses to mix)
-MIXES_PROTOCOLS = ("phic_protocols",)
+MIXES_PROTOCOLS = ("phic_protocols", "generalized_isostaticity")
 
 
 def protocol_of(fig: str, refs, ens, protocols: dict) -> str:
@@ -109,7 +109,8 @@ def gr_divergence_data(refs, ens, settings, n_boot, context=None):
     fit = {s: (v["h_min"], v["h_max"]) for s, v in settings["systems"].items()}
     packs = {ref.system: {t: [p for _, p in ps] for t, ps in packings_by_target(ens[label], settings["delta_phi"]).items()}
              for label, ref in refs.items()}
-    return gr.analyze(packs, fit, n_boot=n_boot, alternatives=settings["alternative_windows"])
+    return gr.analyze(packs, fit, n_boot=n_boot, alternatives=settings["alternative_windows"],
+                      h_star_factor=float(settings["h_star_factor"]))
 
 
 def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
@@ -128,7 +129,7 @@ def dz_sqrt_data(refs, ens, settings, n_boot, context=None):
         return ens[label].isel(packing=np.flatnonzero(at_targets(ens[label], settings["delta_phi"])))
     keyed = {(ref.system, ref.alpha): at(label) for label, ref in refs.items() if not label.startswith("collapse|")}
     data, checks = dz_sqrt.analyze(keyed, float(settings["min_dphi_n2"]), float(settings["max_dphi"]), n_boot,
-                                   settings["alternative_windows"])
+                                   settings["alternative_windows"], float(settings["ohern_max_dphi"]))
     col = settings["collapse"]
     sizes = {ref.n: at(label) for label, ref in refs.items() if label.startswith("collapse|")}
     cdata, cchecks = dz_sqrt.analyze_collapse(sizes, float(col["max_dphi"]), col["alternative_windows"], n_boot,
@@ -237,7 +238,8 @@ def accuracy_cost_data(refs, ens, settings, n_boot, context):
     quick = {"dz_settings": cfg["dz_sqrt"], "dz_packings": cfg["dz_sqrt"]["systems"][settings["dz"]["system"]]["packings"],
              "dz_n": cfg["dz_sqrt"]["systems"][settings["dz"]["system"]]["n"], "tol": cfg["tol"],
              "moduli_settings": cfg["moduli"], "phic_settings": cfg["phic_width"],
-             "moduli_packings": cfg["moduli"]["systems"][settings["moduli"]["system"]]["packings"]}
+             "moduli_packings": plan.moduli_packings(cfg["moduli"]["systems"][settings["moduli"]["system"]],
+                                                     float(settings["moduli"]["alpha"]))}
     data, checks = accuracy_cost.analyze(ens, cost, share, settings, quick,
                                          lambda ds, t: packings_by_target(ds, [t])[float(t)],
                                          int(settings["n_boot"]), paper=context.get("paper"))
@@ -288,11 +290,26 @@ def _friction_data(analysis):
     return data
 
 
+def generalized_isostaticity_data(refs, ens, settings, n_boot, context=None):
+    """Figure generalized_isostaticity: the frictional ensembles into ``friction.analyze_gi``, the slow
+    preparation's (labels "slow|...", protocol ``plan.FRICTION_SLOW_PROTOCOL``) apart from the others.
+
+    Args: refs, label -> EnsembleRef; ens, label -> opened ensemble; settings, the figure's block
+    with ``friction``; n_boot; context: unused.  Returns: (dataset, checks) of ``analyze_gi``.
+    """
+    from .plan import FRICTION_SLOW_PROTOCOL
+    slow = {k for k, r in refs.items() if r.protocol == FRICTION_SLOW_PROTOCOL}
+    meta = {k: (float(r.alpha), float(r.mu)) for k, r in refs.items()}
+    return friction.analyze_gi({k: ens[k] for k in ens if k not in slow}, {k: meta[k] for k in meta if k not in slow},
+                               settings, n_boot, settings["friction"]["pressure"],
+                               slow=({k: ens[k] for k in slow}, {k: meta[k] for k in slow}))
+
+
 ANALYSES = {"phic_width": phic_width_data, "phic_protocols": phic_protocols_data, "dz_sqrt": dz_sqrt_data, "gr_divergence": gr_divergence_data,
             "dos": dos_data, "moduli": moduli_data, "p_alpha": p_alpha_data, "accuracy_cost": accuracy_cost_data,
             "ellipse_z_phi": ellipse_z_phi_data, "ellipse_bands": ellipse_bands_data,
             "friction_zc": _friction_data(friction.analyze_zc),
-            "generalized_isostaticity": _friction_data(friction.analyze_gi),
+            "generalized_isostaticity": generalized_isostaticity_data,
             "friction_scaling": _friction_data(friction.analyze_scaling),
             "friction_snapshot": _friction_data(friction.analyze_snapshot)}
 

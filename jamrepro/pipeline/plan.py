@@ -27,6 +27,22 @@ FIGURES = ["phic_width", "phic_protocols", "dz_sqrt", "gr_divergence", "dos", "m
 #: the frictional figures and the protocol of their ensembles (kind "friction", ``protocols.frictional``)
 FRICTION_FIGURES = ("friction_zc", "generalized_isostaticity", "friction_scaling", "friction_snapshot")
 FRICTION_PROTOCOL = "frictional_compression"
+#: the slow preparation of the same protocol on the same seeds (``friction.slow``: smaller steps;
+#: generalized_isostaticity compares its P -> 0 distance to the line like with like, issue 27)
+FRICTION_SLOW_PROTOCOL = "frictional_compression_slow"
+
+
+def friction_compression(config: dict, protocol: str) -> dict:
+    """The ``protocols.frictional.CompressionProtocol`` fields of a frictional protocol's ensembles.
+
+    Args: config; protocol, :data:`FRICTION_PROTOCOL` or :data:`FRICTION_SLOW_PROTOCOL`.
+    Returns: the fields (ValueError for another name).
+    """
+    if protocol == FRICTION_PROTOCOL:
+        return dict(config["friction"]["compression"])
+    if protocol == FRICTION_SLOW_PROTOCOL:
+        return dict(config["friction"]["slow"]["compression"])
+    raise ValueError(f"protocol must be {FRICTION_PROTOCOL!r} or {FRICTION_SLOW_PROTOCOL!r}, got {protocol!r}")
 
 
 def root(config: dict) -> str:
@@ -455,7 +471,8 @@ def ellipse_groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
 def friction_groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
     """The frictional figures' merged ensembles, labels "<alpha:g>|<mu:g>": one ensemble per
     (alpha, mu) of the ``friction`` block, shared by the four figures (the scaling figure adds the
-    linear law's mu; the snapshot reads one).  Args: config.  Returns: {figure: {label: EnsembleRef}}.
+    linear law's mu; the snapshot reads one; generalized_isostaticity adds the slow preparation's,
+    labels "slow|<alpha:g>|<mu:g>").  Args: config.  Returns: {figure: {label: EnsembleRef}}.
     """
     f = config["friction"]
 
@@ -464,7 +481,11 @@ def friction_groups(config: dict) -> dict[str, dict[str, EnsembleRef]]:
     hertz = {f"{float(f['alpha']):g}|{float(m):g}": ref(f["alpha"], m) for m in f["mu"]}
     linear = {f"{float(f['linear_alpha']):g}|{float(m):g}": ref(f["linear_alpha"], m) for m in f["linear_mu"]}
     snap = config["friction_snapshot"]["mu"]
-    return {"friction_zc": hertz, "generalized_isostaticity": hertz, "friction_scaling": {**hertz, **linear},
+    slow = f.get("slow")
+    slow_refs = {f"slow|{float(f['alpha']):g}|{float(m):g}":
+                 merged(config, "friction", f["system"], f["alpha"], f["n"], slow["packings"], FRICTION_SLOW_PROTOCOL, mu=m)
+                 for m in (slow["mu"] if slow else [])}
+    return {"friction_zc": hertz, "generalized_isostaticity": {**hertz, **slow_refs}, "friction_scaling": {**hertz, **linear},
             "friction_snapshot": {f"{float(f['alpha']):g}|{float(snap):g}": ref(f["alpha"], snap)}}
 
 
@@ -688,6 +709,11 @@ def check_config(config: dict) -> None:
     if float(config["friction_scaling"]["alpha"]) != float(fr["alpha"]) or \
             float(config["friction_scaling"]["linear_alpha"]) != float(fr["linear_alpha"]):
         raise ValueError("config: friction_scaling.alpha and linear_alpha must be friction.alpha and linear_alpha")
+    slow = fr["slow"]
+    if not {float(m) for m in slow["mu"]} <= mus or int(slow["packings"]) > int(fr["packings"]):
+        raise ValueError(f"config: friction.slow.mu must lie in friction.mu {sorted(mus)} and friction.slow.packings "
+                         f"must not exceed friction.packings ({fr['packings']}: the same seeds), got {slow['mu']}, "
+                         f"{slow['packings']}")
 
 
 def unknown_keys(config: dict, schema: dict) -> None:
@@ -740,7 +766,8 @@ def fit_windows(config: dict) -> dict[str, dict]:
             out[f"{path}.alternative_windows[{k}]"] = {"values": {key: v for key, v in sorted(w.items())
                                                                    if key != "reason"}, "reason": w["reason"]}
     dz = config["dz_sqrt"]
-    out["dz_sqrt"] = {"values": {"min_dphi_n2": dz["min_dphi_n2"], "max_dphi": dz["max_dphi"]},
+    out["dz_sqrt"] = {"values": {"min_dphi_n2": dz["min_dphi_n2"], "max_dphi": dz["max_dphi"],
+                                 "ohern_max_dphi": dz["ohern_max_dphi"]},
                       "reason": dz["window_reason"]}
     alternatives("dz_sqrt", dz)
     col = dz["collapse"]
@@ -752,7 +779,8 @@ def fit_windows(config: dict) -> dict[str, dict]:
                          "reason": pw["window_reason"]}
     alternatives("phic_width", pw)
     gr = config["gr_divergence"]
-    out["gr_divergence"] = {"values": {s: [v["h_min"], v["h_max"]] for s, v in sorted(gr["systems"].items())},
+    out["gr_divergence"] = {"values": {**{s: [v["h_min"], v["h_max"]] for s, v in sorted(gr["systems"].items())},
+                                       "h_star_factor": gr["h_star_factor"]},
                             "reason": gr["window_reason"]}
     alternatives("gr_divergence", gr)
     pk = config["ellipse_z_phi"]["peak_fit"]
