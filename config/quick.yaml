@@ -217,7 +217,7 @@ ellipse_bands:            # soft ellipses (review Figs. 22-23): the three bands 
 friction:                 # frictional discs (issue 16, review Sec. 4): one ensemble per (alpha, mu), made once and shared by the four friction figures
   system: 2d-bi
   n: 128                  # quick: a compression through the ladder costs 2-20 s per seed at N = 128 (Hertz); N = 512 at paper scale
-  packings: 9             # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps); 4 -> 3 on 2026-12-20 (CI budget); 3 -> 9 on 2026-12-21 (issue 27.6: z_J(mu -> 0), the GI distance and the slipping omega* were cheap to decide: 4.5, 9.5 and 10.5 seeds by their 3-seed half-widths, ~40 CPU s per seed for the eight ensembles; 12 did not fit the CI budget)
+  packings: 6             # seeds per (alpha, mu), the same seeds for every mu (paired bootstraps); 4 -> 3 on 2026-12-20 (CI budget); 3 -> 6 on 2026-12-21 (issue 27.6: z_J(mu -> 0), the GI distance and the slipping omega* looked cheap to decide: 4.5, 9.5 and 10.5 seeds by their 3-seed half-widths, ~40 CPU s per seed for the eight ensembles; 12 did not fit the CI budget, 9 left the workflow 5 s inside its 30-minute test timeout)
   pressure: [1.0e-5, 3.16e-5, 1.0e-4, 1.0e-3]   # visited in this order by one compression per seed (3.16e-4 left out: CI budget)
   alpha: 2.5              # Hertz-Mindlin (F_n ~ delta^(3/2), k_t / k_n = 2(1 - nu)/(2 - nu), nu = 1/4)
   mu: [0.0, 0.001, 0.1, 1.0, 10.0, 1000.0]

@@ -84,7 +84,8 @@ KNOWN_DEVIATIONS = {
         "once after seeing data (from the largest gap, which read merged bands as mismatches) and is not changed again"),
     ("friction_scaling", "friction_g_over_k_exponent"): (
         (0.65, 0.9),
-        "G/K ~ (z - 3)^0.76 [0.73, 0.80] over every (mu > 0, P) point at N = 128 (12 seeds) against 1: G/K / (z - 3) "
+        "G/K ~ (z - 3)^0.78 [0.74, 0.83] over every (mu > 0, P) point at N = 128 with the 6 quick seeds (0.76 [0.73, "
+        "0.80] with 12, 0.82 [0.78, 0.87] with 9) against 1: G/K / (z - 3) "
         "falls from ~1.1 at z - 3 ~ 0.1 to 0.5 at z - 3 = 1.5 (G/K saturates near 0.7 at mu = 1e-3), and at large mu "
         "alone the slope is 0.78 over z - 3 = 0.07 ... 0.46, where N' (z - 3) is 8 ... 55 contacts: the finite-size "
         "floor of G that flattens the frictionless relaxed-cell G/K too (moduli_relaxed_GK_dz_slope); with 3 seeds it "
@@ -93,11 +94,11 @@ KNOWN_DEVIATIONS = {
         (0.4, 1.2),
         "the slow preparation (compression steps ten times smaller, the first 3 seeds, mu = 0.1, N = 128) lies "
         "further from n_m = z - 3 as P -> 0 than the workflow's compression: d_0 = 0.74 [0.55, 1.03] against 0.52 on "
-        "the same seeds (paired shift fast - slow -0.22 [-0.74, 0.12]; 0.47 [0.28, 0.66] over all 9 fast seeds), "
+        "the same seeds (paired shift fast - slow -0.22 [-0.74, 0.12]; 0.48 [0.28, 0.68] over all 6 fast seeds), "
         "against Shundyak's approach to the line (0 as P -> 0). So smaller steps of this quasi-static protocol do "
         "not bring the packings to the line. Counting contacts within 1e-3 or 1e-2 of their cone as mobilized "
         "lowers the fast lowest-pressure distance only from 0.48 to 0.37 or 0.29: unloaded slid contacts are part "
-        "of the gap, not all of it. At mu >= 1 the fast limits lie on the line (0.02, -0.02, -0.04). What "
+        "of the gap, not all of it. At mu >= 1 the fast limits lie on the line (0.02, -0.03, -0.04). What "
         "preparation Shundyak's packings had that these lack is not identified (a known deviation)"),
     ("phic_protocols", "phic_history_shift"): (
         (-0.002, 0.015),
@@ -108,12 +109,12 @@ KNOWN_DEVIATIONS = {
 
 def _snakemake(*args):
     return subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", *args], cwd=ROOT,
-                          capture_output=True, text=True, timeout=1800)
+                          capture_output=True, text=True, timeout=2400)
 
 
 @pytest.fixture(scope="module")
 def workflow():
-    run = background_workflow(timeout=1800) or _snakemake()     # started at collection (conftest)
+    run = background_workflow(timeout=2400) or _snakemake()     # started at collection (conftest)
     assert run.returncode == 0, run.stderr[-4000:]
     return {f: json.loads((ROOT / "results" / "quick" / f"{f}.check.json").read_text()) for f in FIGURES}
 
