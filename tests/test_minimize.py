@@ -114,3 +114,19 @@ def test_cached_fire_gives_the_generic_kernels_bits():
     assert np.array_equal(q1, q2) and np.array_equal(v1, v2) and np.array_equal(s1, s2)
     key = next(k for k in fire._COMPILED if k[0] is flat_energy_forces)
     assert fire._COMPILED[key] is not fire.fire_run          # the typed, cacheable path was taken
+
+
+def test_a_newton_step_that_removes_every_overlap_leaves_the_state_unjammed():
+    # 2D N = 64, seed 37, Delta phi = 1e-2 with descent first: FIRE ends near zero energy and the
+    # Newton polish lands where no overlap is left (E = 0 exactly); that state was once reported
+    # converged *and jammed* (found by benchmarks/equivalence.py: z = 0 at a jammed rung)
+    from jamrepro.protocols.ensembles import EnsembleSpec
+    from jamrepro.protocols.jamming import find_phi_c
+    spec = EnsembleSpec(64, 2, (37,), protocol="phi_c")
+    jam = find_phi_c(spec.start(37), spec.phi_c_protocol, band=spec.energy_band, tol=spec.tol)
+    res = minimize(jam.result.packing.scaled_to(jam.phi_c + 1e-2), descent_first=True)
+    assert res.newton_steps >= 1 and res.energy == 0.0
+    assert res.converged and not res.jammed
+    # without descent first the same rung stays jammed, with its overlaps
+    plain = minimize(jam.result.packing.scaled_to(jam.phi_c + 1e-2))
+    assert plain.jammed and plain.energy > 0

@@ -371,6 +371,13 @@ def _minimize_continued(packing, **kw) -> MinimizeResult:
     return res
 
 
+def _unjammed(m, e_stop: float) -> bool:
+    """No jammed state: the energy below ``e_stop`` (eps), the float64 floor beyond
+    :data:`UNJAMMED_FLOOR`, or overlaps at round-off level (mean below ``OVERLAP_ZERO``)."""
+    return bool(m.energy < e_stop or m.floor > UNJAMMED_FLOOR or
+                (m.contacts.size and np.mean(m.contacts.delta) < OVERLAP_ZERO))
+
+
 def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_switch, skin, energy_zero,
               params, raise_on_fail, precondition, model, descent_first=False) -> MinimizeResult:
     """:func:`minimize` at a fixed pair law (arguments checked there)."""
@@ -460,9 +467,7 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
             pi, pj = rebuild()
             continue
         m = measures(model, p, q, pi, pj)
-        if status == fire.ZERO_ENERGY or m.energy < e_stop or m.floor > UNJAMMED_FLOOR or \
-                (m.contacts.size and np.mean(m.contacts.delta) < OVERLAP_ZERO):
-            # zero energy, or overlaps at round-off level: no jammed state
+        if status == fire.ZERO_ENERGY or _unjammed(m, e_stop):
             converged, jammed = True, False
             break
         if status == fire.MAX_STEPS:   # end of a chunk: refresh the tolerance from the new state
@@ -484,6 +489,9 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
                     pi, pj = rebuild()
                 m = measures(model, p, q, pi, pj)
                 v[:] = 0.0  # FIRE restarts from the polished state
+                if _unjammed(m, e_stop):   # a Newton step can land where every overlap is gone
+                    converged, jammed = True, False
+                    break
         if _done(m, criterion, tol, floor_factor):
             converged, jammed = True, True
             break
