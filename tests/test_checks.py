@@ -56,7 +56,22 @@ def test_the_band_is_the_published_error_and_the_systematic_widens_the_measured_
     with pytest.raises(ValueError, match="tol_systematic"):
         make_check("dz_exponent", 0.5, 0.4, 0.6, {}, tol_systematic=-1.0)
     with pytest.raises(ValueError, match="selection"):
-        make_check("dz_exponent", 0.5, 0.4, 0.6, {}, systematic={"selection": float("nan")})
+        make_check("dz_exponent", 0.5, 0.4, 0.6, {}, systematic={"selection": float("inf")})
+    with pytest.raises(ValueError, match="selection"):
+        make_check("dz_exponent", 0.5, 0.4, 0.6, {}, systematic={"selection": -0.1})
+
+
+def test_an_unmeasured_systematic_leaves_the_interval_unbounded():
+    # a selection rule whose estimate was not finite: its shift is unknown, not zero
+    c = make_check("dz_exponent", 0.50, 0.495, 0.505, {"packings": 16}, tol_systematic=0.001,
+                   systematic={"selection": float("nan"), "estimator": 0.002})
+    assert c["systematic"]["unmeasured"] == ["selection"] and c["systematic"]["parts"]["selection"] is None
+    assert c["systematic"]["total"] is None and c["ci95"] == [None, None] and c["ci95_stat"] == [0.495, 0.505]
+    assert c["status"] == "inconclusive"                   # the same numbers with the shift 0 would pass
+    assert make_check("dz_exponent", 0.50, 0.495, 0.505, {}, tol_systematic=0.001,
+                      systematic={"selection": 0.0, "estimator": 0.002})["status"] == "pass"
+    assert c["packings_to_decide"] == float("inf") and "unmeasured" in c["packings_to_decide_reason"]
+    assert make_check("dz_exponent", 0.50, 0.495, 0.505, {})["systematic"]["unmeasured"] == []
 
 
 def test_packings_to_decide_scale_the_statistical_half_width_at_a_fixed_centre():
@@ -181,6 +196,11 @@ def test_the_window_systematic_is_the_largest_shift_over_the_windows_that_count(
     assert [w["used"] for w in terms["windows"]] == [True, True, False]
     assert terms["windows"][0]["reason"] == "wider" and terms["windows"][2]["points"] == 2
     assert windows.systematic(res, "beta", float("nan")) == 0.0
+    # a window that counts but gives no finite estimate (e.g. a negative mean in a log fit): unmeasured
+    broken = windows.evaluate(alts, mask, x, lambda m: {"beta": np.nan if m.sum() == 7 else slope_on(y)(m)["beta"]})
+    assert broken[0].used and np.isnan(windows.systematic(broken, "beta", central))
+    c = make_check("dz_exponent", central, central - 0.01, central + 0.01, {}, **windows.check_terms(broken, "beta", central))
+    assert c["tol_systematic"] is None and c["systematic"]["unmeasured"] == ["windows"] and c["status"] == "inconclusive"
 
 
 def _ladder(z, jammed):

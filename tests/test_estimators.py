@@ -77,3 +77,36 @@ def test_the_rejam_table_fills_only_unjammed_rungs_whose_rejam_is_jammed():
     assert np.isnan(filled[2, 0])                                   # one that unjammed again does not
     np.testing.assert_array_equal(np.delete(filled.ravel(), 2), np.delete(plain.ravel(), 2))
     assert rejam_table(ds.drop_vars(["rejam_jammed", "rejam_z"]), "z") is None
+
+
+def test_the_p_to_0_limit_with_a_floor_is_the_constrained_least_squares_solution():
+    from jamrepro.analysis.friction import limit_fit
+    P = np.array([1e-5, 1e-4, 1e-3, 1e-2])
+    x = P ** (1 / 3)
+    # above the floor the bound is inactive: the free solution, exact on noise-free data
+    y = 0.02 + 0.7 * x
+    assert limit_fit(P, y, 1 / 3, floor=0.0) == limit_fit(P, y, 1 / 3)
+    assert limit_fit(P, y, 1 / 3) == pytest.approx((0.02, 0.7))
+    # data whose free intercept lies below 0: y_0 = 0 and c minimizes |y - c x|^2 alone
+    y = -0.03 + 0.7 * x + np.array([0.001, -0.002, 0.0, 0.001])
+    free = limit_fit(P, y, 1 / 3)
+    assert free[0] < 0
+    y0, c = limit_fit(P, y, 1 / 3, floor=0.0)
+    assert y0 == 0.0 and c == pytest.approx(np.dot(y, x) / np.dot(x, x))
+    # and it is the minimizer on the boundary: any other c leaves a larger residual
+    for dc in (-1e-3, 1e-3):
+        assert np.sum((y - c * x) ** 2) < np.sum((y - (c + dc) * x) ** 2)
+    # a NaN entry is left out, fewer than two points give NaN
+    assert np.isnan(limit_fit(P, np.array([np.nan, 0.1, np.nan, np.nan]), 1 / 3, floor=0.0)[0])
+
+
+def test_a_shift_not_measured_is_not_a_shift_of_zero():
+    from jamrepro.analysis.checks import largest_shift
+    est = np.array([0.5, 0.4, np.nan])
+    # the largest shift over the rules that apply (None: a rule not run)
+    assert largest_shift(est, [np.array([0.52, 0.41, 0.3]), None, np.array([0.45, 0.40, 0.3])]) == \
+        pytest.approx([0.05, 0.01, 0.0])
+    # a rule with no finite estimate leaves that part unmeasured (NaN), whatever the others say
+    out = largest_shift(est, [np.array([np.nan, 0.41, 0.3]), np.array([0.45, 0.40, 0.3])])
+    assert np.isnan(out[0]) and out[1] == pytest.approx(0.01) and out[2] == 0.0
+    assert float(largest_shift(0.5, [])) == 0.0 and np.isnan(largest_shift(0.5, [np.nan]))

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from jamrepro.io.ensemble import REJAM, compress_ensemble, jammed_seeds, make_ensemble
+from jamrepro.io.ensemble import REJAM, compress_ensemble, jammed_seeds, make_ensemble, rejammed_by_target
 from jamrepro.observables.contacts import contact_network
 from jamrepro.protocols.ensembles import rejam
 from jamrepro.protocols.jamming import compress_packing
@@ -25,6 +25,7 @@ def test_an_unjammed_rung_is_rejammed_at_its_own_phi_c(phic):
     # the walk compressed from the unjammed state: its phi_c lies above it, and the rung sits
     # Delta phi above that phi_c
     assert again.phi_c > res.packing.phi
+    assert again.in_band                                 # the new walk's own band flag, carried
     assert p.phi == pytest.approx(again.phi_c + 1.5e-3, abs=1e-12)
     assert contact_network(p).isostatic_excess >= 0
 
@@ -36,10 +37,17 @@ def test_ensemble_records_rejam_only_where_a_rung_unjammed(phic):
     for key in REJAM:
         assert np.all(np.isnan(d[key].values[~unj])), key
         assert np.all(np.isfinite(d[key].values[unj])), key
-    assert d.rejam_jammed.values[1] == 1 and d.rejam_pressure.values[1] > 0
+    assert d.rejam_jammed.values[1] == 1 and d.rejam_pressure.values[1] > 0 and d.rejam_in_band.values[1] == 1
+    # the re-jammed packing itself is stored: rebuilt, it is the state whose z and pressure were recorded
+    again = rejammed_by_target(d, [1e-3, 1.5e-3])
+    assert [len(again[1e-3]), len(again[1.5e-3])] == [0, 1]
+    seed, p = again[1.5e-3][0]
+    assert seed == 4 and p.phi == pytest.approx(d.rejam_phi_c.values[1] + 1.5e-3, abs=1e-12)
+    net = contact_network(p)
+    assert net.z == d.rejam_z.values[1] and net.isostatic_excess == d.rejam_isostatic_excess.values[1]
     # without the option the variables are absent, and the ladder itself is the same to the bit
     plain = compress_ensemble(phic, [1e-3, 1.5e-3])
-    assert not any(k in plain for k in REJAM)
+    assert not any(k in plain for k in REJAM) and rejammed_by_target(plain, [1e-3]) is None
     assert np.array_equal(plain.position.values, d.position.values)
 
 

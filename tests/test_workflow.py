@@ -157,15 +157,22 @@ def test_checks(workflow, fig):
                     "regime"):
             assert key in c
         assert c["regime"]["phi_c_protocol"]                 # every check names its preparation
-        if c["kind"] == "published" and c["ci_halfwidth"] is not None and np.isfinite(c["measured"]):
+        assert (c["status"] == "report") == (c["kind"] == "report" or bool(c["report_reason"]))
+        if c["kind"] == "published" and c["status"] != "report" and c["ci_halfwidth"] is not None \
+                and np.isfinite(c["measured"]):
             # what it costs to decide: recorded for every published comparison with a finite interval
             assert c["packings_to_decide"] is not None and c["packings_to_decide"] >= 0, c["key"]
             assert c["cpu_s_to_decide"] is not None, c["key"]
         assert c["tolerance"] == c["tol_published"]          # the band is the published error, never widened
         # the measured interval holds the statistical one, widened by the systematic
         s_tot = c["systematic"]["total"]
-        assert s_tot >= c["tol_systematic"] and s_tot == pytest.approx(
-            np.sqrt(sum(v * v for v in c["systematic"]["parts"].values())))
+        if c["systematic"]["unmeasured"]:                   # a shift not measured leaves the interval open
+            assert s_tot is None and c["ci95"] == [None, None] and c["status"] in ("inconclusive", "fail", "report")
+            assert all(c["systematic"]["parts"][k] is None for k in c["systematic"]["unmeasured"])
+            s_tot = np.inf
+        else:
+            assert s_tot >= (c["tol_systematic"] or 0.0) and s_tot == pytest.approx(
+                np.sqrt(sum(v * v for v in c["systematic"]["parts"].values())))
         from jamrepro.analysis.checks import combined_interval
         stat = [v if v is not None else s * np.inf for v, s in zip(c["ci95_stat"], (-1, 1))]
         if np.isfinite(c["measured"]):
@@ -235,7 +242,13 @@ def test_fitted_checks_carry_the_systematic_of_their_alternative_windows(workflo
         assert used and all(w["points"] >= 3 and w["reason"] for w in used), c["key"]
         shifts = [abs(v - c["measured"]) for w in used for k, v in w.items() if k not in WINDOW_FIELDS]
         assert len(shifts) == len(used)
-        assert c["tol_systematic"] == pytest.approx(max(shifts), rel=1e-9, abs=1e-15), c["key"]
+        if not np.isfinite(c["measured"]):
+            continue
+        if not all(np.isfinite(shifts)):                 # a window that counts gave no estimate: unmeasured
+            assert c["tol_systematic"] is None and "windows" in c["systematic"]["unmeasured"], c["key"]
+            assert c["ci95"] == [None, None] and c["status"] != "pass", c["key"]
+        else:
+            assert c["tol_systematic"] == pytest.approx(max(shifts), rel=1e-9, abs=1e-15), c["key"]
     assert seen == set(FITTED[fig])
 
 

@@ -9,7 +9,10 @@ and estimators, combined in quadrature),
 
     ci95 = [value - sqrt((value - low)^2 + s^2),  value + sqrt((high - value)^2 + s^2)]
 
-(with [low, high] kept whole where the estimate lies outside its bootstrap interval).
+(with [low, high] kept whole where the estimate lies outside its bootstrap interval).  A part
+that could not be measured (NaN: an alternative selection or estimator that gave no finite
+estimate) is listed in ``systematic["unmeasured"]`` and leaves ``ci95`` unbounded: a shift not
+measured is not a shift of zero.
 
 status (of ``ci95``, the combined interval):
 * ``pass``          it lies wholly inside the band;
@@ -28,6 +31,8 @@ from __future__ import annotations
 
 import html
 import math
+
+import numpy as np
 
 from tabulate import tabulate
 
@@ -62,6 +67,38 @@ def combined_interval(value: float, low: float, high: float, systematic: float) 
     return lo, hi
 
 
+def largest_shift(estimate, alternatives) -> np.ndarray:
+    """A systematic as the largest |alternative - estimate| over the estimates of the other selection
+    rules or estimators; NaN (unmeasured: :func:`make_check` then leaves the interval unbounded)
+    where a rule gave no finite estimate but the seed-complete one is finite, 0 where the estimate
+    itself is not finite (the check fails on that).
+
+    Args: estimate, the seed-complete estimates (any shape); alternatives, the same estimates under
+    each alternative (None for one that does not apply, e.g. no re-jam was run).
+    Returns: (shape of estimate) >= 0 or NaN.
+    """
+    est = np.asarray(estimate, float)
+    out = np.zeros_like(est)
+    for alt in alternatives:
+        if alt is None:
+            continue
+        a = np.asarray(alt, float)
+        with np.errstate(invalid="ignore"):
+            out = np.where(np.isfinite(a), np.maximum(out, np.abs(a - est)), np.nan)   # NaN stays NaN
+    return np.where(np.isfinite(est), out, 0.0)
+
+
+MIN_FIT_POINTS = 3
+
+
+def few_points_reason(points: int) -> str:
+    """The report reason of a power-law fit through fewer than :data:`MIN_FIT_POINTS` points ("" if
+    enough): a straight line through two points has no residual, so it cannot test the law."""
+    return "" if points >= MIN_FIT_POINTS else (
+        f"{points} point(s) in the fit window: a log-log line through fewer than {MIN_FIT_POINTS} points has no "
+        "residual and cannot test the power law (reported, not judged)")
+
+
 def check_packings(regime: dict) -> float | None:
     """The packings a check scales with: ``regime["packings"]`` (summed where it is a list per size),
     else ``regime["packings_per_mu"]`` (frictional checks: seeds per friction coefficient); None."""
@@ -90,6 +127,8 @@ def packings_to_decide(value: float, half: float | None, systematic: float, cent
         return None, "no packing count or no finite interval to scale"
     dev = abs(value - centre)
     room = max(tolerance - dev, dev - tolerance)
+    if not math.isfinite(systematic):
+        return math.inf, "a systematic is unmeasured: more packings cannot decide it"
     if room <= systematic:
         return math.inf, "the systematic alone straddles an edge of the band: more packings cannot decide it"
     target = math.sqrt(room * room - systematic * systematic)
@@ -101,7 +140,7 @@ def packings_to_decide(value: float, half: float | None, systematic: float, cent
 
 def make_check(key: str, value: float, low: float, high: float, regime: dict, note: str = "",
                tol_systematic: float = 0.0, windows: list | None = None,
-               systematic: dict | None = None) -> dict:
+               systematic: dict | None = None, report_reason: str = "") -> dict:
     """A measured value judged against the published value ``key`` (status as in the module docstring).
 
     Args:
@@ -110,13 +149,18 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
         low, high: its statistical 95 % interval (bootstrap); +-inf where unbounded.
         regime: where it was measured (system, dim, alpha, N, packings, fit window, rules, ...).
         note: free text (fit method, side results).
-        tol_systematic: the window systematic (>= 0), the spread over ``windows``.
+        tol_systematic: the window systematic (>= 0), the spread over ``windows`` (NaN: a window
+            that counts gave no finite estimate, unmeasured as below).
         windows: the pre-registered alternative windows and their results ([{...}, ...]), or None.
         systematic: further measured systematics by name ({"selection": s, "estimator": s}, each
-            finite and >= 0), combined in quadrature with the window part.
+            finite and >= 0, or NaN where the alternative gave no finite estimate: unmeasured, and
+            the combined interval is then unbounded), combined in quadrature with the window part.
+        report_reason: where set, the measurement cannot test the published value as it stands (e.g.
+            a slope through two points cannot test a power law): status "report" with this reason
+            in ``report_reason``, whatever the kind.
     Returns: dict with key, kind, quantity, measured, ci95_stat [low, high], ci95 (combined, as the
         module docstring; None where not finite), ci_halfwidth (statistical), systematic
-        {"total": s, "parts": {name: s}}, published, published_error, citation,
+        {"total": s, "parts": {name: s}, "unmeasured": [name, ...]}, published, published_error, citation,
         status_of_published_value, tol_published and tolerance (both the band half-width),
         tol_systematic (the window part, kept for readers of that name), tolerance_reason,
         windows, windows_used (how many count toward the window part: 0 means none did and it
@@ -127,33 +171,40 @@ def make_check(key: str, value: float, low: float, high: float, regime: dict, no
     """
     pub = published(key)
     parts = {"windows": tol_systematic, **(systematic or {})}
+    unmeasured = [name for name, s_ in parts.items() if isinstance(s_, float) and math.isnan(s_)]
     for name, s_ in parts.items():
-        if not (isinstance(s_, (int, float)) and math.isfinite(s_) and s_ >= 0):
+        if name not in unmeasured and not (isinstance(s_, (int, float)) and math.isfinite(s_) and s_ >= 0):
             arg = "tol_systematic" if name == "windows" else f"systematic[{name!r}]"
-            raise ValueError(f"{arg} must be finite and >= 0, got {s_!r}")
-    total = math.sqrt(sum(s_ * s_ for s_ in parts.values()))
+            raise ValueError(f"{arg} must be finite and >= 0 (or NaN: unmeasured), got {s_!r}")
+    total = math.inf if unmeasured else math.sqrt(sum(s_ * s_ for s_ in parts.values()))
     dev = value - pub.value
     half = 0.5 * (high - low)
     tol_pub = pub.error if pub.error is not None else pub.tolerance
     lo_c, hi_c = combined_interval(value, low, high, total) if math.isfinite(value) else (low, high)
-    status = "report" if pub.kind == "report" else band_status(value, lo_c, hi_c, pub.value, tol_pub)
+    status = "report" if pub.kind == "report" or report_reason else \
+        band_status(value, lo_c, hi_c, pub.value, tol_pub)
 
     def bounded(v):
         return v if math.isfinite(v) else None
     decide = packings_to_decide(value, half if math.isfinite(half) else None, total, pub.value, tol_pub,
                                 check_packings(regime)) \
-        if pub.kind == "published" else (None, f"kind {pub.kind}: not a comparison with the literature")
+        if pub.kind == "published" and not report_reason else \
+        (None, report_reason or f"kind {pub.kind}: not a comparison with the literature")
     return {"key": key, "kind": pub.kind, "quantity": pub.quantity, "measured": value,
             "ci95_stat": [bounded(low), bounded(high)], "ci95": [bounded(lo_c), bounded(hi_c)],
             "ci_halfwidth": half if math.isfinite(half) else None,
-            "systematic": {"total": total, "parts": {k: float(v) for k, v in parts.items()}},
+            "systematic": {"total": bounded(total),
+                           "parts": {k: (None if k in unmeasured else float(v)) for k, v in parts.items()},
+                           "unmeasured": unmeasured},
             "published": pub.value, "published_error": pub.error,
             "citation": pub.citation, "status_of_published_value": pub.status,
-            "tol_published": tol_pub, "tol_systematic": tol_systematic, "tolerance": tol_pub,
+            "tol_published": tol_pub, "tol_systematic": None if "windows" in unmeasured else tol_systematic,
+            "tolerance": tol_pub,
             "tolerance_reason": pub.why, "windows": windows or [],
             "windows_used": sum(bool(w.get("used", False)) for w in windows or []), "deviation": dev,
             "deviation_over_error": dev / pub.error if pub.error else None,
-            "status": status, "passed": status == "pass", "regime": regime, "note": note,
+            "status": status, "passed": status == "pass", "report_reason": report_reason, "regime": regime,
+            "note": note,
             "packings_to_decide": decide[0], "packings_to_decide_reason": decide[1]}
 
 
@@ -206,7 +257,8 @@ def check_rows(checks: list[dict]) -> list[dict]:
                      "system": f"{reg.get('system', '')} alpha={reg.get('alpha', '')}",
                      "measured [95% CI, stat + sys]": f"{_fmt(c['measured'])} [{_fmt(c['ci95'][0])}, "
                                                       f"{_fmt(c['ci95'][1])}]",
-                     "systematic": f"{c['systematic']['total']:.2g}",
+                     "systematic": "unmeasured: " + ", ".join(c["systematic"]["unmeasured"])
+                                   if c["systematic"].get("unmeasured") else f"{c['systematic']['total']:.2g}",
                      "published": pub, "band": f"±{c['tolerance']:.3g}", "kind": c.get("kind", ""),
                      "status": c["status"], "to decide": _to_decide(c),
                      "source": c["citation"], "note": c["note"]})

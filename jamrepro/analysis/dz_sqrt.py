@@ -32,7 +32,7 @@ import xarray as xr
 from scipy.optimize import curve_fit, minimize_scalar
 
 from . import windows
-from .checks import make_check
+from .checks import largest_shift, make_check
 from .fits import bootstrap, bootstrap_joint, power_law
 from .tables import SELECTION_RULE, fit_mask, seed_table, usable
 
@@ -249,8 +249,8 @@ def analyze_collapse(ensembles: dict, max_dphi: float, alternatives=(), n_boot: 
         return np.concatenate([[collapse_exponent(scatter), collapse_exponent(scatter_p)], collapse_fit(bulk)])
 
     est, lo, hi, _ = bootstrap(groups, estimates, n_boot, seed=5)    # beta, beta_p, A, beta_fit, B
-    shifts = [estimates(every) - est, estimates(rejammed) - est]
-    selection = np.max([np.where(np.isfinite(x), np.abs(x), 0.0) for x in shifts], axis=0)
+    rejam_ran = all("rejam_jammed" in ensembles[n] for n in sizes)
+    selection = largest_shift(est, [estimates(every), estimates(rejammed) if rejam_ran else None])
     x_all = np.unique(np.concatenate([tabs[n] for n in sizes]))
     # the scatter windows move max_dphi only; the fit's windows are masks over every (size, Delta phi)
     scatter_alt = [w for w in alternatives if "fit_min_dphi_n2" not in w]
@@ -375,17 +375,17 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
         with np.errstate(invalid="ignore"):
             per_rung = _slopes_of_means(np.nanmean(all_dzi, axis=0), np.nanmean(all_p, axis=0), targets, fit) \
                 if np.array_equal(rungs, targets) else np.full(4, np.nan)
-        selection = np.where(np.isfinite(per_rung), np.abs(per_rung - est), 0.0)
+
         # the third rule: unjammed rungs re-jammed with their own phi_c
         rj = [rejam_table(ds_x, v) for v in ("excess_iso", "pressure", "z")]
         per_rejam, oh_rejam, rejammed = np.full(4, np.nan), np.nan, {}
         if rj[0] is not None and np.array_equal(rj[0][0], targets):
             with np.errstate(invalid="ignore"):
                 per_rejam = _slopes_of_means(np.nanmean(rj[0][1], axis=0), np.nanmean(rj[1][1], axis=0), targets, fit)
-            selection = np.maximum(selection, np.where(np.isfinite(per_rejam), np.abs(per_rejam - est), 0.0))
             rejammed = {f"{t:g}": float(np.mean(np.isfinite(rj[0][1][:, k]) & np.isnan(all_dzi[:, k])))
                         for k, t in enumerate(rungs)}
         unjammed = {f"{t:g}": float(np.mean(np.isnan(all_dzi[:, k]))) for k, t in enumerate(rungs)}
+        selection = largest_shift(est, [per_rung, per_rejam if rj[0] is not None else None])
         # O'Hern's z_0: z = z_c + z_0 Delta phi^(1/2), z_c free, Delta phi N^2 >= min_dphi_n2 up to 0.1
         ofit = fit_mask(targets, n, min_dphi_n2, ohern_max_dphi)
         oh, oh_lo, oh_hi, _ = bootstrap_joint(z, lambda t: np.array(ohern_prefactor(targets, t.mean(axis=0), ofit)),
@@ -438,8 +438,7 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                                  regime, "log-log fit of <z - z_iso(N')> against the mean pressure",
                                  **windows.check_terms(alt, "beta_pressure", est[3]),
                                  systematic={"selection": float(selection[3])}))
-        oh_sel = max(abs(oh_rung - oh[0]) if np.isfinite(oh_rung) else 0.0,
-                     abs(oh_rejam - oh[0]) if np.isfinite(oh_rejam) else 0.0)
+        oh_sel = float(largest_shift(oh[0], [oh_rung, oh_rejam if rj[2] is not None else None]))
         checks.append(make_check(f"dz_prefactor_{d}d", float(oh[0]), float(oh_lo[0]), float(oh_hi[0]),
                                  dict(regime, fit_delta_phi=[float(targets[ofit].min()), float(targets[ofit].max())]
                                       if ofit.any() else [], fit_points=int(ofit.sum()),

@@ -34,7 +34,7 @@ from ..observables.contacts import contact_network
 from ..observables.modes import density_of_states, log_bins, omega_star, vibrational_modes
 from ..observables.rigidity import rigidity_count
 from . import windows
-from .checks import make_check
+from .checks import largest_shift, make_check
 from .fits import bootstrap, power_law
 from .tables import usable
 
@@ -192,7 +192,7 @@ def analyze_z_phi(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     pk, pk_lo, pk_hi, pk_reps = bootstrap(phi, peak, n_boot)
     at_edge = float(np.mean(np.isnan(pk_reps[:, 0])))
     pk_alt = {d: peak(phi, int(d)) for d in pf["degree_alternatives"]}
-    pk_sys = [max((abs(v[i] - pk[i]) for v in pk_alt.values() if np.isfinite(v[i])), default=0.0) for i in (0, 1)]
+    pk_sys = largest_shift(pk, list(pk_alt.values()))     # NaN (unmeasured) where a degree has no interior maximum
     peak_rule = (f"maximum of a degree-{pf['degree']} polynomial in eps fitted to the mean phi_J over "
                  f"{pf['eps_min']:g} <= eps <= {pf['eps_max']:g} ({int(in_peak.sum())} eps); degrees "
                  f"{pf['degree_alternatives']} as the estimator's systematic")
@@ -348,9 +348,10 @@ def analyze_bands(ens: dict, packings: dict, settings: dict, n_boot: int = 1000)
     checks.append(make_check("ellipse_omega_star_dz_slope", float(slope), float(lo), float(hi),
                              dict(reg, points=int(ok.sum()), rule="omega*: half plateau of the translational band's "
                                   "DOS (modes above the rotational band's exact count); bootstrap over (eps, p) points"),
-                             note=f"against 6 - z instead: slope {power_law(6.0 - z[ok], y)[0]:.3f}"))
-    eq_data, eq_check = _omega_star_equal_z(eps, packings, settings, edges, ratio, n_boot, reg)
-    checks.append(eq_check)
+                             note=f"against 6 - z instead: slope {power_law(6.0 - z[ok], y)[0]:.3f} (the sign along z: "
+                                  "ellipse_omega_star_z_sign)"))
+    eq_data, eq_checks = _omega_star_equal_z(eps, packings, settings, edges, ratio, n_boot, reg)
+    checks.extend(eq_checks)
     centres = np.sqrt(edges[1:] * edges[:-1])
     data = xr.Dataset(
         {"dos": (("aspect_excess", "pressure", "omega"), dos, {"long_name": "D(omega) per mode", "units": "omega^-1"}),
@@ -381,11 +382,12 @@ def _omega_star_equal_z(eps, packings, settings, edges, ratio, n_boot, reg):
     band over the union of the band pressures and ``equal_z_pressure`` (higher pressures raise z at
     small eps into the z range of larger eps); for each pair of eps whose z ranges overlap, ln omega*
     of each, interpolated linearly in z to the middle of the overlap, and their difference (larger
-    eps minus smaller); the check is the mean difference over the pairs, bootstrap over packings
-    within each (eps, p).
+    eps minus smaller); the check is the largest |difference| over the pairs, bootstrap over packings
+    within each (eps, p) (the pairs and their z fixed on the full sample).
 
-    Returns: (dataset over aspect_excess, z_pressure: z_equal_z, omega_star_equal_z; the check
-    ellipse_omega_star_equal_z).
+    Returns: (dataset over aspect_excess, z_pressure: z_equal_z, omega_star_equal_z,
+    omega_star_z_slope; the checks ellipse_omega_star_equal_z (the worst pair) and
+    ellipse_omega_star_z_sign (d ln omega*/dz > 0 at every eps: z - z_iso(sphere), not z_iso(ellipse) - z)).
     """
     pz = np.array(sorted({float(p) for p in settings["pressure"]} | {float(p) for p in settings["equal_z_pressure"]}))
     cells, index = [], {}
@@ -424,31 +426,77 @@ def _omega_star_equal_z(eps, packings, settings, edges, ratio, n_boot, reg):
                 out.append((a, c, zm, lc - la))
         return out
 
-    def stat(samples):
-        d = [x[3] for x in pairs(*tables(samples))]
-        return float(np.mean(d)) if d else np.nan
+    def at_pairs(z, w, found):
+        """ln omega* differences of the pairs ``found`` (their eps and z fixed), each at its z."""
+        out = []
+        for a, c, zm, _ in found:
+            ok_a, ok_c = np.isfinite(z[a]) & np.isfinite(w[a]), np.isfinite(z[c]) & np.isfinite(w[c])
+            if ok_a.sum() < 2 or ok_c.sum() < 2:
+                out.append(np.nan)
+                continue
+            out.append(np.interp(zm, *_sorted(z[c, ok_c], np.log(w[c, ok_c])))
+                       - np.interp(zm, *_sorted(z[a, ok_a], np.log(w[a, ok_a]))))
+        return np.array(out)
+
+    def z_slopes(z, w):
+        """d ln omega* / dz along pressure at each eps (least squares over its finite points)."""
+        out = np.full(eps.size, np.nan)
+        for a in range(eps.size):
+            ok = np.isfinite(z[a]) & np.isfinite(w[a]) & (w[a] > 0)
+            if ok.sum() >= 2 and np.ptp(z[a, ok]) > 0:
+                out[a] = np.polyfit(z[a, ok], np.log(w[a, ok]), 1)[0]
+        return out
 
     z0, w0 = tables(cells)
     found = pairs(z0, w0)
-    est, lo, hi, _ = bootstrap(cells, stat, n_boot) if found else (np.nan, np.nan, np.nan, None)
-    check = make_check("ellipse_omega_star_equal_z", float(est), float(lo), float(hi),
-                       dict(reg, pressure=pz.tolist(), pairs=[[float(eps[a]), float(eps[c]), round(float(zm), 4)]
-                                                               for a, c, zm, _ in found],
-                            rule="ln omega*(larger eps) - ln omega*(smaller eps) at equal z (the middle of the "
-                                 "overlap of their z ranges over pressure, linear in z), mean over the pairs; "
-                                 "omega* by the half-plateau rule on the translational band; bootstrap over packings"),
-                       note="per pair (eps, eps, z: difference): " + ", ".join(
-                           f"({eps[a]:g}, {eps[c]:g}, {zm:.3f}: {d:+.3f})" for a, c, zm, d in found)
-                       + "; along pressure at fixed eps omega* rises with z: " + ", ".join(
-                           f"{e:g}: {np.nanmin(w0[a]):.3f}-{np.nanmax(w0[a]):.3f} over z {np.nanmin(z0[a]):.3f}-"
-                           f"{np.nanmax(z0[a]):.3f}" for a, e in enumerate(eps)))
+
+    def stat(samples):
+        z, w = tables(samples)
+        d = at_pairs(z, w, found)
+        worst = float(np.max(np.abs(d))) if d.size and np.all(np.isfinite(d)) else np.nan
+        return np.concatenate([[worst, float(np.mean(d)) if d.size else np.nan], d, z_slopes(z, w)])
+
+    est, lo, hi, _ = bootstrap(cells, stat, n_boot)
+    k = len(found)
+    d_est, d_lo, d_hi = est[2:2 + k], lo[2:2 + k], hi[2:2 + k]
+    sl, sl_lo, sl_hi = est[2 + k:], lo[2 + k:], hi[2 + k:]
+    reg_eq = dict(reg, pressure=pz.tolist(), pairs=[[float(eps[a]), float(eps[c]), round(float(zm), 4)]
+                                                    for a, c, zm, _ in found])
+    check = make_check("ellipse_omega_star_equal_z", float(est[0]), float(lo[0]), float(hi[0]),
+                       dict(reg_eq, rule="the largest |ln omega*(larger eps) - ln omega*(smaller eps)| over the pairs "
+                                         "at equal z (the middle of the overlap of their z ranges over pressure, "
+                                         "linear in z): every pair must lie in the band, so a mean cannot hide two "
+                                         "opposite ones; omega* by the half-plateau rule on the translational band; "
+                                         "bootstrap over packings"),
+                       note=f"mean over the pairs {est[1]:+.3f} [{lo[1]:+.3f}, {hi[1]:+.3f}]; per pair (eps, eps, z: "
+                            "difference [95 %]): " + ", ".join(
+                                f"({eps[a]:g}, {eps[c]:g}, {zm:.3f}: {d_est[j]:+.3f} [{d_lo[j]:+.3f}, {d_hi[j]:+.3f}])"
+                                for j, (a, c, zm, _) in enumerate(found)))
+    # the count of eps whose omega* falls with z, with its interval: at least those resolved below 0,
+    # at most those not resolved above 0
+    falls = int(np.sum(~(sl > 0)))
+    surely = int(np.sum(np.isfinite(sl_hi) & (sl_hi < 0)))
+    maybe = int(np.sum(~(np.isfinite(sl_lo) & (sl_lo > 0))))
+    sign = make_check("ellipse_omega_star_z_sign", float(falls), float(surely), float(maybe),
+                      dict(reg_eq, rule="per eps, d ln omega*/dz along pressure (least squares over the pressures, "
+                                        "bootstrap over packings); counted: the eps whose slope is <= 0, its interval "
+                                        "from those whose 95 % interval lies wholly below 0 to those whose interval "
+                                        "does not lie wholly above 0. omega* ~ z - z_iso(sphere) rises with z; "
+                                        "~ z_iso(ellipse) - z would fall"),
+                      note="d ln omega*/dz per eps: " + ", ".join(
+                          f"{e:g}: {sl[j]:+.2f} [{sl_lo[j]:+.2f}, {sl_hi[j]:+.2f}]" for j, e in enumerate(eps)))
     data = xr.Dataset({"z_equal_z": (("aspect_excess", "z_pressure"), z0, {"long_name": "mean z of non-rattlers",
                                                                           "units": "1"}),
                        "omega_star_equal_z": (("aspect_excess", "z_pressure"), w0,
-                                              {"long_name": "translational band's omega*", "units": "omega"})},
+                                              {"long_name": "translational band's omega*", "units": "omega"}),
+                       "omega_star_z_slope": (("aspect_excess",), sl, {"long_name": "d ln omega* / dz along pressure",
+                                                                        "units": "1"}),
+                       "omega_star_z_slope_ci95": (("aspect_excess", "bound"), np.stack([sl_lo, sl_hi], axis=-1),
+                                                   {"long_name": "95 % bootstrap interval of omega_star_z_slope",
+                                                    "units": "1"})},
                       coords={"z_pressure": ("z_pressure", pz, {"long_name": "target pressure of the equal-z "
                                                                              "comparison", "units": "eps d_small^-2"})})
-    return data, check
+    return data, [check, sign]
 
 
 def _sorted(x, y):

@@ -17,10 +17,12 @@ estimator alternative that enters the systematic.  phi_J(mu) is the limit of phi
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
-from .checks import make_check
+from .checks import largest_shift, make_check
 from .fits import bootstrap_joint
 from .tables import slope
 
@@ -109,16 +111,20 @@ def tables(ens: dict, meta: dict, pressures, var_of=None) -> dict:
     return out, seeds, left_out
 
 
-def limit_fit(P: np.ndarray, y: np.ndarray, beta: float) -> tuple[float, float]:
-    """(y_0, c) of y = y_0 + c P^beta by least squares over the finite entries (NaN if < 2 points).
+def limit_fit(P: np.ndarray, y: np.ndarray, beta: float, floor: float | None = None) -> tuple[float, float]:
+    """(y_0, c) of y = y_0 + c P^beta by least squares over the finite entries (NaN if < 2 points),
+    with y_0 >= floor where a floor is given (the bound active: y_0 = floor, c refitted alone).
 
-    Args: P (T,) pressures; y (T,) values; beta, the exponent.
+    Args: P (T,) pressures; y (T,) values; beta, the exponent; floor, a lower bound of y_0 that
+    every sample respects (e.g. 0 for Delta Z_mu: no static packing lies below its count) or None.
     """
     ok = np.isfinite(y)
     if ok.sum() < 2:
         return np.nan, np.nan
-    A = np.stack([np.ones(ok.sum()), P[ok] ** beta], axis=1)
-    coef, *_ = np.linalg.lstsq(A, y[ok], rcond=None)
+    x = P[ok] ** beta
+    coef, *_ = np.linalg.lstsq(np.stack([np.ones(ok.sum()), x], axis=1), y[ok], rcond=None)
+    if floor is not None and coef[0] < floor:
+        return float(floor), float(np.dot(y[ok] - floor, x) / np.dot(x, x))
     return float(coef[0]), float(coef[1])
 
 
@@ -127,23 +133,48 @@ def _mean(t: np.ndarray) -> np.ndarray:
         return np.nanmean(t, axis=0) if np.any(np.isfinite(t)) else np.full(t.shape[1], np.nan)
 
 
-def _limits(stack: np.ndarray, P: np.ndarray, mask: np.ndarray, beta: np.ndarray) -> np.ndarray:
-    """P -> 0 limits of every mu of a (S, M, T) stack over the pressures in ``mask``; beta (M,)."""
-    import warnings
+def _limits(stack: np.ndarray, P: np.ndarray, mask: np.ndarray, beta: np.ndarray,
+            floor: float | None = None) -> np.ndarray:
+    """P -> 0 limits of every mu of a (S, M, T) stack over the pressures in ``mask``; beta (M,);
+    floor as :func:`limit_fit`."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         m = np.nanmean(stack, axis=0)
-    return np.array([limit_fit(P[mask], m[k, mask], beta[k])[0] for k in range(m.shape[0])])
+    return np.array([limit_fit(P[mask], m[k, mask], beta[k], floor)[0] for k in range(m.shape[0])])
 
 
-def _windowed(settings: dict, P: np.ndarray, estimate, central: np.ndarray, key: str):
-    """Point estimates on each alternative pressure window: (systematic, window records)."""
+def _finite_pressures(stack: np.ndarray) -> np.ndarray:
+    """(T,) bool: the pressures where the seed mean of every mu of a (S, [M,] T) stack is finite."""
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        m = np.nanmean(stack, axis=0)
+    return np.all(np.isfinite(m.reshape(-1, m.shape[-1])), axis=0)
+
+
+def _mean_step(ds) -> float | None:
+    """The mean affine compression step in phi over every target of an ensemble (None where it was
+    made before the step was recorded)."""
+    if "mean_phi_step" not in ds:
+        return None
+    v = ds["mean_phi_step"].values
+    return float(np.mean(v[np.isfinite(v)])) if np.isfinite(v).any() else None
+
+
+def _windowed(settings: dict, P: np.ndarray, estimate, central: np.ndarray, key: str, finite: np.ndarray):
+    """Point estimates on each alternative pressure window: (window records, their estimates).
+
+    Args: settings (alternative_windows); P (T,) pressures; estimate, mask -> value; central, the
+    central window (T,) bool; key, the record's name for the value; finite, (T,) the pressures
+    with data (:func:`_finite_pressures`): a window's points are the pressures it holds with data,
+    and it counts toward the systematic with >= 3 of them and a set other than the central one's.
+    """
     recs, shifts = [], []
     for w in settings.get("alternative_windows", []):
         mask = (P <= w["max_pressure"] * (1 + 1e-9)) & (P >= w.get("min_pressure", 0.0) * (1 - 1e-9))
-        used = int(mask.sum()) >= 3 and not np.array_equal(mask, central)
-        val = float(estimate(mask)) if int(mask.sum()) >= 2 else np.nan
-        recs.append({**w, key: val, "points": int(mask.sum()), "used": bool(used and np.isfinite(val))})
+        pts = int((mask & finite).sum())
+        used = pts >= 3 and not np.array_equal(mask & finite, central & finite)
+        val = float(estimate(mask)) if pts >= 2 else np.nan
+        recs.append({**w, key: val, "points": pts, "used": bool(used and np.isfinite(val))})
         if recs[-1]["used"]:
             shifts.append(val)
     return recs, shifts
@@ -179,26 +210,30 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     bphi = np.full(mus.size, 1.0 / (alpha - 1.0))
     lowest = int(np.argmin(P))
 
-    def z_limits(dz_t, n_t, w, law=False):
-        """z_J per mu: z_iso(N' at the lowest P) + the P -> 0 limit of Delta Z_mu = A P^beta + B/N'."""
+    def z_limits(dz_t, n_t, w, law=False, floor=0.0):
+        """z_J per mu: z_iso(N' at the lowest P) + the P -> 0 limit of Delta Z_mu = A P^beta + B/N',
+        B/N' >= floor (0: every static packing holds at least its count; None: unconstrained)."""
         beta = b_law if law else np.full(mus.size, _free_beta(dz_t, P, w))
         with np.errstate(invalid="ignore"):
             n_low = np.nanmean(n_t[:, :, lowest], axis=0)
         count = np.array([isostatic_count(n, u) for n, u in zip(n_low, mus)])
-        return count + _limits(dz_t, P, w, beta)
+        return count + _limits(dz_t, P, w, beta, floor)
 
     def stat(t):
-        return np.concatenate([z_limits(t[:, 0], t[:, 2], mask), _limits(t[:, 1], P, mask, bphi)])
+        return np.concatenate([z_limits(t[:, 0], t[:, 2], mask), _limits(t[:, 1], P, mask, bphi),
+                               z_limits(t[:, 0], t[:, 2], mask, floor=None)])
 
     both = np.stack([dz, phi, n_prime], axis=1)                     # (S, 3, M, T)
     est, lo, hi, _ = bootstrap_joint(both, stat, n_boot)
     m = mus.size
     zj, zlo, zhi = est[:m], lo[:m], hi[:m]
-    pj, plo, phi_hi = est[m:], lo[m:], hi[m:]
+    pj, plo, phi_hi = est[m:2 * m], lo[m:2 * m], hi[m:2 * m]
+    zf, zflo, zfhi = est[2 * m:], lo[2 * m:], hi[2 * m:]         # B/N' unconstrained: the bound check's data
     zj_law = z_limits(dz, n_prime, mask, law=True)
     beta_free = _free_beta(dz, P, mask)
     regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": int(ens[labels[0]].sizes["particle"]),
-              "packings_per_mu": int(seeds.size), "fit": "Delta Z_mu = z - z_iso(N') = A P^beta + B/N', one free beta "
+              "packings_per_mu": int(seeds.size), "fit": "Delta Z_mu = z - z_iso(N') = A P^beta + B/N' with B >= 0 (no static packing lies "
+              "below its count; where the free fit's B < 0 the bound is active and A is refitted alone), one free beta "
               f"for every mu (here {beta_free:.3f}), over P <= {settings['fit_max_pressure']:g}; estimator alternative: "
               f"beta = {law_beta(alpha):.4g} (the law's)", "rattlers": RATTLER_RULE, "protocol": PROTOCOL,
               "packings_left_out": left_out}
@@ -210,9 +245,10 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
         return lim[k1] - lim[k0]
     zn = np.stack([dz, n_prime], axis=1)
     d_est, d_lo, d_hi, _ = bootstrap_joint(zn, diff_stat, n_boot)
-    recs, shifts = _windowed(settings, P, lambda w: np.subtract(*z_limits(dz, n_prime, w)[[k1, k0]]), mask, "difference")
+    recs, shifts = _windowed(settings, P, lambda w: np.subtract(*z_limits(dz, n_prime, w)[[k1, k0]]), mask, "difference",
+                             _finite_pressures(dz[:, [k0, k1]]))
     sys_d = max((abs(s - d_est) for s in shifts), default=0.0)
-    est_d = float(abs((zj_law[k1] - zj_law[k0]) - d_est))
+    est_d = float(largest_shift(d_est, [zj_law[k1] - zj_law[k0]]))
     checks.append(make_check("friction_zj_small_mu", float(d_est), float(d_lo), float(d_hi),
                              {**regime, "mu": float(mus[k1]), "reference_mu": 0.0}, tol_systematic=sys_d, windows=recs,
                              systematic={"estimator": est_d},
@@ -220,24 +256,27 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
                                   f"{zj[k0]:.4f} [{zlo[k0]:.4f}, {zhi[k0]:.4f}]; paired seeds; with the law's beta "
                                   f"{zj_law[k1] - zj_law[k0]:.4f}"))
     kl = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["large_mu"]))))
-    recs, shifts = _windowed(settings, P, lambda w: z_limits(dz, n_prime, w)[kl], mask, "z_J")
+    recs, shifts = _windowed(settings, P, lambda w: z_limits(dz, n_prime, w)[kl], mask, "z_J",
+                             _finite_pressures(dz[:, kl]))
     with np.errstate(invalid="ignore"):
         z_low = np.nanmean(z[:, :, int(np.argmin(P))], axis=0)
         n_low = np.nanmean(np.stack([tabs[k]["n_prime"] for k in labels], axis=1)[:, :, int(np.argmin(P))], axis=0)
     checks.append(make_check("friction_zj_large_mu", float(zj[kl]), float(zlo[kl]), float(zhi[kl]),
                              {**regime, "mu": float(mus[kl])},
                              tol_systematic=max((abs(s - zj[kl]) for s in shifts), default=0.0), windows=recs,
-                             systematic={"estimator": float(abs(zj_law[kl] - zj[kl]))},
+                             systematic={"estimator": float(largest_shift(zj[kl], [zj_law[kl]]))},
                              note=f"with the law's beta {zj_law[kl]:.4f}; "
                                   f"z at the lowest pressure {P.min():g}: {z_low[kl]:.4f} against the finite-N' "
                                   f"isostatic count {(3.0 * n_low[kl] - 1.0) / n_low[kl]:.4f} "
                                   "(friction_zj_isostatic_bound)"))
     # the finite-N' isostatic counts z_J cannot lie below: frictionless 2(2N' - 1)/N', frictional (3N' - 1)/N'
     bound = np.where(mus == 0.0, 2.0 * (2.0 * n_low - 1.0) / n_low, (3.0 * n_low - 1.0) / n_low)
-    below = [f"{u:g}: {v:.4f} [{a:.4f}, {b:.4f}] < {c:.4f}" for u, v, a, b, c in zip(mus, zj, zlo, zhi, bound) if b < c]
-    n_below = float(len(below)) if np.all(np.isfinite(zhi)) else np.nan
-    checks.append(make_check("friction_zj_isostatic_bound", n_below, n_below, n_below, {**regime, "mu": list(mus)},
-                             note="z_J whose whole interval lies below the finite-N' isostatic count: " +
+    below = [f"{u:g}: {v:.4f} [{a:.4f}, {b:.4f}] < {c:.4f}" for u, v, a, b, c in zip(mus, zf, zflo, zfhi, bound) if b < c]
+    n_below = float(len(below)) if np.all(np.isfinite(zfhi)) else np.nan
+    checks.append(make_check("friction_zj_isostatic_bound", n_below, n_below, n_below,
+                             {**regime, "mu": list(mus), "fit": regime["fit"] + "; here B unconstrained (with B >= 0 "
+                              "the bound would hold by construction)"},
+                             note="z_J (B unconstrained) whose whole interval lies below the finite-N' isostatic count: " +
                                   ("; ".join(below) or "none") + f"; z at P = {P.min():g}: " +
                                   ", ".join(f"{u:g}: {v:.4f}" for u, v in zip(mus, z_low))))
     nz, nphi = _increases(zj, zlo, zhi), _increases(pj, plo, phi_hi)
@@ -253,6 +292,10 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
                         {"long_name": "Delta Z_mu = z - z_iso(N'), the contacts above the finite-N' isostatic count",
                          "units": "1"}),
          "z_j": (("mu",), zj, {"long_name": "z_J, the P -> 0 limit of z_iso(N') + Delta Z_mu", "units": "1"}),
+         "z_j_unconstrained": (("mu",), zf, {"long_name": "z_J with B/N' unconstrained (may fall below the count)",
+                                              "units": "1"}),
+         "z_j_unconstrained_ci95": (("mu", "bound"), np.stack([zflo, zfhi], axis=-1),
+                                    {"long_name": "95 % bootstrap interval of z_j_unconstrained", "units": "1"}),
          "z_j_law_beta": (("mu",), zj_law, {"long_name": "z_J with beta fixed at the law's value (estimator "
                                                          "alternative)", "units": "1"}),
          "z_j_low": (("mu",), zlo, {"long_name": "z_J, 2.5 % bootstrap quantile", "units": "1"}),
@@ -267,7 +310,7 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
          "published_z_j": (("published_point",), [3.5, 3.2, 3.1],
                            {"long_name": "published 2D z_J(mu), approximate (Somfai 2007; Shundyak 2007; status M?)",
                             "units": "1"})},
-        coords={"seed": seeds, "mu": mus, "pressure": P})
+        coords={"seed": seeds, "mu": mus, "pressure": P, "bound": ["low", "high"]})
     data.attrs.update(protocol=PROTOCOL, rattler_rule=RATTLER_RULE, alpha=alpha, beta_free=beta_free)
     return _labelled(data), checks
 
@@ -322,7 +365,6 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
 
     def d0(t, w=mask, b=beta):
         """d_0 of (z - 3) - n_m = d_0 + c P^beta over the seed means of a (S, T) table."""
-        import warnings
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             m = np.nanmean(t, axis=0)
@@ -332,7 +374,7 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
         """d_0 at the reference mu of a (S, M, T) stack."""
         return d0(t[:, kr, :], w, b)
     d_est, d_lo, d_hi, _ = bootstrap_joint(dist, d_limit, n_boot)
-    recs, shifts = _windowed(settings, P, lambda w: d_limit(dist, w), mask, "distance")
+    recs, shifts = _windowed(settings, P, lambda w: d_limit(dist, w), mask, "distance", _finite_pressures(dist[:, kr]))
     alts = [d_limit(dist, mask, float(b)) for b in settings["beta_alternatives"]]
     with np.errstate(invalid="ignore"):
         per_mu = np.nanmean(dist[:, :, low], axis=0)
@@ -344,7 +386,7 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
                               f"{settings['fit_max_pressure']:g}, seed means; estimator alternatives beta = "
                               f"{settings['beta_alternatives']}", "window_reason": settings["window_reason"]},
                              tol_systematic=max((abs(v - d_est) for v in shifts), default=0.0), windows=recs,
-                             systematic={"estimator": max((abs(v - d_est) for v in alts), default=0.0)},
+                             systematic={"estimator": float(largest_shift(d_est, alts))},
                              note="P -> 0 limit d_0 per mu: " + ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, limits)
                                                                        if u > 0)
                                   + "; with the other beta: " + ", ".join(f"{v:.3f}" for v in alts)
@@ -359,15 +401,17 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
         # the slow seeds' fast packings, for the paired shift (the slow seeds are the first fast ones)
         pair = np.stack([dist[np.searchsorted(seeds, s_seeds)][:, kr, :], s_dist], axis=1)   # (S', 2, T)
         s_est, s_lo, s_hi, _ = bootstrap_joint(s_dist, d0, n_boot)
-        s_recs, s_shifts = _windowed(settings, P, lambda w: d0(s_dist, w), mask, "distance")
+        s_recs, s_shifts = _windowed(settings, P, lambda w: d0(s_dist, w), mask, "distance", _finite_pressures(s_dist))
         s_alts = [d0(s_dist, mask, float(b)) for b in settings["beta_alternatives"]]
         f_est, f_lo, f_hi, _ = bootstrap_joint(pair, lambda t: d0(t[:, 0]) - d0(t[:, 1]), n_boot)
         s_regime = {**regime, "mu": float(mus[kr]), "packings": int(s_seeds.size), "packings_left_out": s_left,
                     "protocol": PROTOCOL + "; slow preparation: " + str(s_ens[s_label].attrs.get("phi_c_protocol_parameters")),
-                    "fit": checks[-1]["regime"]["fit"], "window_reason": settings["window_reason"]}
+                    "fit": checks[-1]["regime"]["fit"], "window_reason": settings["window_reason"],
+                    "reached_fraction_by_pressure": {f"{t:g}": float(v) for t, v in zip(P, np.mean(np.isfinite(s_dist), axis=0))},
+                    "mean_phi_step": {"fast": _mean_step(ens[labels[kr]]), "slow": _mean_step(s_ens[s_label])}}
         checks.append(make_check("friction_gi_distance_slow", float(s_est), float(s_lo), float(s_hi), s_regime,
                                  tol_systematic=max((abs(v - s_est) for v in s_shifts), default=0.0), windows=s_recs,
-                                 systematic={"estimator": max((abs(v - s_est) for v in s_alts), default=0.0)},
+                                 systematic={"estimator": float(largest_shift(s_est, s_alts))},
                                  note=f"the slow preparation's P -> 0 limit d_0 at mu = {mus[kr]:g} on seeds "
                                       f"{s_seeds.tolist()}; with the other beta: " + ", ".join(f"{v:.3f}" for v in s_alts)
                                       + f"; the same seeds' fast limit {d0(pair[:, 0]):.3f}"))
@@ -429,7 +473,6 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
 def _free_beta(z: np.ndarray, P: np.ndarray, mask: np.ndarray) -> float:
     """beta of z = z_J(mu) + c(mu) P^beta, one beta for every mu of a (S, M, T) stack: the beta that
     minimizes the summed residual of the per-mu linear fits (golden search on [0.05, 1.5])."""
-    import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         m = np.nanmean(z, axis=0)[:, mask]
@@ -490,7 +533,7 @@ def analyze_scaling(ens: dict, meta: dict, settings: dict, n_boot: int, pressure
         tabs, seeds, left_out = tables({k: ens[k] for k in labels}, meta, P)
         z = np.stack([tabs[k]["z"] for k in labels], axis=1)
         est, lo, hi, _ = bootstrap_joint(z, lambda t: _free_beta(t, P, mask), n_boot)
-        recs, shifts = _windowed(settings, P, lambda w: _free_beta(z, P, w), mask, "beta")
+        recs, shifts = _windowed(settings, P, lambda w: _free_beta(z, P, w), mask, "beta", _finite_pressures(z))
         regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": N, "packings_per_mu": int(seeds.size),
                   "mu": [float(m) for m in mus], "fit": f"z = z_J(mu) + c(mu) P^beta, one beta, P <= "
                   f"{settings['fit_max_pressure']:g}", "protocol": PROTOCOL, "packings_left_out": left_out}

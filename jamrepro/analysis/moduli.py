@@ -26,7 +26,7 @@ from ..observables.moduli import elastic_moduli
 from . import windows
 from .checks import make_check
 from .fits import bootstrap_joint
-from .tables import SELECTION_RULE, fit_mask, per_packing_rows, seed_table, selection_shift, slope
+from .tables import SELECTION_RULE, fit_mask, per_packing_rows, rejam_rows, seed_table, selection_shift, slope
 
 QUANTITIES = ("P", "K", "G", "K_affine", "G_affine", "z", "dz_iso", "G_negative")
 EXPONENT = {"P": lambda a: a - 1.0, "K": lambda a: a - 2.0, "G": lambda a: a - 1.5,
@@ -60,7 +60,8 @@ AFFINE_LIKE = ("P", "K", "G_affine")
 
 
 def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, affine_max_dphi: float = 0.01,
-            n_boot: int = 1000, observable=per_packing, alternatives=()) -> tuple[xr.Dataset, list[dict]]:
+            n_boot: int = 1000, observable=per_packing, alternatives=(),
+            rejammed: dict | None = None) -> tuple[xr.Dataset, list[dict]]:
     """Ensemble means of the moduli against Delta phi, their exponents and G/K against Delta z.
 
     Windows as in the module docstring; each check's note gives the exponent fitted in the other
@@ -77,6 +78,9 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
         alternatives: alternative bulk windows [{"min_dphi_n2", "max_dphi", "reason"}, ...]; the
             largest shift of the G and G/K slopes over them is their measured systematic
             (:mod:`.windows`).  P, K and G_affine are identities on a fixed window: no alternatives.
+        rejammed: (system, alpha) -> the re-jammed rungs' packings ({Delta phi: [(seed, Packing)]},
+            ``io.ensemble.rejammed_by_target``; None or absent: the ladder was not re-jammed), the
+            third selection rule of the systematic.
     Returns: (dataset over system, alpha, delta_phi (delta_phi_mid for the local slopes): means and
         standard errors of :data:`QUANTITIES` (units in :data:`ATTRS`), fitted exponents (1),
         in_fit, in_affine_fit; checks moduli_<q>_exponent_a<alpha> and moduli_GK_dz_slope_a<alpha>).
@@ -105,7 +109,10 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
         est, lo, hi, _ = bootstrap_joint(stack, stat, n_boot)
         w_est, w_lo, w_hi, _ = bootstrap_joint(stack, lambda t: stat(t, True), n_boot)
         full = seed_table(rows, QUANTITIES, complete=False)[2]
-        selection = selection_shift(stat, np.stack([full[q] for q in QUANTITIES], axis=-1), est)
+        rj_rows, rj_singular = rejam_rows(rows, (rejammed or {}).get((system, alpha)), observable)
+        rj = seed_table(rj_rows, QUANTITIES, complete=False)[2] if rj_rows is not None else None
+        selection = selection_shift(stat, np.stack([full[q] for q in QUANTITIES], axis=-1), est,
+                                    np.stack([rj[q] for q in QUANTITIES], axis=-1) if rj is not None else None)
         names = [f"{q}_exponent" for q in EXPONENT] + ["GK_dz_slope"]
         alt = windows.evaluate(
             alternatives, lambda w: fit_mask(targets, n, float(w["min_dphi_n2"]), float(w["max_dphi"])), targets,
@@ -122,6 +129,8 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
 
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": int(len(seeds)),
                   "packings_dropped": dropped + singular, "selection": SELECTION_RULE,
+                  "rejammed_packings": None if rj_rows is None else
+                  int(sum(len(v) for v in rj_rows.values()) - sum(len(v) for v in rows.values())),
                   "G_negative_fraction_in_window": float(tab["G_negative"][:, bulk].mean())}
         rules = {True: f"Delta phi <= {affine_max_dphi:g} (affine-dominated: no Delta phi N^2 condition)",
                  False: f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g} (bulk window)"}

@@ -32,7 +32,7 @@ from ..observables.contacts import contact_network
 from ..observables.hessian import SingularResponseError
 from ..observables.moduli import elastic_tensor
 from . import windows
-from .checks import make_check
+from .checks import few_points_reason, largest_shift, make_check
 from .dz_sqrt import BETA_RANGE, _bounded, collapse_fit
 from .fits import bootstrap, bootstrap_joint
 from .tables import SELECTION_RULE, per_packing_rows, seed_table, selection_shift, slope
@@ -168,7 +168,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000, observable=per_p
                                  f"against p; against Delta Z: {est[3]:.3f} [{lo[3]:.3f}, {hi[3]:.3f}]; G without the "
                                  f"O(p) pre-stress terms: {est[5]:.3f} [{lo[5]:.3f}, {hi[5]:.3f}]",
                                  **windows.check_terms(alt, "G_pressure_exponent", float(est[0])),
-                                 systematic={"selection": float(selection[0])}))
+                                 systematic={"selection": float(selection[0])},
+                                 report_reason=few_points_reason(int(bulk.sum()))))
         checks.append(make_check(f"moduli_relaxed_K_pressure_exponent_a{alpha:g}", float(est[1]), float(lo[1]),
                                  float(hi[1]), dict(regime, fit_pressure=[float(targets[affine].min()),
                                                                           float(targets[affine].max())],
@@ -180,7 +181,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000, observable=per_p
                                  f"over the relaxed-cell count d(N'-1) + d(d+1)/2 instead: {est[4]:.3f} "
                                  f"[{lo[4]:.3f}, {hi[4]:.3f}]",
                                  **windows.check_terms(alt, "GK_dz_slope", float(est[2])),
-                                 systematic={"selection": float(selection[2])}))
+                                 systematic={"selection": float(selection[2])},
+                                 report_reason=few_points_reason(int(bulk.sum()))))
         fits = {f"{k}": ((), float(val), {"long_name": f"fitted {k.replace('_', ' ')}", "units": "1"})
                 for k, val in zip(names, est)}
         fits["in_fit"] = (("pressure",), bulk.astype(np.int8), {"long_name": "point in the bulk window (G, G/K)",
@@ -259,7 +261,7 @@ def _collapse(sizes: dict, col: dict, max_pressure: float, n_boot: int, qi: dict
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             every = estimate([np.nanmean(sizes[n][5], axis=0)[None] for n in ns])
-    selection = np.where(np.isfinite(every - est), np.abs(every - est), 0.0)
+    selection = largest_shift(est, [every])
     alt = []
     for w in col["alternative_windows"]:
         pts = sum(c[1].size for c in curves(groups, float(w["min_pn2"])))

@@ -26,9 +26,9 @@ from ..observables.hessian import SingularResponseError
 from ..observables.moduli import strain_responses
 from ..observables.nonaffine import contact_displacements
 from . import windows
-from .checks import make_check
+from .checks import few_points_reason, make_check
 from .fits import bootstrap_joint
-from .tables import SELECTION_RULE, fit_mask, per_packing_rows, seed_table, selection_shift, slope
+from .tables import SELECTION_RULE, fit_mask, per_packing_rows, rejam_rows, seed_table, selection_shift, slope
 
 ANGLE_BINS = 91          # odd: one bin is centred on pi/2
 EDGES = np.linspace(0.0, np.pi, ANGLE_BINS + 1)
@@ -72,7 +72,8 @@ def per_packing(p) -> dict | None:
     return out
 
 
-def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Dataset, list[dict]]:
+def analyze(packings: dict, settings: dict, n_boot: int = 1000,
+            rejammed: dict | None = None) -> tuple[xr.Dataset, list[dict]]:
     """P(alpha), typical displacements and widths against Delta phi per system, with their fits.
 
     Args:
@@ -82,6 +83,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
             z_show, the mean z whose closest Delta phi are shown (the smallest also picks the
             Delta phi of the shear-peak check).
         n_boot: bootstrap replicas over packings.
+        rejammed: system -> the re-jammed rungs' packings (``io.ensemble.rejammed_by_target``; None
+            or absent: not re-jammed), the third selection rule of the systematic.
     Returns: (dataset over system, delta_phi, angle: the :data:`SCALARS`, p_alpha_shear and
         p_alpha_compression (rad^-1), shown, in_fit, fitted slopes and exponents (1); checks
         p_alpha_width_slope, p_alpha_shear_peak and the four u exponents per system).
@@ -120,10 +123,12 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                             + [slope(targets[fit], m[fit, qi["u_perp_shear"]]), slope(dz[fit], m[fit, qi["u_perp_shear"]])])
 
         est, lo, hi, _ = bootstrap_joint(flat, stat, n_boot)
-        fa = seed_table(rows, keys, complete=False)[2]
-        full = np.concatenate([np.stack([fa[k] for k in SCALARS], axis=-1).reshape(len(fa["z"]), -1),
-                               np.stack([fa[f"hs{b}"] for b in range(ANGLE_BINS)], axis=-1)[:, peak_t, :]], axis=1)
-        selection = selection_shift(stat, full, est)
+        def flat_full(r):
+            fa = seed_table(r, keys, complete=False)[2]
+            return np.concatenate([np.stack([fa[k] for k in SCALARS], axis=-1).reshape(len(fa["z"]), -1),
+                                   np.stack([fa[f"hs{b}"] for b in range(ANGLE_BINS)], axis=-1)[:, peak_t, :]], axis=1)
+        rj_rows, _ = rejam_rows(rows, (rejammed or {}).get(system), per_packing)
+        selection = selection_shift(stat, flat_full(rows), est, flat_full(rj_rows) if rj_rows is not None else None)
         names = ["width_slope", "peak", "u_par_shear", "u_perp_shear", "u_par_compression", "u_perp_compression",
                  "width_slope_compression", "u_perp_difference"]
         alt = windows.evaluate(settings["alternative_windows"],
@@ -131,6 +136,8 @@ def analyze(packings: dict, settings: dict, n_boot: int = 1000) -> tuple[xr.Data
                                targets, lambda f: dict(zip(names, stat(flat, f))), central=fit)
         regime = {"system": system, "dim": d, "alpha": alpha, "N": n, "packings": S,
                   "packings_dropped": dropped + singular, "selection": SELECTION_RULE,
+                  "rejammed_packings": None if rj_rows is None else
+                  int(sum(len(v) for v in rj_rows.values()) - sum(len(v) for v in rows.values())),
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())],
                   "fit_rule": f"Delta phi N^2 >= {settings['min_dphi_n2']:g} and Delta phi <= "
                               f"{settings['max_dphi']:g}"}
@@ -243,7 +250,8 @@ def analyze_relaxed(packings: dict, settings: dict, n_boot: int = 1000) -> tuple
                                      "(w: median |alpha - pi/2|), simple shears xy and yx pooled; bootstrap over packings"
                                      + full,
                                      **windows.check_terms(alt, name, float(est[k])),
-                                     systematic={"selection": float(selection[k])}))
+                                     systematic={"selection": float(selection[k])},
+                                     report_reason=few_points_reason(int(fit.sum()))))
         m = sc.mean(0)
         v = {f"relaxed_{k}": (("pressure",), m[:, qi[k]],
                               {"long_name": f"{k.replace('_', ' ')} (relaxed cell)",

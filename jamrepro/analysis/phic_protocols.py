@@ -28,7 +28,7 @@ import numpy as np
 import xarray as xr
 from scipy import stats
 
-from .checks import make_check
+from .checks import largest_shift, make_check
 from .fits import bootstrap
 from .tables import usable
 
@@ -173,8 +173,8 @@ def analyze(phic: dict, dphi: dict, reference: str, delta_phi, n_boot: int = 100
         limit[i] = est, lo, hi
         alts = [shift_limit(sizes, shift_reps[i], shift[i, :, 0], 1.0 / (dim * nu))[0]
                 for nu in extrapolation.get("nu_alternatives", [])]
-        sys_nu = max((abs(a - est) for a in alts), default=0.0)
-        half = float(np.hypot(0.5 * (hi - lo), sys_nu))
+        sys_nu = float(largest_shift(est, alts))     # NaN: unmeasured (the interval is then unbounded)
+        half = float(np.hypot(0.5 * (hi - lo), sys_nu)) if np.isfinite(sys_nu) else np.inf
         verdict = ("excludes zero: a protocol dependence that survives N -> infinity" if abs(est) > half else
                    "does not exclude zero")
         regime = {"system": system, "dim": dim, "alpha": float(phic[proto, sizes[0]].attrs["alpha"]),

@@ -357,11 +357,17 @@ TABLE["ellipse_omega_star_dz_slope"] = Published(
     "a scaling statement without a published error; omega* by the half-plateau rule of review Fig. 8 on a coarse "
     "finite-N translational DOS", "V-q")
 TABLE["ellipse_omega_star_equal_z"] = Published(
-    "ellipse_omega_star_equal_z", "ln omega*(larger eps) - ln omega*(smaller eps) of the translational band at equal z, "
-    "mean over the eps pairs whose z ranges over pressure overlap", 0.0, None, "soft ellipses / spheroids",
+    "ellipse_omega_star_equal_z", "the largest |ln omega*(larger eps) - ln omega*(smaller eps)| of the translational band "
+    "at equal z over the eps pairs whose z ranges over pressure overlap", 0.0, None, "soft ellipses / spheroids",
     ZERAVCIC_2009 + " (omega* depends on z alone)", 0.15,
     "no published error: +-0.15 in ln omega* (15 %), the allowance of the omega* slope checks; a dependence on eps "
-    "at fixed z beyond it would contradict 'z alone'", "V-q")
+    "at fixed z beyond it, in any pair, would contradict 'z alone'", "V-q")
+TABLE["ellipse_omega_star_z_sign"] = Published(
+    "ellipse_omega_star_z_sign", "eps whose d ln omega*/dz along pressure is <= 0 (interval: from those resolved below 0 "
+    "to those not resolved above 0)", 0.0, None, "soft ellipses / spheroids",
+    ZERAVCIC_2009 + " (the review, Sec. 5.3: omega* scales with z - z_iso(sphere), not with z - z_iso(ellipse))", 0.5,
+    "a count: omega* ~ z - 4 rises with z at every eps, omega* ~ 6 - z would fall; 0 expected: it passes when every eps "
+    "is resolved above 0 and fails when one is resolved below", "V-q")
 
 # --- frictional discs (issue 16, review Sec. 4, Figs. 16-19 and the Appendix) ---
 SILBERT_2002 = "L. E. Silbert, D. Ertas, G. S. Grest, T. C. Halsey, D. Levine, PRE 65, 031304 (2002)"

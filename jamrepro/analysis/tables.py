@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .checks import largest_shift
+
 
 def at_targets(ds, targets) -> np.ndarray:
     """Mask (packing,) of the entries of an ensemble dataset whose requested Delta phi is one of
@@ -61,25 +63,47 @@ def seed_table(per_target: dict, keys, seeds=None, complete: bool = True) -> tup
 
 #: the selection rule of every ladder fit, and how its systematic is measured (issue 27)
 SELECTION_RULE = ("seeds with a usable packing at every rung (seed-complete, paired over rungs); systematic "
-                  "'selection': the shift of the same fit to the per-rung means over every usable packing")
+                  "'selection': the larger shift of the same fit to the per-rung means over every usable packing "
+                  "and (Delta phi ladders made with re-jamming) over every usable packing with the unjammed rungs "
+                  "re-jammed with their own phi_c")
 
 
-def selection_shift(statistic, full: np.ndarray, estimate) -> np.ndarray:
-    """The selection systematic of a ladder fit: |statistic on the per-rung means over every usable
-    packing - the seed-complete estimate| (0 where the former is not finite).
+def selection_shift(statistic, full: np.ndarray, estimate, rejammed: np.ndarray | None = None) -> np.ndarray:
+    """The selection systematic of a ladder fit: the largest shift of the statistic on the per-rung
+    means over every usable packing (and, where given, with the unjammed rungs re-jammed) from the
+    seed-complete estimate (:func:`~.checks.largest_shift`: NaN where a rule's statistic is not
+    finite).
 
     Args: statistic, the fit of a (S, T, ...) table that averages over axis 0 (``t.mean(axis=0)``);
     full, the (S, T, ...) table of every seed with NaN where a rung has no usable packing;
-    estimate, the statistic on the seed-complete table.  Returns: (shape of estimate) >= 0.
+    estimate, the statistic on the seed-complete table; rejammed, ``full`` with the re-jammed
+    rungs filled in (:func:`rejam_rows`), or None where the ladder was made without re-jamming.
+    Returns: (shape of estimate) >= 0 or NaN.
     """
-    with np.errstate(invalid="ignore"):
-        import warnings
-        with warnings.catch_warnings():
+    import warnings
+    alts = []
+    for t in (full, rejammed):
+        if t is None:
+            alts.append(None)
+            continue
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            means = np.nanmean(full, axis=0)[None]
-            alt = np.asarray(statistic(means), float)
-    shift = np.abs(alt - np.asarray(estimate, float))
-    return np.where(np.isfinite(shift), shift, 0.0)
+            alts.append(np.asarray(statistic(np.nanmean(t, axis=0)[None]), float))
+    return largest_shift(estimate, alts)
+
+
+def rejam_rows(rows: dict, by_target_rejammed: dict | None, observable) -> tuple[dict | None, int]:
+    """Per-packing rows with the re-jammed rungs added: ({Delta phi: rows + the re-jammed packings'
+    rows}, packings the observable refused), or (None, 0) without re-jammed packings (the
+    ensemble was made without re-jamming).
+
+    Args: rows, :func:`per_packing_rows` of the usable packings; by_target_rejammed,
+    ``io.ensemble.rejammed_by_target`` (None: none); observable, as :func:`per_packing_rows`.
+    """
+    if by_target_rejammed is None:
+        return None, 0
+    extra, skipped = per_packing_rows(by_target_rejammed, observable)
+    return {t: list(rows[t]) + list(extra.get(t, [])) for t in rows}, skipped
 
 
 def fit_mask(targets: np.ndarray, n: int, min_dphi_n2: float, max_dphi: float) -> np.ndarray:

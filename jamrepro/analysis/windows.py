@@ -86,11 +86,14 @@ def systematic(results: list[WindowResult], key: str, central: float) -> float:
 
     Args: results, of :func:`evaluate`; key, the estimate's name; central, its value on the
     central window.  Returns: the systematic (units of the estimate); 0 when no window counts or
-    ``central`` is not finite.
+    ``central`` is not finite; NaN (unmeasured: the check's interval is then unbounded) when a
+    window that counts gave no finite estimate: a shift not measured is not a shift of zero.
     """
     if not np.isfinite(central):
         return 0.0
-    vals = [r.values[key] for r in results if r.used and np.isfinite(r.values.get(key, np.nan))]
+    vals = [r.values.get(key, np.nan) for r in results if r.used]
+    if not all(np.isfinite(v) for v in vals):
+        return float("nan")
     return float(max((abs(v - central) for v in vals), default=0.0))
 
 

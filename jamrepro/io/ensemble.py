@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..analysis.tables import usable
+from ..analysis.tables import at_targets, usable
 from ..model import particles
 from ..model.box import Box
 from ..model.ellipses import EllipsePacking
@@ -81,23 +81,33 @@ VARIABLES = {
     "rejam_isostatic_excess": ("N_c - [d(N'-1)+1] of the re-jammed rung", "1"),
     "rejam_n_rattlers": ("rattlers of the re-jammed rung", "1"),
     "rejam_pressure": ("pressure of the re-jammed rung", "eps d_small^-d"),
+    "rejam_in_band": ("the re-jam's O'Hern walk ended in the energy band (1), not (0); NaN: not re-jammed", "1"),
+    "rejam_position": ("particle centres of the re-jammed rung (NaN: not re-jammed)", "d_small"),
+    "rejam_box_length": ("box edge lengths of the re-jammed rung (NaN: not re-jammed)", "d_small"),
 }
 
 #: the re-jam variables (written only by ensembles made with ``rejam_unjammed``)
-REJAM = ("rejam_phi_c", "rejam_jammed", "rejam_z", "rejam_isostatic_excess", "rejam_n_rattlers", "rejam_pressure")
+REJAM = ("rejam_phi_c", "rejam_jammed", "rejam_z", "rejam_isostatic_excess", "rejam_n_rattlers", "rejam_pressure",
+         "rejam_in_band")
 
 
 def _rejam_variables(rec: PackingRecord) -> dict:
-    """The re-jam variables of one record (NaN where the rung was not re-jammed)."""
+    """The re-jam variables of one record (NaN where the rung was not re-jammed), with the
+    re-jammed packing itself (``rejam_position``, ``rejam_box_length``) for the figures whose
+    observables need it (:func:`packings_by_target` with ``rejammed``)."""
     out = dict.fromkeys(REJAM, np.nan)
+    shape = rec.result.packing.positions.shape
+    out.update(rejam_position=np.full(shape, np.nan), rejam_box_length=np.full(shape[1], np.nan))
     if rec.rejam is None:
         return out
     res = rec.rejam.result
+    out.update(rejam_position=np.asarray(res.packing.positions, float),
+               rejam_box_length=np.asarray(res.packing.box.lengths, float))
     net = contact_network(res.packing)
     ok = bool(res.converged and res.jammed)
     out.update(rejam_phi_c=rec.rejam.phi_c, rejam_jammed=float(ok), rejam_pressure=res.pressure,
                rejam_z=net.z if res.jammed else 0.0, rejam_isostatic_excess=float(net.isostatic_excess),
-               rejam_n_rattlers=float(net.n_rattlers))
+               rejam_n_rattlers=float(net.n_rattlers), rejam_in_band=float(rec.rejam.in_band))
     return out
 
 
@@ -296,7 +306,8 @@ def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> 
     dims = {"position": ("packing", "particle", "dim"), "box_length": ("packing", "dim"),
             "box_tilt": ("packing", "tilt"), "box_cell": ("packing", "dim", "dim_b"),
             "stress": ("packing", "dim", "dim_b"), "is_rattler": ("packing", "particle"),
-            "theta": ("packing", "particle")}
+            "theta": ("packing", "particle"), "rejam_position": ("packing", "particle", "dim"),
+            "rejam_box_length": ("packing", "dim")}
     data = {}
     for key in rows[0]:
         data[key] = (dims.get(key, ("packing",)), stack(key))
@@ -380,6 +391,29 @@ def packings_by_target(ds: xr.Dataset, targets) -> dict:
     for t in targets:
         sel = np.flatnonzero(usable(ds, [t]))
         out[float(t)] = [(int(ds.seed.values[k]), packing_from_dataset(ds, int(k))) for k in sel]
+    return out
+
+
+def rejammed_by_target(ds: xr.Dataset, targets) -> dict | None:
+    """{Delta phi target: [(seed, Packing), ...]} of the re-jammed rungs (an unjammed rung brought
+    the same Delta phi above its own phi_c, ``protocols.ensembles.rejam``) that are jammed and
+    converged: the packings the selection "unjammed rungs re-jammed" adds to
+    :func:`packings_by_target`'s.  None for an ensemble made without re-jamming, or before the
+    re-jammed packings were stored.
+
+    Args: ds, a Delta phi ensemble dataset; targets, as :func:`packings_by_target`.
+    """
+    if "rejam_position" not in ds:
+        return None
+    ok = ds.rejam_jammed.values == 1
+    radius = np.asarray(ds["radius"].values, float)
+    alpha, eps = float(ds.attrs["alpha"]), float(ds.attrs["eps"])
+    out = {}
+    for t in targets:
+        sel = np.flatnonzero(ok & at_targets(ds, [t]))
+        out[float(t)] = [(int(ds.seed.values[k]), Packing(np.asarray(ds.rejam_position.values[k], float), radius,
+                                                           Box(np.asarray(ds.rejam_box_length.values[k], float)),
+                                                           alpha, eps)) for k in sel]
     return out
 
 

@@ -36,6 +36,8 @@ SCALARS = {
     "cone_excess": ("max over contacts of |f_t| / (mu f_n) - 1", "1"),
     "trials": ("relaxations this target took", "1"),
     "fire_steps": ("FIRE steps this target took", "1"),
+    "mean_phi_step": ("mean affine compression step in phi of this target's compression trials (the rate used; "
+                      "max_step only caps it)", "1"),
     "wall_time": ("wall time of this target's relaxations and analysis", "s"),
     "z": ("contact number of the backbone, frictional rattler rule (< 2 contacts)", "1"),
     "n_prime": ("non-rattlers N', frictional rule", "1"),
@@ -84,7 +86,7 @@ def _row(rec, n: int, seed: int, wall: float) -> dict:
            "reached": int(rec.reached), "static": int(rec.static.static), "static_force": rec.static.force,
            "static_torque": rec.static.torque, "static_target": rec.static.target,
            "kinetic_energy": rec.static.kinetic, "cone_excess": rec.static.cone, "trials": rec.trials,
-           "fire_steps": rec.fire_steps}
+           "fire_steps": rec.fire_steps, "mean_phi_step": rec.mean_phi_step}
     net = frictional_network(p)
     three = frictional_network(p, "frictionless")
     ranks = equilibrium_ranks(p, net)

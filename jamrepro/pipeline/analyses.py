@@ -14,7 +14,7 @@ from ..analysis import (accuracy_cost, dos, dz_sqrt, ellipses, friction, gr, mod
                         phic_width)
 from ..analysis.published import published
 from ..analysis.tables import at_targets, usable
-from ..io.ensemble import packing_from_dataset, packings_by_pressure, packings_by_target
+from ..io.ensemble import packing_from_dataset, packings_by_pressure, packings_by_target, rejammed_by_target
 from ..observables.pairs import bond_order_q6
 from . import plan
 
@@ -172,8 +172,11 @@ def moduli_data(refs, ens, settings, n_boot, context=None):
     """
     packs = {(ref.system, ref.alpha): packings_by_target(ens[label], settings["delta_phi"])
              for label, ref in refs.items() if ref.kind == "dphi"}
+    rejammed = {(ref.system, ref.alpha): rejammed_by_target(ens[label], settings["delta_phi"])
+                for label, ref in refs.items() if ref.kind == "dphi"}
     data, checks = moduli.analyze(packs, float(settings["min_dphi_n2"]), float(settings["max_dphi"]),
-                                  float(settings["affine_max_dphi"]), n_boot, alternatives=settings["alternative_windows"])
+                                  float(settings["affine_max_dphi"]), n_boot, alternatives=settings["alternative_windows"],
+                                  rejammed=rejammed)
     rel = {(ref.system, ref.alpha, ref.n): packings_by_pressure(ens[label], settings["relaxed"]["pressure"])
            for label, ref in refs.items() if ref.kind == "prelax"}
     if not rel:
@@ -197,7 +200,9 @@ def p_alpha_data(refs, ens, settings, n_boot, context=None):
     """
     packs = {ref.system: packings_by_target(ens[label], settings["delta_phi"]) for label, ref in refs.items()
              if ref.kind == "dphi"}
-    data, checks = p_alpha.analyze(packs, settings, n_boot)
+    rejammed = {ref.system: rejammed_by_target(ens[label], settings["delta_phi"]) for label, ref in refs.items()
+                if ref.kind == "dphi"}
+    data, checks = p_alpha.analyze(packs, settings, n_boot, rejammed=rejammed)
     rel = {ref.system: packings_by_pressure(ens[label], settings["relaxed"]["pressure"])
            for label, ref in refs.items() if ref.kind == "prelax"}
     if not rel:

@@ -104,7 +104,7 @@ def _cell(c: dict | None) -> str:
     lo, hi = c["ci95"]
     lo = "-∞" if lo is None else _num(lo)
     s = c["systematic"]["total"] if "systematic" in c else c.get("tol_systematic", 0.0)
-    sys_ = f" (sys {s:.2g})" if s else ""
+    sys_ = " (sys unmeasured)" if s is None else (f" (sys {s:.2g})" if s else "")
     return f"{_num(c['measured'])} [{lo}, {_num(hi)}]{sys_}, band ±{c['tolerance']:.2g}: {c['status']}"
 
 

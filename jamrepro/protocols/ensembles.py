@@ -164,10 +164,12 @@ class Rejam:
     Args:
         phi_c: the new jamming packing fraction (1).
         result: the minimized state at phi_c + Delta phi (a MinimizeResult; it may unjam again).
+        in_band: the new walk ended in the energy band (as ``PackingRecord.in_band`` of the seed's).
     """
 
     phi_c: float
     result: MinimizeResult
+    in_band: bool
 
 
 def rejam(res: MinimizeResult, delta_phi: float, tol: float, band=ENERGY_BAND) -> Rejam | None:
@@ -184,7 +186,7 @@ def rejam(res: MinimizeResult, delta_phi: float, tol: float, band=ENERGY_BAND) -
         log.warning("re-jam walk failed (%s)", err)
         return None
     return Rejam(jam.phi_c, compress_packing(jam.result.packing, jam.phi_c, delta_phi, tol=tol,
-                                             raise_on_fail=False))
+                                             raise_on_fail=False), jam.in_band)
 
 
 @dataclass(frozen=True)

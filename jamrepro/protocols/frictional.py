@@ -157,7 +157,9 @@ class FrictionalRecord:
 
     Args: result: the relaxation (state, pressure, steps); target: the requested pressure;
     static: its :class:`StaticCriteria`; trials: relaxations this target took (all of them); fire_steps: FIRE
-    steps over them; reached: within p_rtol of the target.
+    steps over them; reached: within p_rtol of the target; mean_phi_step: the mean affine compression
+    step in phi of its compression trials (the rate the walk actually used: ``max_step`` only caps it,
+    the secant toward the target and the step cuts shorten it; NaN where it took none).
     """
 
     result: MinimizeResult
@@ -166,6 +168,7 @@ class FrictionalRecord:
     trials: int
     fire_steps: int
     reached: bool
+    mean_phi_step: float = float("nan")
 
     @property
     def packing(self) -> FrictionalPacking:
@@ -270,10 +273,12 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
         step = proto.max_step
         steps = k = approach = 0
         kept = None
+        dphi = []
         while k < proto.max_trials:
             phi = _next_phi(lo, prev, step, target, alpha)
             if phi > PHI_CEILING:
                 break
+            dphi.append(phi - lo.packing.phi)
             res = relax(lo.packing.scaled_to(phi), proto)
             steps += res.fire_steps
             approach += 1
@@ -299,7 +304,7 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
         reached = kept is not None
         rec = kept if reached else lo
         records.append(FrictionalRecord(rec, float(target), static_criteria(rec, proto.force_tol, proto.ke_tol),
-                                        approach, steps, reached))
+                                        approach, steps, reached, float(np.mean(dphi)) if dphi else float("nan")))
         if reached:
             prev, lo = lo, kept
         if progress:
