@@ -190,7 +190,7 @@ def test_checks(workflow, fig):
         if known:
             lo, hi = known[0]
             assert lo <= c["measured"] <= hi, (c["key"], c["measured"])
-        elif c["kind"] == "report":
+        elif c["kind"] == "report" or c["report_reason"]:    # reported, not judged (e.g. a two-point slope)
             assert c["status"] == "report"
         elif c["kind"] in ("consistency", "sanity", "identity"):   # identities and necessities never fail,
             assert c["status"] in ("pass", "inconclusive"), c   # and most of them pass
@@ -242,7 +242,8 @@ def test_fitted_checks_carry_the_systematic_of_their_alternative_windows(workflo
         assert used and all(w["points"] >= 3 and w["reason"] for w in used), c["key"]
         shifts = [abs(v - c["measured"]) for w in used for k, v in w.items() if k not in WINDOW_FIELDS]
         assert len(shifts) == len(used)
-        if not np.isfinite(c["measured"]):
+        if not np.isfinite(c["measured"]):                # no estimate, no shift: the check fails on its value
+            assert c["tol_systematic"] == 0.0 and c["status"] in ("fail", "report"), c["key"]
             continue
         if not all(np.isfinite(shifts)):                 # a window that counts gave no estimate: unmeasured
             assert c["tol_systematic"] is None and "windows" in c["systematic"]["unmeasured"], c["key"]

@@ -53,7 +53,12 @@ def _mean_check(checks: list[dict]) -> dict:
         return dict(checks[0], measured=float(np.nanmean([c["measured"] for c in checks])),
                     deviation=float(np.nanmean([c["deviation"] for c in checks])),
                     ci_halfwidth=float(np.nanmean(hw)) if hw else None,
-                    tol_systematic=float(np.nanmean([c["tol_systematic"] for c in checks])))
+                    tol_systematic=float(np.nanmean([_window_part(c) for c in checks])))
+
+
+def _window_part(c: dict) -> float:
+    """A check's window systematic, NaN where it is unmeasured (``tol_systematic`` None)."""
+    return np.nan if c["tol_systematic"] is None else float(c["tol_systematic"])
 
 
 def _pick(checks, key, system=None):
@@ -67,7 +72,7 @@ def _point(rows, check, knob, setting, cost, c, quick=False):
     hw = c["ci_halfwidth"] if c["ci_halfwidth"] is not None else np.nan
     rows.append(dict(check=check, knob=knob, setting=float(setting), cost=float(cost), halfwidth=float(hw),
                      deviation=float(c["deviation"]), measured=float(c["measured"]),
-                     published=float(c["published"]), systematic=float(c["tol_systematic"]),
+                     published=float(c["published"]), systematic=_window_part(c),
                      tol_published=float(c["tol_published"]), quick=int(quick)))
 
 

@@ -418,14 +418,14 @@ def analyze(ensembles: dict, min_dphi_n2: float = 100.0, max_dphi: float = 1e-2,
                   "selection": "seeds jammed and converged at every Delta phi (seed-complete); systematic "
                                "'selection': the larger shift to the per-rung means over every jammed packing and "
                                "over every jammed packing with the unjammed rungs re-jammed with their own phi_c"
-                               + ("" if rejammed else " (not run: the ensemble was made without re-jamming)"),
+                               + ("" if rj[0] is not None else " (not run: the ensemble was made without re-jamming)"),
                   "beta_by_selection": {"seed_complete": float(est[0]), "every_jammed": float(per_rung[0]),
                                         "rejammed": float(per_rejam[0])},
                   "beta_pressure_by_selection": {"seed_complete": float(est[3]), "every_jammed": float(per_rung[3]),
                                                  "rejammed": float(per_rejam[3])},
                   "unjammed_fraction_by_delta_phi": unjammed,
                   "rejammed_fraction_by_delta_phi": rejammed,
-                  "selection_systematic_measured": bool(np.all(np.isfinite(per_rung))),
+                  "selection_systematic_measured": bool(np.all(np.isfinite(selection))),
                   "fit_delta_phi": [float(targets[fit].min()), float(targets[fit].max())] if fit.any() else [],
                   "fit_points": int(fit.sum()),
                   "fit_rule": f"Delta phi N^2 >= {min_dphi_n2:g} and Delta phi <= {max_dphi:g}",

@@ -161,7 +161,8 @@ def _mean_step(ds) -> float | None:
 
 
 def _windowed(settings: dict, P: np.ndarray, estimate, central: np.ndarray, key: str, finite: np.ndarray):
-    """Point estimates on each alternative pressure window: (window records, their estimates).
+    """Point estimates on each alternative pressure window: (window records, the estimates of those
+    that count; the systematic is :func:`~.checks.largest_shift` of them, NaN where one is not finite).
 
     Args: settings (alternative_windows); P (T,) pressures; estimate, mask -> value; central, the
     central window (T,) bool; key, the record's name for the value; finite, (T,) the pressures
@@ -174,7 +175,7 @@ def _windowed(settings: dict, P: np.ndarray, estimate, central: np.ndarray, key:
         pts = int((mask & finite).sum())
         used = pts >= 3 and not np.array_equal(mask & finite, central & finite)
         val = float(estimate(mask)) if pts >= 2 else np.nan
-        recs.append({**w, key: val, "points": pts, "used": bool(used and np.isfinite(val))})
+        recs.append({**w, key: val, "points": pts, "used": bool(used)})   # a NaN here leaves the part unmeasured
         if recs[-1]["used"]:
             shifts.append(val)
     return recs, shifts
@@ -234,8 +235,8 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     regime = {"system": "2d-bi frictional discs", "dim": 2, "alpha": alpha, "N": int(ens[labels[0]].sizes["particle"]),
               "packings_per_mu": int(seeds.size), "fit": "Delta Z_mu = z - z_iso(N') = A P^beta + B/N' with B >= 0 (no static packing lies "
               "below its count; where the free fit's B < 0 the bound is active and A is refitted alone), one free beta "
-              f"for every mu (here {beta_free:.3f}), over P <= {settings['fit_max_pressure']:g}; estimator alternative: "
-              f"beta = {law_beta(alpha):.4g} (the law's)", "rattlers": RATTLER_RULE, "protocol": PROTOCOL,
+              f"for every mu (here {beta_free:.3f}), over P <= {settings['fit_max_pressure']:g}; estimator alternatives: "
+              f"beta = {law_beta(alpha):.4g} (the law's) and B unconstrained", "rattlers": RATTLER_RULE, "protocol": PROTOCOL,
               "packings_left_out": left_out}
     checks = []
     k0, k1 = int(np.flatnonzero(mus == 0.0)[0]), int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["small_mu"]))))
@@ -247,14 +248,15 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
     d_est, d_lo, d_hi, _ = bootstrap_joint(zn, diff_stat, n_boot)
     recs, shifts = _windowed(settings, P, lambda w: np.subtract(*z_limits(dz, n_prime, w)[[k1, k0]]), mask, "difference",
                              _finite_pressures(dz[:, [k0, k1]]))
-    sys_d = max((abs(s - d_est) for s in shifts), default=0.0)
-    est_d = float(largest_shift(d_est, [zj_law[k1] - zj_law[k0]]))
+    sys_d = float(largest_shift(d_est, shifts))
+    # estimator alternatives: the law's beta, and B unconstrained (the choice of the bound enters the budget)
+    est_d = float(largest_shift(d_est, [zj_law[k1] - zj_law[k0], zf[k1] - zf[k0]]))
     checks.append(make_check("friction_zj_small_mu", float(d_est), float(d_lo), float(d_hi),
                              {**regime, "mu": float(mus[k1]), "reference_mu": 0.0}, tol_systematic=sys_d, windows=recs,
                              systematic={"estimator": est_d},
                              note=f"z_J(mu={mus[k1]:g}) = {zj[k1]:.4f} [{zlo[k1]:.4f}, {zhi[k1]:.4f}], z_c(mu=0) = "
                                   f"{zj[k0]:.4f} [{zlo[k0]:.4f}, {zhi[k0]:.4f}]; paired seeds; with the law's beta "
-                                  f"{zj_law[k1] - zj_law[k0]:.4f}"))
+                                  f"{zj_law[k1] - zj_law[k0]:.4f}, with B unconstrained {zf[k1] - zf[k0]:.4f}"))
     kl = int(np.argmin(np.abs(np.log(np.maximum(mus, 1e-300) / settings["large_mu"]))))
     recs, shifts = _windowed(settings, P, lambda w: z_limits(dz, n_prime, w)[kl], mask, "z_J",
                              _finite_pressures(dz[:, kl]))
@@ -263,9 +265,9 @@ def analyze_zc(ens: dict, meta: dict, settings: dict, n_boot: int, pressures) ->
         n_low = np.nanmean(np.stack([tabs[k]["n_prime"] for k in labels], axis=1)[:, :, int(np.argmin(P))], axis=0)
     checks.append(make_check("friction_zj_large_mu", float(zj[kl]), float(zlo[kl]), float(zhi[kl]),
                              {**regime, "mu": float(mus[kl])},
-                             tol_systematic=max((abs(s - zj[kl]) for s in shifts), default=0.0), windows=recs,
-                             systematic={"estimator": float(largest_shift(zj[kl], [zj_law[kl]]))},
-                             note=f"with the law's beta {zj_law[kl]:.4f}; "
+                             tol_systematic=float(largest_shift(zj[kl], shifts)), windows=recs,
+                             systematic={"estimator": float(largest_shift(zj[kl], [zj_law[kl], zf[kl]]))},
+                             note=f"with the law's beta {zj_law[kl]:.4f}, with B unconstrained {zf[kl]:.4f}; "
                                   f"z at the lowest pressure {P.min():g}: {z_low[kl]:.4f} against the finite-N' "
                                   f"isostatic count {(3.0 * n_low[kl] - 1.0) / n_low[kl]:.4f} "
                                   "(friction_zj_isostatic_bound)"))
@@ -385,7 +387,7 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
                              {**regime, "mu": float(mus[kr]), "fit": f"(z - 3) - n_m = d_0 + c P^{beta:.4g} over P <= "
                               f"{settings['fit_max_pressure']:g}, seed means; estimator alternatives beta = "
                               f"{settings['beta_alternatives']}", "window_reason": settings["window_reason"]},
-                             tol_systematic=max((abs(v - d_est) for v in shifts), default=0.0), windows=recs,
+                             tol_systematic=float(largest_shift(d_est, shifts)), windows=recs,
                              systematic={"estimator": float(largest_shift(d_est, alts))},
                              note="P -> 0 limit d_0 per mu: " + ", ".join(f"{u:g}: {v:.3f}" for u, v in zip(mus, limits)
                                                                        if u > 0)
@@ -407,10 +409,11 @@ def analyze_gi(ens: dict, meta: dict, settings: dict, n_boot: int, pressures,
         s_regime = {**regime, "mu": float(mus[kr]), "packings": int(s_seeds.size), "packings_left_out": s_left,
                     "protocol": PROTOCOL + "; slow preparation: " + str(s_ens[s_label].attrs.get("phi_c_protocol_parameters")),
                     "fit": checks[-1]["regime"]["fit"], "window_reason": settings["window_reason"],
-                    "reached_fraction_by_pressure": {f"{t:g}": float(v) for t, v in zip(P, np.mean(np.isfinite(s_dist), axis=0))},
+                    "reached_and_static_fraction_by_pressure": {f"{t:g}": float(v) for t, v in
+                                                                zip(P, np.mean(np.isfinite(s_dist), axis=0))},
                     "mean_phi_step": {"fast": _mean_step(ens[labels[kr]]), "slow": _mean_step(s_ens[s_label])}}
         checks.append(make_check("friction_gi_distance_slow", float(s_est), float(s_lo), float(s_hi), s_regime,
-                                 tol_systematic=max((abs(v - s_est) for v in s_shifts), default=0.0), windows=s_recs,
+                                 tol_systematic=float(largest_shift(s_est, s_shifts)), windows=s_recs,
                                  systematic={"estimator": float(largest_shift(s_est, s_alts))},
                                  note=f"the slow preparation's P -> 0 limit d_0 at mu = {mus[kr]:g} on seeds "
                                       f"{s_seeds.tolist()}; with the other beta: " + ", ".join(f"{v:.3f}" for v in s_alts)
@@ -538,7 +541,7 @@ def analyze_scaling(ens: dict, meta: dict, settings: dict, n_boot: int, pressure
                   "mu": [float(m) for m in mus], "fit": f"z = z_J(mu) + c(mu) P^beta, one beta, P <= "
                   f"{settings['fit_max_pressure']:g}", "protocol": PROTOCOL, "packings_left_out": left_out}
         checks.append(make_check(key, est, float(lo), float(hi), regime,
-                                 tol_systematic=max((abs(s - est) for s in shifts), default=0.0), windows=recs))
+                                 tol_systematic=float(largest_shift(est, shifts)), windows=recs))
         tag = "hertz" if alpha == settings["alpha"] else "linear"
         data_vars[f"z_{tag}"] = ((f"seed_{tag}", f"mu_{tag}", "pressure"), z,
                                  {"long_name": f"backbone contact number, alpha = {alpha:g}", "units": "1"})

@@ -24,7 +24,7 @@ from ..observables.contacts import contact_network
 from ..observables.hessian import SingularResponseError
 from ..observables.moduli import elastic_moduli
 from . import windows
-from .checks import make_check
+from .checks import few_points_reason, make_check
 from .fits import bootstrap_joint
 from .tables import SELECTION_RULE, fit_mask, per_packing_rows, rejam_rows, seed_table, selection_shift, slope
 
@@ -139,12 +139,14 @@ def analyze(packings: dict, min_dphi_n2: float = 100.0, max_dphi: float = 0.1, a
             terms = {} if q in AFFINE_LIKE else windows.check_terms(alt, names[k], float(est[k]))
             checks.append(make_check(f"moduli_{q}_exponent_a{alpha:g}", float(est[k]), float(lo[k]), float(hi[k]),
                                      r, f"log-log slope of <{q}> against Delta phi; bootstrap over packings"
-                                     + other_note(k, q), **terms, systematic={"selection": float(selection[k])}))
+                                     + other_note(k, q), **terms, systematic={"selection": float(selection[k])},
+                                     report_reason=few_points_reason(int((affine if q in AFFINE_LIKE else bulk).sum()))))
         checks.append(make_check(f"moduli_GK_dz_slope_a{alpha:g}", float(est[-1]), float(lo[-1]), float(hi[-1]),
                                  dict(regime, fit_delta_phi=window("G"), fit_rule=rules[False]),
                                  "log-log slope of <G>/<K> against Delta Z = <z - z_iso(N')>" + other_note(-1, "G"),
                                  **windows.check_terms(alt, "GK_dz_slope", float(est[-1])),
-                                 systematic={"selection": float(selection[-1])}))
+                                 systematic={"selection": float(selection[-1])},
+                                 report_reason=few_points_reason(int(bulk.sum()))))
         mean, sem = stack.mean(0), stack.std(0, ddof=1) / np.sqrt(len(seeds))
         vars_ = {q: (("delta_phi",), mean[:, qi[q]], {"long_name": ATTRS[q][0], "units": ATTRS[q][1]})
                  for q in QUANTITIES}

@@ -398,13 +398,17 @@ def rejammed_by_target(ds: xr.Dataset, targets) -> dict | None:
     """{Delta phi target: [(seed, Packing), ...]} of the re-jammed rungs (an unjammed rung brought
     the same Delta phi above its own phi_c, ``protocols.ensembles.rejam``) that are jammed and
     converged: the packings the selection "unjammed rungs re-jammed" adds to
-    :func:`packings_by_target`'s.  None for an ensemble made without re-jamming, or before the
-    re-jammed packings were stored.
+    :func:`packings_by_target`'s.  None for an ensemble made without re-jamming.
 
     Args: ds, a Delta phi ensemble dataset; targets, as :func:`packings_by_target`.
+    Raises: ValueError for an ensemble re-jammed before the re-jammed packings were stored (its
+        third selection rule could not be measured: remake it).
     """
-    if "rejam_position" not in ds:
+    if "rejam_jammed" not in ds:
         return None
+    if "rejam_position" not in ds:
+        raise ValueError("ds: re-jammed (rejam_jammed) but made before the re-jammed packings were stored "
+                         "(rejam_position); remake the ensemble to measure its third selection rule")
     ok = ds.rejam_jammed.values == 1
     radius = np.asarray(ds["radius"].values, float)
     alpha, eps = float(ds.attrs["alpha"]), float(ds.attrs["eps"])

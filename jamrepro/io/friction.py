@@ -36,8 +36,8 @@ SCALARS = {
     "cone_excess": ("max over contacts of |f_t| / (mu f_n) - 1", "1"),
     "trials": ("relaxations this target took", "1"),
     "fire_steps": ("FIRE steps this target took", "1"),
-    "mean_phi_step": ("mean affine compression step in phi of this target's compression trials (the rate used; "
-                      "max_step only caps it)", "1"),
+    "mean_phi_step": ("mean affine compression step in phi of this target's accepted compression trials (the rate "
+                      "used; max_step only caps it)", "1"),
     "wall_time": ("wall time of this target's relaxations and analysis", "s"),
     "z": ("contact number of the backbone, frictional rattler rule (< 2 contacts)", "1"),
     "n_prime": ("non-rattlers N', frictional rule", "1"),

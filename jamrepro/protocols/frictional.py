@@ -158,8 +158,9 @@ class FrictionalRecord:
     Args: result: the relaxation (state, pressure, steps); target: the requested pressure;
     static: its :class:`StaticCriteria`; trials: relaxations this target took (all of them); fire_steps: FIRE
     steps over them; reached: within p_rtol of the target; mean_phi_step: the mean affine compression
-    step in phi of its compression trials (the rate the walk actually used: ``max_step`` only caps it,
-    the secant toward the target and the step cuts shorten it; NaN where it took none).
+    step in phi of its accepted compression trials (those it went on from: the rate the walk actually
+    used; ``max_step`` only caps it, the secant toward the target and the step cuts shorten it;
+    decompressions by :func:`_unload` not counted; NaN where it accepted none).
     """
 
     result: MinimizeResult
@@ -278,7 +279,6 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
             phi = _next_phi(lo, prev, step, target, alpha)
             if phi > PHI_CEILING:
                 break
-            dphi.append(phi - lo.packing.phi)
             res = relax(lo.packing.scaled_to(phi), proto)
             steps += res.fire_steps
             approach += 1
@@ -286,6 +286,7 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
                 k += 1
             pr = res.pressure if res.jammed else 0.0
             if res.converged and res.jammed and abs(pr / target - 1.0) <= proto.p_rtol:
+                dphi.append(res.packing.phi - lo.packing.phi)
                 kept = res
                 break
             if steps > proto.max_target_steps:
@@ -293,6 +294,7 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
             if not res.converged:
                 step *= proto.step_cut     # a slow creep near jamming: not a static state to go on from
             elif pr < target:
+                dphi.append(res.packing.phi - lo.packing.phi)   # an accepted step: the rate the walk used
                 prev, lo = lo, res
                 step = min(proto.step_growth * step, proto.max_step)
             elif pr <= proto.unload_factor * target or step < proto.min_step:
