@@ -247,3 +247,27 @@ def test_a_model_whose_reach_disagrees_with_its_cutoff_is_refused():
     with pytest.raises(ValueError, match="reach"):
         minimize(random_packing(32, 2, 0.86, seed=1), model=longer)
     assert minimize(random_packing(32, 2, 0.86, seed=1), model=replace(longer, reach=None)).converged
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("alpha", [2.0, 2.5, 1.5, 3.0])
+@pytest.mark.parametrize("dreg", [0.0, 1e-3])
+def test_the_folded_law_gives_the_run_time_law_to_the_bit(dim, alpha, dreg):
+    # energy_forces passes alpha = 2, 5/2 and dreg = 0 as constants so that the law's branches fold
+    # away (issue 28); the loops called with the same values at run time must give the same bits
+    from jamrepro.model.spheres import _energy_forces_2d, _energy_forces_3d, energy_forces_virial, sphere_params
+    p = random_packing(64, dim, 0.9 if dim == 2 else 0.7, seed=3, alpha=alpha)
+    prm = sphere_params(p)._replace(dreg=dreg)
+    x = np.ascontiguousarray(p.positions)
+    pi, pj = pair_list(x, p.box.lengths, 0.0, 2 * p.radii.max())
+    f, g = np.empty_like(x), np.zeros_like(x)
+    e = energy_forces(x, prm, pi, pj, f)
+    if dim == 2:
+        e0 = _energy_forces_2d(x, prm.R, prm.L, prm.tilt[0], pi, pj, alpha, prm.eps, dreg, g)
+    else:
+        e0 = _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, prm.eps, dreg, g)
+    assert e > 0 and e == e0 and np.array_equal(f, g)
+    # the virial kernel of the deformable cell: the same forces and energy
+    h, s = np.empty_like(x), np.empty((dim, dim))
+    assert energy_forces_virial(x, prm.R, prm.L, prm.tilt, alpha, prm.eps, dreg, pi, pj, h, s) == e
+    assert np.array_equal(h, f)

@@ -62,12 +62,28 @@ def energy_forces(x, prm, pi, pj, f):
     Args: x (N, d) positions, d_small; prm, :class:`SphereParams`; pi, pj (m,) candidate pairs
     i < j; f (N, d) output.
 
-    The hot loop of every minimization: specialized by hand for d = 2 and 3.
+    The hot loop of every minimization: specialized by hand for d = 2 and 3, and for the exact law
+    (dreg = 0) at alpha = 2 and 5/2, passed as constants so that the pair law's branches fold away
+    (the same operations in the same order: the same bits, issue 28).
     """
     f[:] = 0.0
+    alpha, eps, dreg = prm.alpha, prm.eps, prm.dreg
     if x.shape[1] == 2:
-        return _energy_forces_2d(x, prm.R, prm.L, prm.tilt[0], pi, pj, prm.alpha, prm.eps, prm.dreg, f)
-    return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, prm.alpha, prm.eps, prm.dreg, f)
+        g = prm.tilt[0]
+        if dreg == 0.0:
+            if alpha == 2.0:
+                return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, 2.0, eps, 0.0, f)
+            if alpha == 2.5:
+                return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, 2.5, eps, 0.0, f)
+            return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, alpha, eps, 0.0, f)
+        return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, alpha, eps, dreg, f)
+    if dreg == 0.0:
+        if alpha == 2.0:
+            return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, 2.0, eps, 0.0, f)
+        if alpha == 2.5:
+            return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, 2.5, eps, 0.0, f)
+        return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, eps, 0.0, f)
+    return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, eps, dreg, f)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -75,7 +91,7 @@ def _fold(u, length, inv_length):
     return u - length * np.rint(u * inv_length)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, dreg, f):
     Lx, Ly = L[0], L[1]
     iLx, iLy = 1.0 / Lx, 1.0 / Ly
@@ -103,7 +119,7 @@ def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, dreg, f):
     return e
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _energy_forces_3d(x, R, L, tilt, pi, pj, alpha, eps, dreg, f):
     Lx, Ly, Lz = L[0], L[1], L[2]
     iLx, iLy, iLz = 1.0 / Lx, 1.0 / Ly, 1.0 / Lz
@@ -185,11 +201,23 @@ def energy_forces_virial(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s):
     f[:] = 0.0
     s[:] = 0.0
     if x.shape[1] == 2:
+        if dreg == 0.0:           # the law's constants folded, as in energy_forces
+            if alpha == 2.0:
+                return _virial_2d(x, R, L, tilt[0], 2.0, eps, 0.0, pi, pj, f, s)
+            if alpha == 2.5:
+                return _virial_2d(x, R, L, tilt[0], 2.5, eps, 0.0, pi, pj, f, s)
+            return _virial_2d(x, R, L, tilt[0], alpha, eps, 0.0, pi, pj, f, s)
         return _virial_2d(x, R, L, tilt[0], alpha, eps, dreg, pi, pj, f, s)
+    if dreg == 0.0:
+        if alpha == 2.0:
+            return _virial_3d(x, R, L, tilt, 2.0, eps, 0.0, pi, pj, f, s)
+        if alpha == 2.5:
+            return _virial_3d(x, R, L, tilt, 2.5, eps, 0.0, pi, pj, f, s)
+        return _virial_3d(x, R, L, tilt, alpha, eps, 0.0, pi, pj, f, s)
     return _virial_3d(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _virial_2d(x, R, L, shear, alpha, eps, dreg, pi, pj, f, s):
     Lx, Ly = L[0], L[1]
     iLx, iLy = 1.0 / Lx, 1.0 / Ly
@@ -222,7 +250,7 @@ def _virial_2d(x, R, L, shear, alpha, eps, dreg, pi, pj, f, s):
     return e
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _virial_3d(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s):
     Lx, Ly, Lz = L[0], L[1], L[2]
     iLx, iLy, iLz = 1.0 / Lx, 1.0 / Ly, 1.0 / Lz
