@@ -1,8 +1,9 @@
 """What the sphere force kernel's time is made of, on band packings (issue 28, the lean kernel).
 
 One O'Hern band packing per dimension (2D N = 1024 bidisperse, 3D N = 1024 monodisperse), its
-forces evaluated ``--reps`` times by the library kernel on the workflow's 0.3-skin list and by
-variants that keep every bit of the forces:
+forces evaluated ``--reps`` times by the library kernel (the pair law's constants folded) on the
+workflow's 0.3-skin list, by the same loops with the law at run time (the kernel before issue 28),
+and by variants that keep every bit of the forces:
 
 * ``int32``: the pair indices as int32;
 * ``sigma``: sigma_ij = R_i + R_j stored per pair at the list build (the same sum, once);
@@ -93,41 +94,6 @@ def forces_3d_sigma(x, L, sig_p, pi, pj, alpha, eps, f):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def forces_2d_folded(x, L, R, pi, pj, alpha, eps, f):
-    """The library's 2D loop (unsheared cell) with dreg = 0 a compile-time constant."""
-    f[:] = 0.0
-    Lx, Ly = L[0], L[1]
-    iLx, iLy = 1.0 / Lx, 1.0 / Ly
-    e = 0.0
-    for k in range(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        dy = x[j, 1] - x[i, 1]
-        dy -= Ly * np.rint(dy * iLy)
-        dx = x[j, 0] - x[i, 0]
-        dx -= Lx * np.rint(dx * iLx)
-        r2 = dx * dx + dy * dy
-        sig = R[i] + R[j]
-        if r2 >= sig * sig:
-            continue
-        r = np.sqrt(r2)
-        delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps, 0.0)
-        fm = pair_force(delta, sig, alpha, eps, 0.0) / r
-        f[i, 0] -= fm * dx
-        f[i, 1] -= fm * dy
-        f[j, 0] += fm * dx
-        f[j, 1] += fm * dy
-    return e
-
-
-@nb.njit(cache=True, error_model="numpy")
-def forces_2d_harmonic(x, L, R, pi, pj, eps, f):
-    """forces_2d_folded with alpha = 2 a compile-time constant too."""
-    return forces_2d_folded(x, L, R, pi, pj, 2.0, eps, f)
-
-
-@nb.njit(cache=True, error_model="numpy")
 def forces_unfolded(x, prm, pi, pj, f):
     """The library's loops with the law's parameters as run-time values (before issue 28)."""
     f[:] = 0.0
@@ -181,9 +147,6 @@ def main():
             "library (law folded)": (lambda: energy_forces(x, prm, pi, pj, f), pi.size),
             "int32 pairs": (lambda: energy_forces(x, prm, pi32, pj32, f), pi.size),
             "sigma per pair": (lambda: kern(x, p.box.lengths, sig, pi, pj, p.alpha, p.eps, f), pi.size),
-            **({"dreg folded (2D)": (lambda: forces_2d_folded(x, p.box.lengths, R, pi, pj, p.alpha, p.eps, f), pi.size),
-                "dreg and alpha folded (2D)": (lambda: forces_2d_harmonic(x, p.box.lengths, R, pi, pj, p.eps, f),
-                                               pi.size)} if dim == 2 else {}),
             "shell 0.02 (library loop)": (lambda: energy_forces(x, prm, si, sj, f), si.size),
             "shell 0.02 + sigma + int32": (lambda: kern(x, p.box.lengths, sig_s, si32, sj32, p.alpha, p.eps, f),
                                            si.size),
