@@ -17,7 +17,9 @@ shape).  Margins, stated before any run:
 Variants (``VARIANTS``): ``reference`` (the workflow's), ``descent_first`` (steepest descent
 until the contact network stops changing before FIRE at every compression: a path change that
 must come out equivalent) and ``quench_decompress`` (another phi_c protocol, a history
-effect of ~1e-3 in phi_c at these N: the control the harness must be able to call different).
+effect of ~1e-3 in phi_c at these N: the control the harness must be able to call different) and
+``law_switch`` (the walk with the harmonic law, switched to the packing's own at the band:
+``PhiCProtocol.walk_law = "harmonic"``, judged at alpha = 5/2).
 
     python benchmarks/equivalence.py --variant descent_first [--dim 2] [--n 64] [--seeds 32]
 """
@@ -45,20 +47,21 @@ SD_RATIO = 1.25
 class Variant:
     """A variant of the protocol: its phi_c protocol and the extra arguments of the compressions.
 
-    Args: name; phi_c_protocol, a ``jamming.PhiCProtocol`` name; compress, keyword arguments of
-    ``jamming.compress_packing``.
+    Args: name; phi_c_protocol, a ``jamming.PhiCProtocol`` name or its fields; compress, keyword
+    arguments of ``jamming.compress_packing``.
     """
 
     name: str
-    phi_c_protocol: str = "ohern"
+    phi_c_protocol: str | dict = "ohern"
     compress: dict = field(default_factory=dict)
 
 
 VARIANTS = {v.name: v for v in (Variant("reference"), Variant("descent_first", compress={"descent_first": True}),
-                                 Variant("quench_decompress", phi_c_protocol="quench_decompress"))}
+                                 Variant("quench_decompress", phi_c_protocol="quench_decompress"),
+                                 Variant("law_switch", phi_c_protocol={"name": "ohern", "walk_law": "harmonic"}))}
 
 
-def walks(protocol: str, n: int, dim: int, seeds, alpha: float = 2.0) -> list:
+def walks(protocol: str | dict, n: int, dim: int, seeds, alpha: float = 2.0) -> list:
     """The phi_c walk of each seed (``jamming.find_phi_c``), with the CPU seconds it took."""
     out = []
     for seed in seeds:

@@ -52,7 +52,7 @@ def fire_ns_per_particle_step(p, steps=2000):
     while done < steps:
         t0 = time.perf_counter()
         s, e, fm, k = fire.fire_run(flat_energy_forces, (sphere_params(p), pi, pj), q, v,
-                                    st, np.ones(q.size), q.size, p.dim, nl.x_ref.ravel(), 0.15, 0.0, -1.0,
+                                    st, np.ones(q.size), q.size, p.dim, nl.x_ref.ravel(), 0.15, fire.NO_SHELL, 0.0, 0.0, -1.0,
                                     steps - done, prm.array())
         t += time.perf_counter() - t0
         done += k

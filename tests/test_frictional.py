@@ -179,7 +179,7 @@ def test_mu_zero_is_the_frictionless_model_bit_for_bit():
             pi, pj = nl.build(q[:128].reshape(64, 2), p.box.lengths, p.box.tilt)
             r = fire.fire_run(model.force_kernel, model.kernel_args(state, pi, pj), q, v, st,
                               state.model.layout(state).inverse_masses(), 128, 2, nl.x_ref.ravel(), 0.15,
-                              0.0, -1.0, 200, np.append(prm, extra))
+                              fire.NO_SHELL, 0.0, 0.0, -1.0, 200, np.append(prm, extra))
             out.append(r)
             steps += r[3]
         runs.append((out, steps))
@@ -332,3 +332,37 @@ def test_bad_inputs_name_the_parameter():
         CompressionProtocol(max_step=0.0)
     with pytest.raises(ValueError, match="step_cut"):
         CompressionProtocol(step_cut=1.5)
+    with pytest.raises(ValueError, match="creep"):
+        CompressionProtocol(creep="early")
+    with pytest.raises(ValueError, match="margin"):
+        CompressionProtocol(creep="shadow", creep_margin=0.5)
+
+
+def test_a_shadow_creep_cutoff_leaves_the_compression_as_it_was(monkeypatch):
+    """Shadow mode decides and records, and changes no bit of the walk (what lets
+    benchmarks/creep_cutoff.py count false aborts on the real ladder): here a cutoff that
+    decides at every relaxation's first chunk end; a relaxation the cutoff stops is charged its
+    whole max_steps."""
+    from jamrepro.protocols import frictional
+    from jamrepro.solvers.minimize import CreepCutoff, MinimizeResult
+    seen = []
+    relax = frictional.relax
+
+    def recorded(p, pr):
+        r = relax(p, pr)
+        seen.append(r.creep_step)
+        return r
+    monkeypatch.setattr(frictional, "relax", recorded)
+    monkeypatch.setattr(CreepCutoff, "creeping", lambda self, *a: True)
+    recs = {mode: compress_to_pressures(32, 1.0, [1e-4, 1e-3], seed=1, alpha=2.5,
+                                        proto=CompressionProtocol(creep=mode, max_steps=40_000))
+            for mode in ("off", "shadow")}
+    n_off = len(seen) // 2
+    assert all(s is None for s in seen[:n_off]) and sum(s is not None for s in seen[n_off:]) > n_off // 2
+    for a, b in zip(recs["off"], recs["shadow"]):
+        assert a.fire_steps == b.fire_steps and a.trials == b.trials and a.pressure == b.pressure
+        assert np.array_equal(a.packing.positions, b.packing.positions)
+    proto = CompressionProtocol(creep="on", max_steps=40_000)
+    res = recs["off"][0].result
+    stopped = MinimizeResult(**{**res.__dict__, "converged": False, "creep_step": 20_000, "fire_steps": 20_000})
+    assert proto.charged(stopped) == 40_000 and proto.charged(res) == res.fire_steps

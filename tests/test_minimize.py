@@ -89,7 +89,7 @@ def test_fire_kernel_is_generic_over_degrees_of_freedom():
     params = fire.FireParameters(dt=0.1)
     v, state = fire.new_state(params, 12)
     status, e, fm, steps = fire.fire_run(_quadratic_forces, (c,), q, v, state, np.ones(12), 6, 2,
-                                         q.copy(), 1e9, 1e-12, -1.0, 100_000, params.array())
+                                         q.copy(), 1e9, fire.NO_SHELL, 0.0, 1e-12, -1.0, 100_000, params.array())
     assert status == fire.CONVERGED and fm <= 1e-12
     assert np.max(np.abs(q)) < 1e-11 and steps < 5000
 
@@ -107,7 +107,7 @@ def test_cached_fire_gives_the_generic_kernels_bits():
         q = p.positions.ravel().copy()
         v, state = fire.new_state(params, q.size)
         res = runner(flat_energy_forces, (sphere_params(p), pi, pj), q, v, state, np.ones(q.size), q.size, 2,
-                     q.copy(), 1e9, 1e-10, -1.0, 3000, params.array())
+                     q.copy(), 1e9, fire.NO_SHELL, 0.0, 1e-10, -1.0, 3000, params.array())
         out.append((res, q, v, state))
     (r1, q1, v1, s1), (r2, q2, v2, s2) = out
     assert r1 == r2 and r1[3] > 100
@@ -130,3 +130,94 @@ def test_a_newton_step_that_removes_every_overlap_leaves_the_state_unjammed():
     # without descent first the same rung stays jammed, with its overlaps
     plain = minimize(jam.result.packing.scaled_to(jam.phi_c + 1e-2))
     assert plain.jammed and plain.energy > 0
+
+
+def _shell_counted(monkeypatch):
+    """Count the shell-list builds of every NeighborList."""
+    from jamrepro.geometry import neighbors
+    calls = [0]
+    build = neighbors.NeighborList.shell
+
+    def counted(self, *a):
+        calls[0] += 1
+        return build(self, *a)
+    monkeypatch.setattr(neighbors.NeighborList, "shell", counted)
+    return calls
+
+
+@pytest.mark.parametrize("dim, phi, alpha", [(2, 0.86, 2.0), (3, 0.66, 2.0), (2, 0.845, 2.5), (3, 0.648, 2.5)])
+def test_the_shell_list_gives_the_pair_lists_bits(dim, phi, alpha, monkeypatch):
+    """FIRE over the shell list (refreshed each time a particle moved SHELL/2) against FIRE over
+    the whole 0.3-skin list: the same minimum, the same steps, to the last bit."""
+    from jamrepro.solvers import minimize as mz
+    calls = _shell_counted(monkeypatch)
+    out = []
+    for shell in (mz.SHELL, np.inf):       # SHELL >= skin: no shell list
+        monkeypatch.setattr(mz, "SHELL", shell)
+        calls[0] = 0
+        r = minimize(random_packing(128, dim, phi, seed=3, alpha=alpha), raise_on_fail=False)
+        out.append((r, calls[0]))
+    (a, shells), (b, none) = out
+    assert shells > 10 and none == 0
+    assert a.converged and a.jammed and a.fire_steps == b.fire_steps and a.newton_steps == b.newton_steps
+    assert a.energy == b.energy and np.array_equal(a.packing.positions, b.packing.positions)
+
+
+def test_no_shell_list_where_the_kernel_keeps_per_pair_state(monkeypatch):
+    """Ellipses carry a per-pair warm start in their kernel arguments, reset at every FIRE call:
+    splitting FIRE at shell refreshes changes their bits (3585 against 3542 steps for this
+    start), so their model leaves the shell off, and it is never built for them."""
+    from jamrepro.model.ellipses import ELLIPSES, random_ellipses
+    calls = _shell_counted(monkeypatch)
+    assert not ELLIPSES.shell_list
+    r = minimize(random_ellipses(64, 0.88, 0.2, seed=2), raise_on_fail=False)
+    assert r.converged and calls[0] == 0
+
+
+def test_a_shell_holds_the_lists_pairs_within_its_width_in_their_order():
+    from jamrepro.geometry.neighbors import NeighborList
+    p = random_packing(200, 2, 0.84, seed=1)
+    nl = NeighborList(2 * p.radii.max(), 0.3, p.radii)
+    pi, pj = nl.build(p.positions, p.box.lengths, 0.05)
+    si, sj = nl.shell(p.positions, p.box.lengths, 0.05, 0.02)
+    from jamrepro.model.box import separation2
+    tilt = np.array([0.05, 0.0, 0.0])
+    r2 = np.array([separation2(p.positions, i, j, p.box.lengths, tilt, np.empty(2)) for i, j in zip(pi, pj)])
+    keep = r2 < (p.radii[pi] + p.radii[pj] + 0.02) ** 2
+    assert 0 < keep.sum() < pi.size
+    assert np.array_equal(si, pi[keep]) and np.array_equal(sj, pj[keep])
+    with pytest.raises(ValueError, match="width"):
+        nl.shell(p.positions, p.box.lengths, 0.05, 0.5)
+
+
+def test_the_creep_cutoff_projects_the_residuals_decay():
+    from jamrepro.solvers.minimize import CHUNK, CreepCutoff
+    cut = CreepCutoff(window=20_000, margin=2.0)
+    steps = list(range(CHUNK, 30_001, CHUNK))
+    # exp(-s / 2000): 1e-10 within a few thousand more steps
+    assert not cut.creeping(steps, [np.exp(-s / 2000) for s in steps], 1e-10, 200_000)
+    # a factor 2 per 20 000 steps from 1e-6: 1e-10 needs 2.7e5 steps, more than 2 x 1e5 left
+    slow = [1e-6 * 2.0 ** (-(s - steps[-1]) / 20_000) for s in steps]
+    assert cut.creeping(steps, slow, 1e-10, 100_000)
+    assert not cut.creeping(steps, slow, 1e-10, 200_000)
+    assert cut.creeping(steps, [1e-7] * len(steps), 1e-10, 10 ** 9)          # no decay at all
+    assert not cut.creeping(steps[:3], [1e-7] * 3, 1e-10, 10)                 # before the window
+    assert not cut.creeping(steps, [1e-7] * len(steps), 1e-6, 10)              # already there
+    with pytest.raises(ValueError, match="window"):
+        CreepCutoff(window=CHUNK)
+    with pytest.raises(ValueError, match="margin"):
+        CreepCutoff(margin=1.0)
+
+
+def test_a_shadow_cutoff_keeps_the_bits_and_an_active_one_stops_there():
+    from jamrepro.solvers.minimize import CreepCutoff
+    p = random_packing(256, 2, 0.845, seed=3, alpha=2.5)      # ~31 000 FIRE steps to converge
+    kw = dict(raise_on_fail=False, max_steps=30_000)
+    plain = minimize(p, **kw)
+    shadow = minimize(p, creep=CreepCutoff(15_000, 2.0, shadow=True), **kw)
+    on = minimize(p, creep=CreepCutoff(15_000, 2.0), **kw)
+    assert not plain.converged and plain.fire_steps == 30_000 and plain.creep_step is None
+    assert shadow.creep_step is not None and np.array_equal(shadow.packing.positions, plain.packing.positions)
+    assert shadow.fire_steps == plain.fire_steps
+    assert not on.converged and on.fire_steps == on.creep_step == shadow.creep_step < 30_000
+    assert "creep cutoff" in on.message

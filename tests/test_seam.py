@@ -316,7 +316,7 @@ def test_per_pair_state_stays_in_step_through_half_steps_back():
     prm = fire.FireParameters(dt=0.3)                          # large steps: uphill moves and restarts
     v, st = fire.new_state(prm, q.size)
     status, e, fm, steps = fire.fire_run(anchored_forces, (sphere_params(p), pi, pj, acc, anchor, calls), q, v, st,
-                                         np.ones(q.size), q.size, 2, q_start.copy(), 1e9, 0.0, -1.0, 3000,
+                                         np.ones(q.size), q.size, 2, q_start.copy(), 1e9, fire.NO_SHELL, 0.0, 0.0, -1.0, 3000,
                                          prm.array())
     assert steps == 3000 and calls[0] == steps + 1
     assert st[5] > 10                                           # half steps back happened

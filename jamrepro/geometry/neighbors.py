@@ -21,7 +21,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ..model.box import minimum_image, tilt_of
+from ..model.box import minimum_image, separation2, tilt_of
 from ..model.pair_identity import carry, pair_keys  # noqa: F401  (re-exported: the list names its pairs)
 
 
@@ -215,6 +215,18 @@ def max_displacement2(x, x_ref):
     return m
 
 
+@nb.njit(cache=True)
+def _shell_pairs(x, L, tilt, pi, pj, reach, shell):
+    """The pairs of (pi, pj), in their order, closer than reach_i + reach_j + shell."""
+    d = x.shape[1]
+    dr = np.empty(d)
+    keep = np.empty(pi.shape[0], dtype=np.bool_)
+    for k in range(pi.shape[0]):
+        rc = reach[pi[k]] + reach[pj[k]] + shell
+        keep[k] = separation2(x, pi[k], pj[k], L, tilt, dr) < rc * rc
+    return pi[keep], pj[keep]
+
+
 class NeighborList:
     """Verlet half list with cutoff ``r_cut + skin`` (per pair ``reach_i + reach_j + skin`` when
     reaches are given); rebuild with :meth:`build` when :meth:`stale`.
@@ -239,6 +251,8 @@ class NeighborList:
         self.builds = 0
         self.x_ref = None
         self.box_key = None
+        self.shell_ref = None
+        self.shell_builds = 0
 
     def build(self, x: np.ndarray, lengths: np.ndarray, shear: float):
         """Rebuild the list.  Args: x (N, d) positions, d_small; lengths (d,); shear, the tilt
@@ -254,6 +268,23 @@ class NeighborList:
         self.box_key = (tuple(lengths), tuple(tilt_of(shear)))
         self.builds += 1
         return self.pi, self.pj
+
+    def shell(self, x: np.ndarray, lengths: np.ndarray, shear: float, width: float):
+        """A shell list: the list's pairs closer than r_cut + width (per pair reach_i + reach_j +
+        width), in the list's order, valid until a particle moves width / 2 from here (or the list
+        goes stale).  A kernel that skips non-overlapping pairs sums the same forces in the same
+        order over it: the same bits as over the whole list, at the cost of the pairs it holds.
+
+        Args: x (N, d) positions, d_small (the list's own build must still be valid); lengths,
+        shear: the box, as :meth:`build`; width: the shell, 0 < width <= skin, d_small.
+        Returns: (pi, pj); ``shell_ref`` holds a copy of x.
+        """
+        if not 0.0 < width <= self.skin:
+            raise ValueError(f"width must lie in (0, skin = {self.skin}], got {width!r}")
+        reach = self.reach if self.reach is not None else np.full(x.shape[0], 0.5 * self.r_cut)
+        self.shell_ref = x.copy()
+        self.shell_builds += 1
+        return _shell_pairs(x, np.asarray(lengths, dtype=float), tilt_of(shear), self.pi, self.pj, reach, width)
 
     def stale(self, x: np.ndarray, lengths: np.ndarray, shear: float) -> bool:
         """True when the box changed or a particle moved more than half the skin since the build.

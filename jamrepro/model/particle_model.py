@@ -240,6 +240,10 @@ class ParticleModel:
             beyond the d translations, stabilized at quartic order or by the pre-stress
             (hypostatic ellipses): the stability test (``solvers.stability``) then asks for no
             negative mode only, not for the absence of further zero modes.
+        shell_list: the force kernel skips pairs that do not overlap and its arguments hold no
+            per-pair state between calls, so FIRE may sum over a tight shell of the pair list,
+            refreshed as often as it goes stale, with the same bits (``solvers.minimize``).
+            False where the arguments carry a per-pair warm start (ellipses) or history.
     """
 
     name: str
@@ -271,6 +275,7 @@ class ParticleModel:
     singular_stiffness: Callable | None = None
     regularized: Callable | None = None
     quartic_modes: bool = False
+    shell_list: bool = False
 
 
 def assemble_hessian(layout: DofLayout, ci: np.ndarray, cj: np.ndarray, blocks: ContactBlocks):

@@ -500,6 +500,7 @@ SPHERES = ParticleModel(
     overlap_gradient=_overlap_gradient,
     singular_stiffness=lambda p: p.alpha < 2.0 and hasattr(p, "dreg"),   # a derived model's own state: the plain path
     regularized=lambda p, dreg: replace(p, dreg=dreg),
+    shell_list=True,       # the kernel skips non-overlapping pairs and keeps no per-pair state
 )
 
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..geometry.neighbors import NeighborList
 from ..model.frictional import FRICTIONAL, FrictionalPacking, frictional_contacts, random_frictional
-from ..solvers.minimize import EPS_MACH, MinimizeResult, minimize
+from ..solvers.minimize import EPS_MACH, CreepCutoff, MinimizeResult, minimize
 
 PROTOCOL = "frictional_compression"
 #: the relaxation judges every disc that touches another: a frictional rattler with one contact
@@ -45,6 +45,7 @@ RELAXATION_MODEL = replace(FRICTIONAL, min_contacts=lambda dim: 1)
 UNJAMMED_OVERLAP_FACTOR = 1e3
 #: the densest phi a compression visits before it gives up on a target
 PHI_CEILING = 0.95
+CREEP_MODES = ("on", "shadow", "off")
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,15 @@ class CompressionProtocol:
         step_growth: a trial that ends static below the target lets the step grow by this factor
             (up to max_step).
         min_step: below this step the trial above is decompressed anyway.
+        creep: the creep cutoff of every relaxation (``solvers.minimize.CreepCutoff``): "on" stops a
+            relaxation projected not to come to rest within max_steps, "shadow" only records the
+            decision (validation: the same bits as "off"), "off" runs every one to max_steps.  A
+            stopped relaxation is charged its whole max_steps against max_target_steps, so that a
+            cutoff without false aborts leaves the walk as it was.  Off by default: on the quick
+            ladder (benchmarks/creep_cutoff.py, 2026-12-25) every (window, margin) from (2e4, 2) to
+            (8e4, inf) stopped at least one relaxation that would have come to rest (a slow creep
+            decays like the ones that converge just inside max_steps).
+        creep_window, creep_margin: the cutoff's window (FIRE steps) and margin.
     """
 
     phi_start: float = 0.70
@@ -84,6 +94,9 @@ class CompressionProtocol:
     step_cut: float = 0.1
     step_growth: float = 1.5
     min_step: float = 1e-10
+    creep: str = "off"
+    creep_window: int = 20_000
+    creep_margin: float = 2.0
 
     def __post_init__(self):
         if not 0.0 < self.phi_start < 0.8:
@@ -100,6 +113,20 @@ class CompressionProtocol:
             raise ValueError("unload_factor must be > 1, step_cut in (0, 1), step_growth >= 1 and "
                              f"min_step in (0, max_step), got {self.unload_factor}, {self.step_cut}, "
                              f"{self.step_growth}, {self.min_step}")
+        if self.creep not in CREEP_MODES:
+            raise ValueError(f"creep must be one of {CREEP_MODES}, got {self.creep!r}")
+        self.cutoff()        # checks creep_window and creep_margin
+
+    def cutoff(self) -> CreepCutoff | None:
+        """The relaxations' :class:`~jamrepro.solvers.minimize.CreepCutoff` (None when off)."""
+        if self.creep == "off":
+            return None
+        return CreepCutoff(self.creep_window, self.creep_margin, shadow=self.creep == "shadow")
+
+    def charged(self, res: MinimizeResult) -> int:
+        """FIRE steps a relaxation counts against ``max_target_steps``: its own, or the whole
+        ``max_steps`` where the creep cutoff stopped it."""
+        return self.max_steps if (res.creep_step is not None and not res.converged) else res.fire_steps
 
 
 @dataclass(frozen=True)
@@ -186,7 +213,7 @@ def relax(p: FrictionalPacking, proto: CompressionProtocol) -> MinimizeResult:
     Args: p, the state; proto, the protocol (force_tol, max_steps).
     """
     return minimize(p.copy(), tol=proto.force_tol, newton=False, max_steps=proto.max_steps,
-                    raise_on_fail=False, model=RELAXATION_MODEL,
+                    raise_on_fail=False, model=RELAXATION_MODEL, creep=proto.cutoff(),
                     energy_zero=RELAXATION_MODEL.energy_zero(p) * UNJAMMED_OVERLAP_FACTOR ** p.alpha)
 
 
@@ -218,18 +245,19 @@ def _next_phi(lo: MinimizeResult, prev: MinimizeResult | None, step: float, targ
 
 
 def _unload(hi: MinimizeResult, target: float, alpha: float, proto: CompressionProtocol,
-            trials_left: int) -> tuple[MinimizeResult | None, int, int]:
+            trials_left: int) -> tuple[MinimizeResult | None, int, int, int]:
     """Affine decompression of a jammed state whose pressure lies above the target, each step from
     the last jammed state of the chain, by secant steps in P^(1/(alpha - 1)) (the first assumes
     P = (phi - phi_J)^(alpha - 1), unit prefactor); an unjammed trial is discarded and bounds the
     next steps from below.  The chain's own phi_J can lie below the compression's last unjammed phi
     (a frictional state can jam at finite pressure), so no bound is taken from the compression.
 
-    Returns: (the state within p_rtol, or None; relaxations; FIRE steps).
+    Returns: (the state within p_rtol, or None; relaxations; FIRE steps; FIRE steps charged, see
+    :meth:`CompressionProtocol.charged`).
     """
     cur, prev = hi, None
     floor = -np.inf
-    k = steps = 0
+    k = steps = charged = 0
     while k < trials_left:
         here = (cur.packing.phi, cur.pressure)
         phi_j = _phi_j_estimate(here, (prev.packing.phi, prev.pressure), alpha) if prev is not None else None
@@ -239,14 +267,14 @@ def _unload(hi: MinimizeResult, target: float, alpha: float, proto: CompressionP
         if not (floor < phi < here[0] * 1.01):
             phi = 0.5 * (max(floor, phi_j) + here[0])
         res = relax(cur.packing.scaled_to(phi), proto)
-        k, steps = k + 1, steps + res.fire_steps
+        k, steps, charged = k + 1, steps + res.fire_steps, charged + proto.charged(res)
         if not (res.converged and res.jammed):
             floor = max(floor, phi)
             continue
         if abs(res.pressure / target - 1.0) <= proto.p_rtol:
-            return res, k, steps
+            return res, k, steps, charged
         prev, cur = cur, res
-    return None, k, steps
+    return None, k, steps, charged
 
 
 def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float = 2.0,
@@ -272,7 +300,7 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
     prev = None
     for target in targets:
         step = proto.max_step
-        steps = k = approach = 0
+        steps = charged = k = approach = 0
         kept = None
         dphi = []
         while k < proto.max_trials:
@@ -281,6 +309,7 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
                 break
             res = relax(lo.packing.scaled_to(phi), proto)
             steps += res.fire_steps
+            charged += proto.charged(res)
             approach += 1
             if res.jammed or lo.jammed or step < proto.max_step:   # the plain approach: PHI_CEILING
                 k += 1
@@ -289,7 +318,7 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
                 dphi.append(res.packing.phi - lo.packing.phi)
                 kept = res
                 break
-            if steps > proto.max_target_steps:
+            if charged > proto.max_target_steps:
                 break
             if not res.converged:
                 step *= proto.step_cut     # a slow creep near jamming: not a static state to go on from
@@ -298,8 +327,8 @@ def compress_to_pressures(n: int, mu: float, pressures, seed: int, alpha: float 
                 prev, lo = lo, res
                 step = min(proto.step_growth * step, proto.max_step)
             elif pr <= proto.unload_factor * target or step < proto.min_step:
-                kept, dk, ds = _unload(res, target, alpha, proto, proto.max_trials - k)
-                k, steps, approach = k + dk, steps + ds, approach + dk
+                kept, dk, ds, dc = _unload(res, target, alpha, proto, proto.max_trials - k)
+                k, steps, charged, approach = k + dk, steps + ds, charged + dc, approach + dk
                 break
             else:
                 step *= proto.step_cut     # jammed too far above the target: back to lo, smaller steps

@@ -67,6 +67,8 @@ TRIAL_STOP = 1.0
 WALK_ALPHA_MIN = 2.0
 #: the phi_c protocols :func:`find_phi_c` knows (module docstring)
 PHI_C_PROTOCOLS = ("ohern", "quench_decompress")
+#: the laws a phi_c walk may run with (``PhiCProtocol.walk_law``)
+WALK_LAWS = ("own", "harmonic")
 #: O'Hern's start below jamming, by dimension (2D bidisperse phi_c ~ 0.84, 3D monodisperse ~ 0.64)
 OHERN_PHI_START = {2: 0.80, 3: 0.60}
 #: first step of each protocol: O'Hern's 1e-3 (halved at reversals); the compression step of an
@@ -84,12 +86,17 @@ class PhiCProtocol:
         step: the first phi step (None: :data:`DEFAULT_STEP`), in (0, 0.1).
         cycle_depth: 0, or one decompress-recompress cycle: the band packing is decompressed to
             phi_band - cycle_depth, minimized, and brought back to the band by O'Hern's walk.
+        walk_law: the pair law the walk runs with, one of :data:`WALK_LAWS`: "own" (the packing's,
+            harmonic below :data:`WALK_ALPHA_MIN`) or "harmonic" (every law walks with alpha = 2
+            and is switched at the band, :func:`_phi_c_law_switched`; issue 28: a Hertzian walk
+            costs ~5 harmonic ones).
     """
 
     name: str = "ohern"
     phi_start: float | None = None
     step: float | None = None
     cycle_depth: float = 0.0
+    walk_law: str = "own"
 
     def __post_init__(self):
         if self.name not in PHI_C_PROTOCOLS:
@@ -100,6 +107,8 @@ class PhiCProtocol:
             raise ValueError(f"step must lie in (0, 0.1), got {self.step!r}")
         if not (np.isfinite(self.cycle_depth) and 0 <= self.cycle_depth < 0.2):
             raise ValueError(f"cycle_depth must lie in [0, 0.2), got {self.cycle_depth!r}")
+        if self.walk_law not in WALK_LAWS:
+            raise ValueError(f"walk_law must be one of {WALK_LAWS}, got {self.walk_law!r}")
 
     @property
     def first_step(self) -> float:
@@ -269,7 +278,7 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
     if not (0 < lo_e < hi_e):
         raise ValueError(f"band must satisfy 0 < low < high, got {band}")
     first = start.packing if isinstance(start, MinimizeResult) else start
-    if walk_alpha(first.alpha) != first.alpha:
+    if walk_alpha(first.alpha, proto.walk_law) != first.alpha:
         return _phi_c_law_switched(first, proto, band, tol, max_minimizations, minimize_kw)
     if "newton" not in minimize_kw:
         model = minimize_kw.get("model") or first.model
@@ -301,18 +310,22 @@ def find_phi_c(start: Packing | MinimizeResult, protocol: PhiCProtocol | str = "
                          search.wall, in_band, used, search.restarts)
 
 
-def walk_alpha(alpha: float) -> float:
+def walk_alpha(alpha: float, walk_law: str = "own") -> float:
     """The pair-law exponent the phi_c walk of an alpha packing runs with: 2 below
-    :data:`WALK_ALPHA_MIN` (:func:`_phi_c_law_switched`), alpha itself otherwise.
+    :data:`WALK_ALPHA_MIN` or with ``walk_law`` "harmonic" (:func:`_phi_c_law_switched`), alpha
+    itself otherwise.
 
-    Args: alpha, the packing's exponent.  Returns: the walk's exponent.
+    Args: alpha, the packing's exponent; walk_law, ``PhiCProtocol.walk_law``.  Returns: the walk's exponent.
     """
-    return 2.0 if float(alpha) < WALK_ALPHA_MIN else float(alpha)
+    if walk_law not in WALK_LAWS:
+        raise ValueError(f"walk_law must be one of {WALK_LAWS}, got {walk_law!r}")
+    return 2.0 if (float(alpha) < WALK_ALPHA_MIN or walk_law == "harmonic") else float(alpha)
 
 
 def _phi_c_law_switched(first: Packing, proto: PhiCProtocol, band, tol: float, max_minimizations: int,
                         minimize_kw: dict) -> JammingResult:
-    """:func:`find_phi_c` for alpha < 2: the walk with the harmonic law, the law switched at the band.
+    """:func:`find_phi_c` for alpha < 2, or any alpha with ``walk_law`` "harmonic": the walk with
+    the harmonic law, the law switched at the band.
 
     O'Hern's band E/N ~ 1e-16 lies at overlaps ~ 1e-11 for alpha = 3/2, where the stiffest
     contact's rounding (k ~ delta^(-1/2)) leaves relative force errors ~ 1e-4.  At phi_c the
@@ -321,7 +334,8 @@ def _phi_c_law_switched(first: Packing, proto: PhiCProtocol, band, tol: float, m
     and the band packing is re-minimized with the packing's own law at the same phi.  phi_c and
     phi_band are the harmonic walk's; the cost counts both.
     """
-    jam = find_phi_c(replace(first, alpha=walk_alpha(first.alpha)), proto, band, tol, max_minimizations, **minimize_kw)
+    jam = find_phi_c(replace(first, alpha=walk_alpha(first.alpha, proto.walk_law)), proto, band, tol,
+                     max_minimizations, **minimize_kw)
     kw = {k: v for k, v in minimize_kw.items() if k != "newton"}
     res = minimize(replace(jam.result.packing, alpha=first.alpha), tol=tol, **kw)
     return replace(jam, result=res, minimizations=jam.minimizations + 1, fire_steps=jam.fire_steps + res.fire_steps,

@@ -355,7 +355,7 @@ def minimize_enthalpy(packing, pressure: float, tol: float = 1e-12, stress_tol: 
         e_build = h_build @ np.linalg.inv(h_now) - np.eye(d)
         q_ref = np.concatenate([(x_build @ A.T).ravel(), q[layout.n_translation:], ell * e_build[rows, cols]])
         status, _, fm, steps = fire.run(kernel, eargs, qe, v, fstate, inv_mass, layout.n_translation, d,
-                                             q_ref, 0.25 * skin, fire_tol, -np.inf, min(CHUNK, max_steps - fire_steps), pv)
+                                             q_ref, 0.25 * skin, fire.NO_SHELL, 0.0, fire_tol, -np.inf, min(CHUNK, max_steps - fire_steps), pv)
         fire_steps += steps
         M, h = _strained_cell(qe[nq:], h_now, ell, rows, cols)
         qn = qe[:nq].copy()

@@ -29,7 +29,9 @@ import numba as nb
 import numpy as np
 from numba import types
 
-CONVERGED, REBUILD, MAX_STEPS, STALLED, ZERO_ENERGY = 0, 1, 2, 3, 4
+CONVERGED, REBUILD, MAX_STEPS, STALLED, ZERO_ENERGY, SHELL = 0, 1, 2, 3, 4, 5
+#: no shell list (:func:`_fire_run`'s q_shell)
+NO_SHELL = np.zeros(0)
 
 
 @dataclass(frozen=True)
@@ -94,8 +96,8 @@ def _power_and_fmax(f, v, n_pos, d, w):
     return P, m, fn
 
 
-def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol,
-              e_stop, max_steps, p):
+def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shell, shell_disp,
+              fmax_tol, e_stop, max_steps, p):
     """Run FIRE 2.0 from (q, v, state) in place.
 
     Args:
@@ -107,6 +109,12 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
             (d_small) that makes the list stale.  A q_ref of length n_dof also holds a reference
             for the entries beyond n_pos, whose joint displacement |q - q_ref| over them makes
             the list stale at the same max_disp (the cell coordinates of ``solvers.enthalpy``).
+        q_shell: (n_pos,) positions at the last build of a shell list (the pairs of ``args``, a
+            subset of the neighbor list's, ``geometry.neighbors.shell_pairs``), or
+            :data:`NO_SHELL`; shell_disp: displacement from q_shell that makes it stale (status
+            SHELL; REBUILD comes first when both are due in one step).  Splitting a run at a
+            shell refresh changes no bit: the next call starts from the same q, v and state and
+            recomputes the forces over a list that holds every overlapping pair.
         fmax_tol: convergence threshold on the largest per-particle force norm (eps/d_small).
         e_stop: energy (eps) below which the run stops (unjammed).
         max_steps: iteration limit of this call; p: ``FireParameters.array()``, optionally with a
@@ -114,7 +122,7 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
             (w = 1/l for torques and an orientation length l), or with one weight per entry
             beyond n_pos (orientations, then the cell coordinates of ``solvers.enthalpy``).
     Returns: (status, energy, fmax, steps taken); status one of CONVERGED, REBUILD, MAX_STEPS,
-    STALLED, ZERO_ENERGY.
+    STALLED, ZERO_ENERGY, SHELL.
     """
     dt_max, dt_min, n_delay, f_inc, f_dec, a_start, f_a, n_neg_max = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
@@ -130,6 +138,8 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
     e = force_fn(q, args, f)
     P, fm, fn = _power_and_fmax(f, v, n_pos, d, w)
     disp2 = max_disp * max_disp
+    shell2 = shell_disp * shell_disp
+    has_shell = q_shell.shape[0] == n_pos
     status = MAX_STEPS
     steps = 0
     while steps < max_steps:
@@ -166,15 +176,21 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
             vn += v[k] * v[k]
         mix = a * math.sqrt(vn / fn) if fn > 0.0 else 0.0
         far = False
+        out = False
         for i in range(n_pos // d):
             s = 0.0
+            t = 0.0
             for b in range(d):
                 k = i * d + b
                 v[k] = (1.0 - a) * v[k] + mix * f[k]
                 q[k] += dt * v[k]
                 u = q[k] - q_ref[k]
                 s += u * u
+                if has_shell:
+                    u = q[k] - q_shell[k]
+                    t += u * u
             far = far or s > disp2
+            out = out or t > shell2
         s = 0.0
         for k in range(n_pos, n_dof):
             v[k] = (1.0 - a) * v[k] + mix * f[k]
@@ -190,6 +206,9 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
         if far:  # neighbor list must be rebuilt before the next step
             status = REBUILD
             break
+        if out:  # the shell list must be refreshed from the neighbor list
+            status = SHELL
+            break
     state[0], state[1], state[2], state[3], state[4], state[5] = dt, a, n_p, n_n, total, restarts
     return status, e, fm, steps
 
@@ -202,7 +221,8 @@ _RESULT = types.Tuple((types.int64, types.float64, types.float64, types.int64))
 _COMPILED: dict = {}
 
 
-def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol, e_stop, max_steps, p):
+def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shell, shell_disp, fmax_tol, e_stop,
+        max_steps, p):
     """:func:`fire_run` compiled once per (kernel, argument types) and cached on disk.
 
     The kernel enters as a first-class function type (``numba.types.FunctionType`` of
@@ -211,7 +231,8 @@ def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_t
     unusual return type) runs through the generic :func:`fire_run`.  Same arguments and results
     as :func:`fire_run`; the same bits (tests/test_minimize.py).
     """
-    argv = (args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, fmax_tol, e_stop, max_steps, p)
+    argv = (args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shell, shell_disp, fmax_tol, e_stop,
+            max_steps, p)
     tys = tuple(nb.typeof(a) for a in argv)
     key = (force_fn, tys)
     fn = _COMPILED.get(key)

@@ -38,7 +38,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..geometry.contacts import Contacts, check_no_coincident, find_contacts, rattler_mask
-from ..geometry.neighbors import NeighborList, pair_list
+from ..geometry.neighbors import NeighborList, max_displacement2, pair_list
 from ..model.particle_model import OVERLAP_ZERO, DofLayout, ParticleModel
 from . import fire
 from .descent import descend
@@ -54,6 +54,13 @@ log = logging.getLogger(__name__)
 DAMPINGS = (0.0, 1e-2)
 UNJAMMED_FLOOR = 1e-2   # a relative float64 floor this large means overlaps of ~100 eps_mach L
 CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
+#: the shell list's width (d_small): FIRE sums forces over the pairs closer than their reach plus
+#: this, refreshed from the skin's pair list each time a particle has moved half of it
+#: (benchmarks/kernel_variants.py: 0.02 made the force loop 1.4-1.5x faster on band packings)
+SHELL = 0.02
+#: a shell that lasted fewer FIRE steps than this is not refreshed until the next list build (its
+#: refresh would cost more than it saves)
+SHELL_MIN_STEPS = 20
 ORIENTED_BOUND = np.sqrt(2.0)   # per-particle |(f, tau/l)| over FIRE's max(|f|, |tau|/l)
 # continuation for laws with a singular stiffness (_minimize_continued): dreg falls by this
 # factor per stage, down to this many times the rounding eps_mach L / sigma of an overlap
@@ -66,6 +73,46 @@ MAX_STABILITY_RESTARTS = 5
 KICK_OVERLAP = 1.0
 #: ... and, along a negative mode, at least so far that its force is this many force targets
 KICK_FORCE = 100.0
+
+
+@dataclass(frozen=True)
+class CreepCutoff:
+    """Stop a relaxation projected not to reach its target within ``max_steps`` (a creeping state).
+
+    At every chunk end the residual (relative, or max |F_i| with the absolute criterion) is
+    recorded; once ``window`` FIRE steps have passed, its decay rate r = -d ln(res)/d(step) is the
+    least-squares slope over the records of the last ``window`` steps, and the relaxation stops
+    when ln(res/target) / r > ``margin`` x (steps left), or r <= 0.  With ``shadow`` the decision
+    is only recorded (``MinimizeResult.creep_step``) and the run goes on: a shadow run counts false
+    aborts (a decided relaxation that converged) with the same bits as no cutoff.
+
+    Args: window, FIRE steps (>= 3 CHUNK); margin, > 1; shadow.
+    """
+
+    window: int = 20_000
+    margin: float = 2.0
+    shadow: bool = False
+
+    def __post_init__(self):
+        if not self.window >= 3 * CHUNK:
+            raise ValueError(f"window must be >= {3 * CHUNK} FIRE steps (three chunks), got {self.window!r}")
+        if not self.margin > 1.0:
+            raise ValueError(f"margin must be > 1, got {self.margin!r}")
+
+    def creeping(self, steps: list, residuals: list, target: float, remaining: int) -> bool:
+        """True when the records (FIRE steps, residual) project the target beyond the budget.
+
+        Args: steps, residuals: the chunk-end records so far (same length); target: the residual
+        to reach; remaining: FIRE steps left.
+        """
+        s = np.asarray(steps, dtype=float)
+        if s.size < 3 or s[-1] < self.window or not residuals[-1] > target or remaining <= 0:
+            return False
+        keep = s >= s[-1] - self.window
+        if np.count_nonzero(keep) < 3:
+            return False
+        rate = -np.polyfit(s[keep], np.log(np.asarray(residuals)[keep]), 1)[0]
+        return not rate > 0 or np.log(residuals[-1] / target) / rate > self.margin * remaining
 
 
 class NotConvergedError(RuntimeError):
@@ -109,6 +156,7 @@ class MinimizeResult:
     lowest_eigenvalue: float = float("nan")
     stability_restarts: int = 0
     descent_steps: int = 0
+    creep_step: int | None = None    # FIRE step where the creep cutoff decided (CreepCutoff)
 
     @property
     def pressure(self) -> float:
@@ -191,7 +239,7 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
              newton_switch: float = 1e-4, skin: float = 0.3, energy_zero: float | None = None,
              params: fire.FireParameters | None = None, raise_on_fail: bool = True,
              precondition: bool | None = None, model: ParticleModel | None = None,
-             descent_first: bool = False) -> MinimizeResult:
+             descent_first: bool = False, creep: CreepCutoff | None = None) -> MinimizeResult:
     """Minimize the energy of a state at fixed box: FIRE 2.0, then Newton.
 
     Args:
@@ -212,6 +260,8 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
         descent_first: relax by steepest descent until the contact network stops changing before
             FIRE starts (``solvers.descent``: non-inertial, for the first relaxation after an
             affine jump).
+        creep: a :class:`CreepCutoff` (None: run to ``max_steps``); a relaxation it stops is not
+            converged, with ``creep_step`` set and the reason in its message.
     """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
@@ -224,7 +274,8 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
     model = model or packing.model
     kw = dict(tol=tol, criterion=criterion, floor_factor=floor_factor, max_steps=max_steps, newton=newton,
               newton_switch=newton_switch, skin=skin, energy_zero=energy_zero, params=params,
-              raise_on_fail=False, precondition=precondition, model=model, descent_first=descent_first)
+              raise_on_fail=False, precondition=precondition, model=model, descent_first=descent_first,
+              creep=creep)
     res = _stable_minimum(_relax(packing, kw), kw)
     if not res.converged and raise_on_fail:
         raise NotConvergedError(f"minimization did not converge: {res.message}; residual {res.residual:.3g}, "
@@ -379,7 +430,7 @@ def _unjammed(m, e_stop: float) -> bool:
 
 
 def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_switch, skin, energy_zero,
-              params, raise_on_fail, precondition, model, descent_first=False) -> MinimizeResult:
+              params, raise_on_fail, precondition, model, descent_first=False, creep=None) -> MinimizeResult:
     """:func:`minimize` at a fixed pair law (arguments checked there)."""
     params = params or fire.FireParameters()
     nonlinear = model.nonlinear(packing)
@@ -404,14 +455,43 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
                          f"cutoff {model.cutoff(p):.6g} (set reach=None or both)")
     nl = NeighborList(model.cutoff(p), skin, reach)
     newton = newton and not model.history   # Newton's trial points would advance per-pair history
+    # FIRE over a shell of the list: the model's leave, never with per-pair state (a model derived
+    # from spheres with a history keeps their shell_list flag)
+    shelled = model.shell_list and model.on_rebuild is None and not model.history and SHELL < skin
+    shell = None            # the shell list's pairs; None: to be refreshed before FIRE goes on
+    shell_on = shelled      # off until the next rebuild once a shell lasts < SHELL_MIN_STEPS
 
     def rebuild():
         """A fresh pair list; per-pair state is carried to it by the model's hook."""
+        nonlocal shell, shell_on
         old = nl.keys if nl.builds else np.zeros(0, dtype=np.int64)
         lists = nl.build(x, L, shear)
         if model.on_rebuild is not None:
             model.on_rebuild(p, q, old, nl.keys)
+        shell, shell_on = None, shelled
         return lists
+
+    def fire_chunk(max_chunk, fire_tol, pv):
+        """FIRE for up to ``max_chunk`` steps over the shell list, refreshed from the pair list as
+        often as it goes stale (the same bits as one run over the pair list: ``fire._fire_run``)."""
+        nonlocal shell, shell_on
+        done = 0
+        while True:
+            if shell_on and shell is not None and max_displacement2(x, nl.shell_ref) > (0.5 * SHELL) ** 2:
+                shell = None       # moved outside FIRE (a Newton step)
+            if shell is None:
+                shell = nl.shell(x, L, shear, SHELL) if shell_on else (pi, pj)
+            status, e, fm, k = fire.run(
+                model.force_kernel, model.kernel_args(p, *shell), q, v, state, inv_mass, layout.n_translation, d,
+                nl.x_ref.ravel(), 0.5 * skin, nl.shell_ref.ravel() if shell_on else fire.NO_SHELL, 0.5 * SHELL,
+                fire_tol, e_stop, max_chunk - done, pv)
+            done += k
+            if status != fire.SHELL:
+                return status, e, fm, done
+            shell = None
+            shell_on = k >= SHELL_MIN_STEPS
+            if done >= max_chunk:
+                return fire.MAX_STEPS, e, fm, done
 
     pi, pj = rebuild()
     check_no_coincident(p.box, x, pi, pj, model.cutoff(p))
@@ -429,6 +509,7 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
     converged = jammed = False
     status_prev = fire.REBUILD
     idle = 0
+    creep_steps, creep_res, creep_step = [], [], None
     # convergence target depends on the configuration (floor), re-evaluated at each stop
     while True:
         if criterion == "relative":
@@ -451,9 +532,7 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
         if remaining <= 0:
             status_msg = f"FIRE hit max_steps={max_steps}"
             break
-        status, e, fm, steps = fire.run(
-            model.force_kernel, model.kernel_args(p, pi, pj), q, v, state, inv_mass,
-            layout.n_translation, d, nl.x_ref.ravel(), 0.5 * skin, fire_tol, e_stop, min(remaining, CHUNK), pv)
+        status, e, fm, steps = fire_chunk(min(remaining, CHUNK), fire_tol, pv)
         fire_steps += steps
         # a stalled FIRE keeps its uphill count and stalls again at once: that is idle too
         idle = idle + 1 if (steps == 0 and status in (fire.CONVERGED, fire.STALLED)) else 0
@@ -470,6 +549,14 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
         if status == fire.ZERO_ENERGY or _unjammed(m, e_stop):
             converged, jammed = True, False
             break
+        if creep is not None and creep_step is None:
+            creep_steps.append(fire_steps)
+            creep_res.append(m.res if criterion == "relative" else m.fmax)
+            if creep.creeping(creep_steps, creep_res, target, max_steps - fire_steps):
+                creep_step = fire_steps
+                if not creep.shadow:
+                    status_msg = f"creep cutoff at {fire_steps} FIRE steps: projected beyond max_steps={max_steps}"
+                    break
         if status == fire.MAX_STEPS:   # end of a chunk: refresh the tolerance from the new state
             continue
         if status == fire.STALLED:
@@ -507,7 +594,8 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
     stress = model.stress_sum(p, m.contacts) / p.box.volume
     out = MinimizeResult(res_p, float(m.energy), m.res, m.fmax, floor, target, converged, jammed,
                          fire_steps, newton_steps, nl.builds, wall, stress, status_msg,
-                         float(0.5 * np.sum(v * v / base_inv_mass)) / n, descent_steps=descent_steps)
+                         float(0.5 * np.sum(v * v / base_inv_mass)) / n, descent_steps=descent_steps,
+                         creep_step=creep_step)
     if not converged and raise_on_fail:
         raise NotConvergedError(f"minimization did not converge: {status_msg}; residual {m.res:.3g}, "
                                 f"fmax {m.fmax:.3g}, target {target:.3g}")
