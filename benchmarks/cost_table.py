@@ -10,11 +10,14 @@ Extrapolation, per job without a record:
 * ensemble chunks: CPU per packing (per ladder point for Delta phi chunks) of the same kind,
   dimension and alpha, measured at that N when any chunk was, else scaled from the nearest
   measured N as N^x, x fitted (least squares in log) over every measured N (1.5 if only one);
+  records of both scales count, so a measured paper chunk sets its (kind, d, alpha) at its N;
 * figure data jobs: the quick record times (packings ratio) x (N ratio)^y, y = 3 for ``dos``
   (dense diagonalization) and 1 otherwise (sparse solves, pair counts), summed over ensembles;
 * merges: the quick record times the data volume ratio;
 * peak memory: the largest record; for ``dos`` plus 3 (d N)^2 doubles for the dense eigh.
 A figure's cost counts every job it depends on (shared ensembles count for each figure).
+Last, every paper chunk with a record is compared with its extrapolation from the quick records
+alone (:func:`extrapolation_check`): what the paper column is worth where nothing is measured.
 """
 from __future__ import annotations
 
@@ -117,17 +120,37 @@ def estimate(cfg, model, rule, job, quick_rec, rss_max):
     rec = record(cfg, rule, job)
     if rec is not None:
         return rec[0], rec[1], True
-    if rule.startswith("ensemble") or rule in ("ellipse_phic", "ellipse_pressure", "friction_compression"):
-        c = chunks_by_job(cfg)[job]
-        base = "dphi" if c.kind.startswith("dphi") else c.kind
-        key = (base, c.dim, c.alpha, _shape(c))
-        if key not in model:        # the nearest measured alpha (spheres), aspect excess (ellipses) or mu
-            key = min((k for k in model if k[0] == base and k[1] == c.dim),
-                      key=lambda k: abs(k[2] - c.alpha) + abs((k[3] or 0) - (_shape(c) or 0)))
-        per = per_packing(model[key], c.n) * (1 if base in WALKS else
-                                              ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
-        return per * c.packings, rss_max, False
+    if is_chunk(rule):
+        return chunk_estimate(cfg, model, chunks_by_job(cfg)[job]), rss_max, False
     return quick_rec(rule, job)
+
+
+def is_chunk(rule: str) -> bool:
+    return rule.startswith("ensemble") or rule in ("ellipse_phic", "ellipse_pressure", "friction_compression")
+
+
+def chunk_estimate(cfg, model, c) -> float:
+    """CPU s of one ensemble chunk extrapolated by the chunk model (module docstring)."""
+    base = "dphi" if c.kind.startswith("dphi") else c.kind
+    key = (base, c.dim, c.alpha, _shape(c))
+    if key not in model:        # the nearest measured alpha (spheres), aspect excess (ellipses) or mu
+        key = min((k for k in model if k[0] == base and k[1] == c.dim),
+                  key=lambda k: abs(k[2] - c.alpha) + abs((k[3] or 0) - (_shape(c) or 0)))
+    per = per_packing(model[key], c.n) * (1 if base in WALKS else
+                                          ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
+    return per * c.packings
+
+
+def extrapolation_check(cfgs):
+    """Every paper chunk with a record of its own: measured CPU s against the extrapolation from
+    the quick records alone (what the paper column assumes where nothing is measured)."""
+    quick_model = chunk_model({"quick": cfgs["quick"]})
+    rows = []
+    for c in chunks_by_job(cfgs["paper"]).values():
+        rec = record(cfgs["paper"], c.rule, c.job)
+        if rec is not None:
+            rows.append((c.job, rec[0], chunk_estimate(cfgs["paper"], quick_model, c)))
+    return rows
 
 
 def figure_cost(cfg, model, fig, quick_cfg, rss_max, only=None):
@@ -182,6 +205,12 @@ def main():
                 f for f in plan.FIGURES if (rule, job) in plan.figure_jobs(cfg, f))
             tot += figure_cost(cfg, model, fig, cfgs["quick"], rss_max, only=(rule, job))[0]
         print(f"whole workflow, {scale} scale (each job once): {tot:.3g} CPU s over {len(jobs)} jobs")
+    rows = extrapolation_check(cfgs)
+    if rows:
+        print()
+        print("paper chunks measured: CPU s against the extrapolation from the quick records alone")
+        for job, meas, est in sorted(rows):
+            print(f"  {job}: measured {meas:.0f}, extrapolated {est:.0f} (measured / extrapolated {meas / est:.2f})")
 
 
 if __name__ == "__main__":

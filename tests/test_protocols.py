@@ -139,7 +139,8 @@ def test_protocol_is_validated_and_recorded():
     from jamrepro.io.ensemble import make_ensemble
     from jamrepro.protocols.jamming import PhiCProtocol, as_protocol
     for bad, match in ((dict(name="slow"), "protocol must be one of"), (dict(step=0.5), "step must lie"),
-                       (dict(phi_start=0.99), "phi_start must lie"), (dict(cycle_depth=-0.1), "cycle_depth")):
+                       (dict(phi_start=0.99), "phi_start must lie"), (dict(cycle_depth=-0.1), "cycle_depth"),
+                       (dict(walk_law="hertz"), "walk_law")):
         with pytest.raises(ValueError, match=match):
             PhiCProtocol(**bad)
     with pytest.raises(ValueError, match="protocol fields"):
@@ -148,7 +149,24 @@ def test_protocol_is_validated_and_recorded():
     import json
     assert ds.attrs["phi_c_protocol"] == "quench_decompress"
     assert json.loads(ds.attrs["phi_c_protocol_parameters"]) == {"name": "quench_decompress", "phi_start": 0.9,
-                                                                 "step": 0.01, "cycle_depth": 0.0}
+                                                                 "step": 0.01, "cycle_depth": 0.0,
+                                                                 "walk_law": "own"}
     assert json.loads(ds.attrs["parameters"])["phi_start"] == 0.9
     with pytest.raises(ValueError, match="contradicts"):
         make_ensemble(16, 2, [0], "phi_c", phi_start=0.85, phi_c_protocol={"name": "ohern", "phi_start": 0.8})
+
+
+def test_a_harmonic_walk_law_walks_with_alpha_2_and_switches_at_the_band():
+    """walk_law "harmonic": a Hertzian packing's phi_c and band phi are its harmonic walk's, to
+    the bit, and the band packing is a minimum of the Hertzian law at that phi."""
+    from dataclasses import replace
+    from jamrepro.protocols.jamming import PhiCProtocol, walk_alpha
+    assert walk_alpha(2.5) == 2.5 and walk_alpha(2.5, "harmonic") == 2.0 and walk_alpha(1.5) == 2.0
+    start = random_packing(32, 2, 0.80, seed=2, alpha=2.5)
+    switched = find_phi_c(start, PhiCProtocol(walk_law="harmonic"))
+    harmonic = find_phi_c(replace(start, alpha=2.0))
+    assert switched.phi_c == harmonic.phi_c and switched.phi_band == harmonic.phi_band
+    res = switched.result
+    assert res.packing.alpha == 2.5 and res.converged and res.jammed
+    assert res.packing.phi == harmonic.result.packing.phi
+    assert switched.fire_steps == harmonic.fire_steps + res.fire_steps
