@@ -148,7 +148,8 @@ def extrapolation_check(cfgs):
     rows = []
     for c in chunks_by_job(cfgs["paper"]).values():
         rec = record(cfgs["paper"], c.rule, c.job)
-        if rec is not None:
+        base = "dphi" if c.kind.startswith("dphi") else c.kind
+        if rec is not None and any(k[:2] == (base, c.dim) for k in quick_model):
             rows.append((c.job, rec[0], chunk_estimate(cfgs["paper"], quick_model, c)))
     return rows
 

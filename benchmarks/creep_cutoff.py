@@ -60,11 +60,15 @@ def walk(job):
     def minimize_recorded(p, pr):
         return original(p, replace(pr, creep="shadow"))
 
+    cutoff = frictional.CompressionProtocol.cutoff
     frictional.relax = relax
     frictional.CompressionProtocol.cutoff = lambda self: Recorder(shadow=True) if self.creep != "off" else None
-    t0 = time.process_time()
-    frictional.compress_to_pressures(n, mu, pressures, seed, alpha, proto)
-    return label, relaxations, time.process_time() - t0
+    try:
+        t0 = time.process_time()
+        frictional.compress_to_pressures(n, mu, pressures, seed, alpha, proto)
+        return label, relaxations, time.process_time() - t0
+    finally:
+        frictional.relax, frictional.CompressionProtocol.cutoff = original, cutoff
 
 
 def decided(rel, cutoff: CreepCutoff):

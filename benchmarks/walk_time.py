@@ -25,8 +25,8 @@ from jamrepro.protocols.ensembles import EnsembleSpec  # noqa: E402
 from jamrepro.protocols.jamming import find_phi_c  # noqa: E402
 from jamrepro.solvers import minimize as mz  # noqa: E402
 
-SHELL = mz.SHELL
-VARIANTS = {"shell": {"on": lambda: setattr(mz, "SHELL", SHELL), "off": lambda: setattr(mz, "SHELL", np.inf)}}
+SHELL_WIDTH = mz.SHELL_WIDTH
+VARIANTS = {"shell": {"on": lambda: setattr(mz, "SHELL_WIDTH", SHELL_WIDTH), "off": lambda: setattr(mz, "SHELL_WIDTH", np.inf)}}
 
 
 def walk(dim, n, seed, alpha):

@@ -109,6 +109,8 @@ properties:
         phi_start: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.95}
         step: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.1}
         cycle_depth: {type: number, minimum: 0, exclusiveMaximum: 0.2}
+        walk_law: {type: string, enum: [own, harmonic],
+                   description: "the law the walk runs with: own (harmonic below alpha = 2), or harmonic for every alpha, switched at the band (issue 28; not adopted: the harness is undecided at alpha = 5/2)"}
   phic_protocols:
     type: object
     required: [system, alpha, packings, protocols, reference, delta_phi, shift_extrapolation]

@@ -366,3 +366,5 @@ def test_a_shadow_creep_cutoff_leaves_the_compression_as_it_was(monkeypatch):
     res = recs["off"][0].result
     stopped = MinimizeResult(**{**res.__dict__, "converged": False, "creep_step": 20_000, "fire_steps": 20_000})
     assert proto.charged(stopped) == 40_000 and proto.charged(res) == res.fire_steps
+    # a shadow decision stops nothing, so it charges what the relaxation took
+    assert CompressionProtocol(creep="shadow", max_steps=40_000).charged(stopped) == 20_000

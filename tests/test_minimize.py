@@ -147,13 +147,13 @@ def _shell_counted(monkeypatch):
 
 @pytest.mark.parametrize("dim, phi, alpha", [(2, 0.86, 2.0), (3, 0.66, 2.0), (2, 0.845, 2.5), (3, 0.648, 2.5)])
 def test_the_shell_list_gives_the_pair_lists_bits(dim, phi, alpha, monkeypatch):
-    """FIRE over the shell list (refreshed each time a particle moved SHELL/2) against FIRE over
+    """FIRE over the shell list (refreshed each time a particle moved SHELL_WIDTH / 2) against FIRE over
     the whole 0.3-skin list: the same minimum, the same steps, to the last bit."""
     from jamrepro.solvers import minimize as mz
     calls = _shell_counted(monkeypatch)
     out = []
-    for shell in (mz.SHELL, np.inf):       # SHELL >= skin: no shell list
-        monkeypatch.setattr(mz, "SHELL", shell)
+    for shell in (mz.SHELL_WIDTH, np.inf):       # SHELL_WIDTH >= skin: no shell list
+        monkeypatch.setattr(mz, "SHELL_WIDTH", shell)
         calls[0] = 0
         r = minimize(random_packing(128, dim, phi, seed=3, alpha=alpha), raise_on_fail=False)
         out.append((r, calls[0]))
@@ -168,8 +168,10 @@ def test_no_shell_list_where_the_kernel_keeps_per_pair_state(monkeypatch):
     splitting FIRE at shell refreshes changes their bits (3585 against 3542 steps for this
     start), so their model leaves the shell off, and it is never built for them."""
     from jamrepro.model.ellipses import ELLIPSES, random_ellipses
+    from jamrepro.model.spheres import SPHERES, blocked_spheres
     calls = _shell_counted(monkeypatch)
-    assert not ELLIPSES.shell_list
+    # nor where the kernel splits the pair array into fixed blocks (a shorter list regroups the sums)
+    assert SPHERES.shell_list and not ELLIPSES.shell_list and not blocked_spheres(2).shell_list
     r = minimize(random_ellipses(64, 0.88, 0.2, seed=2), raise_on_fail=False)
     assert r.converged and calls[0] == 0
 

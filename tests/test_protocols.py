@@ -170,3 +170,16 @@ def test_a_harmonic_walk_law_walks_with_alpha_2_and_switches_at_the_band():
     assert res.packing.alpha == 2.5 and res.converged and res.jammed
     assert res.packing.phi == harmonic.result.packing.phi
     assert switched.fire_steps == harmonic.fire_steps + res.fire_steps
+
+
+def test_a_harmonic_walk_ensemble_records_its_walk_and_is_not_re_jammed_by_another():
+    import json
+
+    from jamrepro.io.ensemble import compress_ensemble, make_ensemble
+    phic = make_ensemble(16, 2, [0], "phi_c", alpha=2.5, phi_c_protocol={"name": "ohern", "walk_law": "harmonic"})
+    assert json.loads(phic.attrs["phi_c_protocol_parameters"])["walk_law"] == "harmonic"
+    ds = compress_ensemble(phic, [1e-3])
+    params = json.loads(ds.attrs["parameters"])
+    assert params["phi_c_walk_alpha"] == 2.0 and params["alpha"] == 2.5
+    with pytest.raises(ValueError, match="walk_law"):
+        compress_ensemble(phic, [1e-3], rejam_unjammed=True)

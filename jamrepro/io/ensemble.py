@@ -21,7 +21,7 @@ from ..model.packing import Packing
 from ..observables.contacts import contact_network
 from ..protocols.ensembles import (PROTOCOLS, EnsembleSpec, JammedSeed, PackingRecord, compress_seeds, press_seeds,
                                    relax_seeds, generate)
-from ..protocols.jamming import ENERGY_BAND
+from ..protocols.jamming import ENERGY_BAND, walk_alpha
 from ..solvers.enthalpy import STRESS_TOL
 from .atomic import atomic_path
 from .netcdf import write_atomic
@@ -215,13 +215,14 @@ def compress_ensemble(phic: xr.Dataset, delta_phis, tol: float = 1e-12, progress
     values = [float(v) for v in delta_phis]
     if not values:
         raise ValueError("delta_phis must be a non-empty list")
-    if rejam_unjammed and protocol_name(params) != "ohern":
-        raise ValueError(f"rejam_unjammed: re-jamming walks O'Hern's protocol, the ensemble's is "
-                         f"{protocol_name(params)!r}")
+    law = walk_law(params)
+    if rejam_unjammed and (protocol_name(params) != "ohern" or law != "own"):
+        raise ValueError(f"rejam_unjammed: re-jamming walks O'Hern's protocol with the packing's own law, the "
+                         f"ensemble's is {protocol_name(params)!r} with walk_law {law!r}")
     records = compress_seeds(jammed, values, tol, progress, alpha, rejam_unjammed)
-    walked = float(params["alpha"])
+    walked = walk_alpha(float(params["alpha"]), law)
     params.update(protocol="delta_phi", values=values, tol=tol, source_protocol="phi_c",
-                  alpha=walked if alpha is None else float(alpha), phi_c_walk_alpha=walked)
+                  alpha=float(params["alpha"]) if alpha is None else float(alpha), phi_c_walk_alpha=walked)
     if rejam_unjammed:
         params.update(rejam_unjammed=True)
     return _dataset(records, _sizes(phic), params)
@@ -335,6 +336,16 @@ def _dataset(records: list[PackingRecord], radius: np.ndarray, params: dict) -> 
         phi_c_protocol_parameters=json.dumps(params.get("phi_c_protocol"), sort_keys=True),
         **provenance(params))
     return ds
+
+
+def walk_law(params: dict) -> str:
+    """The law the phi_c walk of an ensemble ran with (``PhiCProtocol.walk_law``; "own" where the
+    parameters do not say, as before the field existed, or for "fixed_phi").
+
+    Args: params, the ``parameters`` of an ensemble (its JSON, parsed).  Returns: the walk law.
+    """
+    proto = params.get("phi_c_protocol")
+    return proto.get("walk_law", "own") if proto else "own"
 
 
 def protocol_name(params: dict) -> str:

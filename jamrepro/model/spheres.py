@@ -524,7 +524,9 @@ def blocked_spheres(blocks: int = 2) -> ParticleModel:
     blocks = int(blocks)
     if blocks < 1:
         raise ValueError(f"blocks must be >= 1, got {blocks}")
+    # no shell list: the blocks split the pair array by index, so a shorter list regroups the sums
     return replace(SPHERES, name=f"soft_spheres_blocked{blocks}", force_kernel=flat_energy_forces_blocked,
+                   shell_list=False,
                    kernel_args=lambda p, pi, pj: (sphere_params(p), pi, pj, np.empty((blocks, p.n, p.dim))))
 
 

@@ -115,7 +115,7 @@ class CompressionProtocol:
                              f"{self.step_growth}, {self.min_step}")
         if self.creep not in CREEP_MODES:
             raise ValueError(f"creep must be one of {CREEP_MODES}, got {self.creep!r}")
-        self.cutoff()        # checks creep_window and creep_margin
+        CreepCutoff(self.creep_window, self.creep_margin)     # checks creep_window and creep_margin
 
     def cutoff(self) -> CreepCutoff | None:
         """The relaxations' :class:`~jamrepro.solvers.minimize.CreepCutoff` (None when off)."""
@@ -126,7 +126,8 @@ class CompressionProtocol:
     def charged(self, res: MinimizeResult) -> int:
         """FIRE steps a relaxation counts against ``max_target_steps``: its own, or the whole
         ``max_steps`` where the creep cutoff stopped it."""
-        return self.max_steps if (res.creep_step is not None and not res.converged) else res.fire_steps
+        stopped = self.creep == "on" and res.creep_step is not None and not res.converged
+        return self.max_steps if stopped else res.fire_steps
 
 
 @dataclass(frozen=True)

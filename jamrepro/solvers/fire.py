@@ -110,7 +110,7 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
             for the entries beyond n_pos, whose joint displacement |q - q_ref| over them makes
             the list stale at the same max_disp (the cell coordinates of ``solvers.enthalpy``).
         q_shell: (n_pos,) positions at the last build of a shell list (the pairs of ``args``, a
-            subset of the neighbor list's, ``geometry.neighbors.shell_pairs``), or
+            subset of the neighbor list's, ``geometry.neighbors.NeighborList.shell``), or
             :data:`NO_SHELL`; shell_disp: displacement from q_shell that makes it stale (status
             SHELL; REBUILD comes first when both are due in one step).  Splitting a run at a
             shell refresh changes no bit: the next call starts from the same q, v and state and
@@ -140,6 +140,8 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
     disp2 = max_disp * max_disp
     shell2 = shell_disp * shell_disp
     has_shell = q_shell.shape[0] == n_pos
+    if q_shell.shape[0] != 0 and not has_shell:
+        raise ValueError("q_shell must hold the n_pos positions of the shell list's build, or nothing")
     status = MAX_STEPS
     steps = 0
     while steps < max_steps:

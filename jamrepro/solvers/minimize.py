@@ -57,7 +57,7 @@ CHUNK = 5_000  # FIRE steps between re-evaluations of the convergence target
 #: the shell list's width (d_small): FIRE sums forces over the pairs closer than their reach plus
 #: this, refreshed from the skin's pair list each time a particle has moved half of it
 #: (benchmarks/kernel_variants.py: 0.02 made the force loop 1.4-1.5x faster on band packings)
-SHELL = 0.02
+SHELL_WIDTH = 0.02
 #: a shell that lasted fewer FIRE steps than this is not refreshed until the next list build (its
 #: refresh would cost more than it saves)
 SHELL_MIN_STEPS = 20
@@ -112,6 +112,8 @@ class CreepCutoff:
         if np.count_nonzero(keep) < 3:
             return False
         rate = -np.polyfit(s[keep], np.log(np.asarray(residuals)[keep]), 1)[0]
+        if np.isnan(rate):
+            return False
         return not rate > 0 or np.log(residuals[-1] / target) / rate > self.margin * remaining
 
 
@@ -457,7 +459,9 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
     newton = newton and not model.history   # Newton's trial points would advance per-pair history
     # FIRE over a shell of the list: the model's leave, never with per-pair state (a model derived
     # from spheres with a history keeps their shell_list flag)
-    shelled = model.shell_list and model.on_rebuild is None and not model.history and SHELL < skin
+    shelled = model.shell_list and model.on_rebuild is None and not model.history and SHELL_WIDTH < skin
+    # a particle may move half the width before the shell is refreshed (a hair less: rounding)
+    shell_move = 0.5 * SHELL_WIDTH * (1.0 - 1e-9)
     shell = None            # the shell list's pairs; None: to be refreshed before FIRE goes on
     shell_on = shelled      # off until the next rebuild once a shell lasts < SHELL_MIN_STEPS
 
@@ -477,13 +481,13 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
         nonlocal shell, shell_on
         done = 0
         while True:
-            if shell_on and shell is not None and max_displacement2(x, nl.shell_ref) > (0.5 * SHELL) ** 2:
+            if shell_on and shell is not None and max_displacement2(x, nl.shell_ref) > shell_move ** 2:
                 shell = None       # moved outside FIRE (a Newton step)
             if shell is None:
-                shell = nl.shell(x, L, shear, SHELL) if shell_on else (pi, pj)
+                shell = nl.shell(x, L, shear, SHELL_WIDTH) if shell_on else (pi, pj)
             status, e, fm, k = fire.run(
                 model.force_kernel, model.kernel_args(p, *shell), q, v, state, inv_mass, layout.n_translation, d,
-                nl.x_ref.ravel(), 0.5 * skin, nl.shell_ref.ravel() if shell_on else fire.NO_SHELL, 0.5 * SHELL,
+                nl.x_ref.ravel(), 0.5 * skin, nl.shell_ref.ravel() if shell_on else fire.NO_SHELL, shell_move,
                 fire_tol, e_stop, max_chunk - done, pv)
             done += k
             if status != fire.SHELL:
@@ -552,7 +556,8 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
         if creep is not None and creep_step is None:
             creep_steps.append(fire_steps)
             creep_res.append(m.res if criterion == "relative" else m.fmax)
-            if creep.creeping(creep_steps, creep_res, target, max_steps - fire_steps):
+            now = max(tol, floor_factor * m.floor) if (criterion == "relative" and np.isfinite(m.floor)) else tol
+            if creep.creeping(creep_steps, creep_res, now, max_steps - fire_steps):
                 creep_step = fire_steps
                 if not creep.shadow:
                     status_msg = f"creep cutoff at {fire_steps} FIRE steps: projected beyond max_steps={max_steps}"
