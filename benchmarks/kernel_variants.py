@@ -1,18 +1,18 @@
 """What the sphere force kernel's time is made of, on band packings (issue 28, the lean kernel).
 
-One O'Hern band packing per dimension (2D N = 1024 bidisperse, 3D N = 1024 monodisperse), its
-forces evaluated ``--reps`` times by the library kernel (the pair law's constants folded) on the
-workflow's 0.3-skin list, by the same loops with the law at run time (the kernel before issue 28),
-and by variants that keep every bit of the forces:
+One O'Hern band packing per dimension (2D N = 1024 bidisperse, 3D N = 1024 monodisperse), taken
+affinely to Delta phi = -1e-3 (no contact), +1e-4 and +1e-2 above its own phi_J, its forces
+evaluated ``--reps`` times by
 
-* ``int32``: the pair indices as int32;
-* ``sigma``: sigma_ij = R_i + R_j stored per pair at the list build (the same sum, once);
-* ``shell``: the pairs of the 0.3 list closer than sigma_ij + 0.02 only (a tight list refreshed
-  from the wide one; pairs that cannot touch contribute nothing, so the interacting pairs are
-  summed in the same order).
+* ``one loop``: a single loop over the pairs (sigma_ij stored per pair), what the library ran
+  before its three-pass kernel;
+* ``library``: ``model.spheres.pair_energy_forces`` with the ``pair_terms`` FIRE gets: separations,
+  then energies and |f|/r of every pair in a branch-free (vectorized) loop, then the sums over the
+  contacts in pair order;
 
-Prints ns per particle-evaluation and per listed pair, and checks that every variant gives the
-library's forces to the bit.
+each on the workflow's 0.3-skin list and on the 0.02 shell FIRE sums over (``NeighborList.shell``).
+Prints ns per particle-evaluation and per listed pair, and checks every variant gives the
+library's bits.
 
     python benchmarks/kernel_variants.py [--reps 2000]
 """
@@ -26,14 +26,14 @@ import numpy as np
 
 from jamrepro.geometry.neighbors import pair_list
 from jamrepro.model.potentials import pair_energy, pair_force
-from jamrepro.model.spheres import _energy_forces_2d, _energy_forces_3d, energy_forces, sphere_params
+from jamrepro.model.spheres import energy_forces, pair_energy_forces, pair_terms, sphere_params
 from jamrepro.protocols.ensembles import EnsembleSpec
 from jamrepro.protocols.jamming import find_phi_c
 
 
 @nb.njit(cache=True, error_model="numpy")
 def forces_2d_sigma(x, L, sig_p, pi, pj, alpha, eps, f):
-    """The library's 2D loop (unsheared cell) with sigma per pair."""
+    """One loop over the pairs in 2D (unsheared cell), sigma per pair: the library before its three passes."""
     f[:] = 0.0
     Lx, Ly = L[0], L[1]
     iLx, iLy = 1.0 / Lx, 1.0 / Ly
@@ -62,7 +62,7 @@ def forces_2d_sigma(x, L, sig_p, pi, pj, alpha, eps, f):
 
 @nb.njit(cache=True, error_model="numpy")
 def forces_3d_sigma(x, L, sig_p, pi, pj, alpha, eps, f):
-    """The library's 3D loop (orthorhombic cell) with sigma per pair."""
+    """One loop over the pairs in 3D (orthorhombic cell), sigma per pair."""
     f[:] = 0.0
     Lx, Ly, Lz = L[0], L[1], L[2]
     iLx, iLy, iLz = 1.0 / Lx, 1.0 / Ly, 1.0 / Lz
@@ -93,15 +93,6 @@ def forces_3d_sigma(x, L, sig_p, pi, pj, alpha, eps, f):
     return e
 
 
-@nb.njit(cache=True, error_model="numpy")
-def forces_unfolded(x, prm, pi, pj, f):
-    """The library's loops with the law's parameters as run-time values (before issue 28)."""
-    f[:] = 0.0
-    if x.shape[1] == 2:
-        return _energy_forces_2d(x, prm.R, prm.L, prm.tilt[0], pi, pj, prm.alpha, prm.eps, prm.dreg, f)
-    return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, prm.alpha, prm.eps, prm.dreg, f)
-
-
 def timed(fns: dict, reps: int, rounds: int = 7) -> dict:
     """Seconds per call of each function: the best of ``rounds`` rounds of ``reps`` calls, the
     functions interleaved within each round (this machine's speed drifts by tens of per cent)."""
@@ -128,40 +119,40 @@ def main():
     ap.add_argument("--n", type=int, default=1024)
     a = ap.parse_args()
     for dim in (2, 3):
-        p = band(dim, a.n)
-        prm = sphere_params(p)
-        x = np.ascontiguousarray(p.positions)
-        R = p.radii
-        pi, pj = pair_list(x, p.box.lengths, 0.0, 2 * R.max() + 0.3, reach=R, skin=0.3)
-        sig = R[pi] + R[pj]
-        d = np.sqrt(np.sum((x[pj] - x[pi] - p.box.lengths * np.rint((x[pj] - x[pi]) / p.box.lengths)) ** 2, axis=1))
-        near = d < sig + 0.02
-        si, sj = pi[near], pj[near]
-        sig_s = np.ascontiguousarray(sig[near])
-        f0, f = np.empty_like(x), np.empty_like(x)
-        e0 = energy_forces(x, prm, pi, pj, f0)
-        kern = forces_2d_sigma if dim == 2 else forces_3d_sigma
-        pi32, pj32, si32, sj32 = (v.astype(np.int32) for v in (pi, pj, si, sj))
-        variants = {
-            "law at run time (before)": (lambda: forces_unfolded(x, prm, pi, pj, f), pi.size),
-            "library (law folded)": (lambda: energy_forces(x, prm, pi, pj, f), pi.size),
-            "int32 pairs": (lambda: energy_forces(x, prm, pi32, pj32, f), pi.size),
-            "sigma per pair": (lambda: kern(x, p.box.lengths, sig, pi, pj, p.alpha, p.eps, f), pi.size),
-            "shell 0.02 (library loop)": (lambda: energy_forces(x, prm, si, sj, f), si.size),
-            "shell 0.02 + sigma + int32": (lambda: kern(x, p.box.lengths, sig_s, si32, sj32, p.alpha, p.eps, f),
-                                           si.size),
-        }
-        print(f"{dim}D N = {a.n}: {pi.size} pairs in the 0.3 list ({pi.size / a.n:.2f} per particle), {si.size} in the "
-              f"0.02 shell, {int(np.sum(d < sig))} contacts")
-        base = None
-        times = timed({k: v[0] for k, v in variants.items()}, a.reps // 7 + 1)
-        for name, (fn, m) in variants.items():
-            t = times[name]
-            e = fn()
-            same = e == e0 and np.array_equal(f, f0)
-            base = base or t
-            print(f"  {name:<30} {t * 1e9 / a.n:7.1f} ns/particle {t * 1e9 / m:6.2f} ns/pair  x{base / t:.2f}  "
-                  f"{'same bits' if same else 'DIFFERENT BITS'}")
+        p0 = band(dim, a.n)
+        for dphi in (-1e-3, 1e-4, 1e-2):
+            p = p0.scaled_to(p0.phi + dphi)
+            prm = sphere_params(p)
+            x = np.ascontiguousarray(p.positions)
+            R = p.radii
+            pi, pj = pair_list(x, p.box.lengths, 0.0, 2 * R.max() + 0.3, reach=R, skin=0.3)
+            sig = R[pi] + R[pj]
+            u = x[pj] - x[pi]
+            d = np.sqrt(np.sum((u - p.box.lengths * np.rint(u / p.box.lengths)) ** 2, axis=1))
+            near = d < sig + 0.02
+            si, sj = pi[near], pj[near]
+            f0, f = np.empty_like(x), np.empty_like(x)
+            e0 = energy_forces(x, prm, pi, pj, f0)
+            kern = forces_2d_sigma if dim == 2 else forces_3d_sigma
+            L = p.box.lengths
+            terms, shell_terms, sig_s = pair_terms(p, pi, pj), pair_terms(p, si, sj), sig[near].copy()
+            variants = {
+                "one loop, 0.3 list": (lambda: kern(x, L, sig, pi, pj, p.alpha, p.eps, f), pi.size),
+                "library, 0.3 list": (lambda: pair_energy_forces(x, prm, pi, pj, *terms, f), pi.size),
+                "one loop, 0.02 shell": (lambda: kern(x, L, sig_s, si, sj, p.alpha, p.eps, f), si.size),
+                "library, 0.02 shell (FIRE)": (lambda: pair_energy_forces(x, prm, si, sj, *shell_terms, f), si.size),
+            }
+            print(f"{dim}D N = {a.n}, Delta phi = {dphi:+.0e}: {pi.size} pairs in the 0.3 list, {si.size} in the "
+                  f"0.02 shell, {int(np.sum(d < sig))} contacts")
+            base = None
+            times = timed({k: v[0] for k, v in variants.items()}, a.reps // 7 + 1)
+            for name, (fn, m) in variants.items():
+                t = times[name]
+                e = fn()
+                same = e == e0 and np.array_equal(f, f0)
+                base = base or t
+                print(f"  {name:<28} {t * 1e9 / a.n:7.1f} ns/particle {t * 1e9 / m:6.2f} ns/pair  x{base / t:.2f}  "
+                      f"{'same bits' if same else 'DIFFERENT BITS'}")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ def load(name):
 def fire_ns_per_particle_step(p, steps=2000):
     """Time of FIRE iterations alone (no rebuilds, no Newton) from the anchor start."""
     from jamrepro.geometry.neighbors import NeighborList
-    from jamrepro.model.spheres import flat_energy_forces, sphere_params
+    from jamrepro.model.spheres import SPHERES, flat_energy_forces
     from jamrepro.solvers import fire
     x = p.positions.copy()
     nl = NeighborList(2 * p.radii.max(), 0.3, p.radii)
@@ -51,7 +51,7 @@ def fire_ns_per_particle_step(p, steps=2000):
     done, t = 0, 0.0
     while done < steps:
         t0 = time.perf_counter()
-        s, e, fm, k = fire.fire_run(flat_energy_forces, (sphere_params(p), pi, pj), q, v,
+        s, e, fm, k = fire.fire_run(flat_energy_forces, SPHERES.kernel_args(p, pi, pj), q, v,
                                     st, np.ones(q.size), q.size, p.dim, nl.x_ref.ravel(), 0.15, fire.NO_SHELL, 0.0, 0.0, -1.0,
                                     steps - done, prm.array())
         t += time.perf_counter() - t0

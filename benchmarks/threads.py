@@ -38,7 +38,7 @@ def main():
     from jamrepro import minimize
     from jamrepro.geometry.neighbors import NeighborList
     from jamrepro.model.particles import default_phi_start
-    from jamrepro.model.spheres import flat_energy_forces, flat_energy_forces_blocked, sphere_params
+    from jamrepro.model.spheres import SPHERES, flat_energy_forces, flat_energy_forces_blocked, sphere_params
     from jamrepro.protocols.jamming import random_packing
     print(f"numba threading layer: {numba.config.THREADING_LAYER}, threads available {numba.config.NUMBA_NUM_THREADS}")
     print(f"{'system':8} {'N':>6} {'serial':>8} {'2 blocks, 1 thread':>19} {'2 blocks, 2 threads':>20} {'gain':>5} {'same bits':>9}")
@@ -50,7 +50,7 @@ def main():
             q = p.positions.ravel().copy()
             calls = max(20, 2_000_000 // n)
             numba.set_num_threads(1)
-            t_serial, _ = per_particle_ns(flat_energy_forces, (sphere_params(p), pi, pj), q, a.repeat, calls)
+            t_serial, _ = per_particle_ns(flat_energy_forces, SPHERES.kernel_args(p, pi, pj), q, a.repeat, calls)
             work = np.empty((2, n, dim))
             t_b1, g1 = per_particle_ns(flat_energy_forces_blocked, (sphere_params(p), pi, pj, work), q, a.repeat, calls)
             numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))

@@ -98,7 +98,7 @@ def test_cached_fire_gives_the_generic_kernels_bits():
     """fire.run (the kernel as a first-class function type, cached on disk) against fire_run (the
     kernel as a dispatcher argument, compiled per process): the same steps, to the last bit."""
     from jamrepro.geometry.neighbors import pair_list
-    from jamrepro.model.spheres import flat_energy_forces, sphere_params
+    from jamrepro.model.spheres import SPHERES, flat_energy_forces
     p = random_packing(64, 2, 0.86, seed=5, alpha=2.5)
     pi, pj = pair_list(p.positions, p.box.lengths, 0.0, 2 * p.radii.max() + 0.6)
     params = fire.FireParameters()
@@ -106,7 +106,7 @@ def test_cached_fire_gives_the_generic_kernels_bits():
     for runner in (fire.run, fire.fire_run):
         q = p.positions.ravel().copy()
         v, state = fire.new_state(params, q.size)
-        res = runner(flat_energy_forces, (sphere_params(p), pi, pj), q, v, state, np.ones(q.size), q.size, 2,
+        res = runner(flat_energy_forces, SPHERES.kernel_args(p, pi, pj), q, v, state, np.ones(q.size), q.size, 2,
                      q.copy(), 1e9, fire.NO_SHELL, 0.0, 1e-10, -1.0, 3000, params.array())
         out.append((res, q, v, state))
     (r1, q1, v1, s1), (r2, q2, v2, s2) = out

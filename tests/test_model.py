@@ -1,11 +1,14 @@
 """Model layer: potentials, forces, pressure, Hessian against finite differences and closed forms."""
+import dataclasses
 import math
 
+import numba as nb
 import numpy as np
 import pytest
 
-from jamrepro.model.box import Box, tilt_of
+from jamrepro.model.box import Box, separation2, tilt_of
 from jamrepro.model.packing import Packing
+from jamrepro.model.potentials import pair_energy, pair_force
 from jamrepro.model.spheres import SphereParams, contacts, energy_forces, hessian_blocks, stress_sum
 from jamrepro.observables.contacts import contact_network
 from jamrepro.observables.stress import pressure
@@ -204,7 +207,7 @@ def test_per_pair_reach_lists_exactly_the_pairs_within_their_own_cutoff(dim, she
     """With reaches (the radii) a pair is listed iff r_ij < R_i + R_j + skin, by direct distance
     computation; the list is the full list's subsequence in the same order."""
     from jamrepro.geometry.neighbors import pair_list
-    from jamrepro.model.box import Box, tilt_of
+    from jamrepro.model.box import Box, separation2, tilt_of
     p = random_packing(400, dim, 0.85 if dim == 2 else 0.64, seed=3,
                        size_distribution="bidisperse")
     box = Box(p.box.lengths, shear=shear)
@@ -249,25 +252,80 @@ def test_a_model_whose_reach_disagrees_with_its_cutoff_is_refused():
     assert minimize(random_packing(32, 2, 0.86, seed=1), model=replace(longer, reach=None)).converged
 
 
-@pytest.mark.parametrize("dim", [2, 3])
+@nb.njit(cache=True, error_model="numpy")
+def _one_loop(x, R, L, tilt, pi, pj, alpha, eps, dreg, f, s):
+    """The sphere force kernel as one loop over the pairs with the law at run time (the kernel
+    before issue 28), the virial sum S_ab = sum f r n_a n_b into s: the reference the three-pass
+    kernels must equal to the bit."""
+    f[:] = 0.0
+    s[:] = 0.0
+    d = x.shape[1]
+    dr = np.empty(d)
+    triclinic = d == 3 and (tilt[1] != 0.0 or tilt[2] != 0.0)
+    e = 0.0
+    for k in range(pi.shape[0]):
+        i, j = pi[k], pj[k]
+        if triclinic:
+            r2 = separation2(x, i, j, L, tilt, dr)
+        else:
+            dy = x[j, 1] - x[i, 1]
+            ny = np.rint(dy * (1.0 / L[1]))
+            dr[1] = dy - L[1] * ny
+            u = x[j, 0] - x[i, 0] - tilt[0] * L[1] * ny
+            dr[0] = u - L[0] * np.rint(u * (1.0 / L[0]))
+            if d == 3:
+                u = x[j, 2] - x[i, 2]
+                dr[2] = u - L[2] * np.rint(u * (1.0 / L[2]))
+            r2 = 0.0
+            for a in range(d):
+                r2 += dr[a] * dr[a]
+        sig = R[i] + R[j]
+        if r2 >= sig * sig:
+            continue
+        r = np.sqrt(r2)
+        delta = 1.0 - r / sig
+        e += pair_energy(delta, alpha, eps, dreg)
+        fm = pair_force(delta, sig, alpha, eps, dreg) / r
+        for a in range(d):
+            f[i, a] -= fm * dr[a]
+            f[j, a] += fm * dr[a]
+            for b in range(a, d):
+                s[a, b] += fm * dr[a] * dr[b]
+    return e
+
+
+@pytest.mark.parametrize("dim,cell", [(2, "square"), (2, "sheared"), (3, "cube"), (3, "sheared"), (3, "triclinic")])
 @pytest.mark.parametrize("alpha", [2.0, 2.5, 1.5, 3.0])
 @pytest.mark.parametrize("dreg", [0.0, 1e-3])
-def test_the_folded_law_gives_the_run_time_law_to_the_bit(dim, alpha, dreg):
-    # energy_forces passes alpha = 2, 5/2 and dreg = 0 as constants so that the law's branches fold
-    # away (issue 28); the loops called with the same values at run time must give the same bits
-    from jamrepro.model.spheres import _energy_forces_2d, _energy_forces_3d, energy_forces_virial, sphere_params
+def test_the_three_pass_kernel_gives_the_one_loops_bits(dim, cell, alpha, dreg):
+    # energy_forces sums in three passes (separations; energies and |f|/r of every pair, vectorized;
+    # the contacts' sums in pair order), with sigma and eps/sigma per pair and the law's constants
+    # folded for alpha = 2, 5/2 (issue 28): one loop with the law at run time must give the same bits
+    from jamrepro.model.spheres import SPHERES, energy_forces_virial, pair_terms, sphere_params
     p = random_packing(64, dim, 0.9 if dim == 2 else 0.7, seed=3, alpha=alpha)
+    tilt = {"square": (0, 0, 0), "cube": (0, 0, 0), "sheared": (0.13, 0, 0), "triclinic": (0.1, -0.2, 0.15)}[cell]
+    p = dataclasses.replace(p, box=Box(p.box.lengths, *tilt[:1 if dim == 2 else 3]))
     prm = sphere_params(p)._replace(dreg=dreg)
     x = np.ascontiguousarray(p.positions)
-    pi, pj = pair_list(x, p.box.lengths, 0.0, 2 * p.radii.max())
-    f, g = np.empty_like(x), np.zeros_like(x)
+    pi, pj = pair_list(x, p.box.lengths, prm.tilt, 2 * p.radii.max() + 0.3)
+    # a pair exactly at contact (delta = 0) and one a hair inside, of four distinct particles:
+    # the edges of the pair test
+    k = next(k for k in range(1, pi.size) if len({pi[0], pj[0], pi[k], pj[k]}) == 4)
+    for (i, j), r in (((pi[0], pj[0]), p.radii[pi[0]] + p.radii[pj[0]]),
+                      ((pi[k], pj[k]), np.nextafter(p.radii[pi[k]] + p.radii[pj[k]], 0.0))):
+        x[j] = x[i] + np.eye(dim)[dim - 1] * r
+    f, g = np.empty_like(x), np.empty_like(x)
     e = energy_forces(x, prm, pi, pj, f)
-    if dim == 2:
-        e0 = _energy_forces_2d(x, prm.R, prm.L, prm.tilt[0], pi, pj, alpha, prm.eps, dreg, g)
-    else:
-        e0 = _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, prm.eps, dreg, g)
-    assert e > 0 and e == e0 and np.array_equal(f, g)
-    # the virial kernel of the deformable cell: the same forces and energy
+    s0 = np.empty((dim, dim))       # its upper triangle
+    e0 = _one_loop(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, prm.eps, dreg, g, s0)
+    assert e > 0 and np.count_nonzero(f) > 0 and np.all(np.isfinite(f))
+    assert e == e0 and np.array_equal(f, g)
+    # FIRE's entry, with the per-pair terms made at the list build
+    q, h = x.ravel().copy(), np.empty(x.size)
+    assert SPHERES.force_kernel(q, (prm, pi, pj, *pair_terms(p, pi, pj)), h) == e
+    assert np.array_equal(h.reshape(x.shape), f)
+    # the virial kernel of the deformable cell (z folded first in 3D): the same forces, energy and
+    # virial (in the triclinic cell the two folds agree on these pairs)
     h, s = np.empty_like(x), np.empty((dim, dim))
     assert energy_forces_virial(x, prm.R, prm.L, prm.tilt, alpha, prm.eps, dreg, pi, pj, h, s) == e
-    assert np.array_equal(h, f)
+    assert np.array_equal(h, f) and np.array_equal(np.triu(s), s0) and np.array_equal(s, s.T)

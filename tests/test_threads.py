@@ -5,7 +5,7 @@ import pytest
 
 from jamrepro import minimize
 from jamrepro.geometry.neighbors import NeighborList
-from jamrepro.model.spheres import (flat_energy_forces, flat_energy_forces_blocked, blocked_spheres,
+from jamrepro.model.spheres import (SPHERES, flat_energy_forces, flat_energy_forces_blocked, blocked_spheres,
                                     sphere_params)
 from jamrepro.protocols.jamming import random_packing
 
@@ -33,7 +33,7 @@ def test_blocked_forces_are_the_serial_ones_and_thread_count_free(dim, threads):
     pi, pj = NeighborList(2 * p.radii.max(), 0.3, p.radii).build(p.positions, p.box.lengths, 0.0)
     q = p.positions.ravel().copy()
     prm = sphere_params(p)
-    e0, g0 = _forces(flat_energy_forces, (prm, pi, pj), q)
+    e0, g0 = _forces(flat_energy_forces, SPHERES.kernel_args(p, pi, pj), q)
     e1, g1 = _forces(flat_energy_forces_blocked, (prm, pi, pj, np.empty((1, p.n, dim))), q)
     assert e1 == e0 and np.array_equal(g1, g0)                 # one block is the serial sum
     out = []

@@ -119,10 +119,20 @@ def pair_force(delta, sigma, alpha, eps, dreg=0.0):
     Args: delta, the overlap; sigma = R_i + R_j, d_small; alpha; eps; dreg, the regularization
     overlap (module docstring; 0: the exact law).
     """
+    return pair_force_scaled(delta, eps / sigma, alpha, dreg)
+
+
+@nb.njit(inline="always", cache=True)
+def pair_force_scaled(delta, eps_sigma, alpha, dreg=0.0):
+    """:func:`pair_force` from eps/sigma (computed once per pair by a force kernel).
+
+    Args: delta, the overlap; eps_sigma = eps/sigma, eps/d_small; alpha; dreg, the regularization
+    overlap (0: exact).
+    """
     if dreg > 0.0 and delta < dreg:
         x = delta / dreg
-        return eps / sigma * power(dreg, alpha - 1.0) * x * ((3.0 - alpha) + (alpha - 2.0) * x)
-    return eps / sigma * power(delta, alpha - 1.0)
+        return eps_sigma * power(dreg, alpha - 1.0) * x * ((3.0 - alpha) + (alpha - 2.0) * x)
+    return eps_sigma * power(delta, alpha - 1.0)
 
 
 @nb.njit(inline="always", cache=True)

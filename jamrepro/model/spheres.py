@@ -17,7 +17,7 @@ import numpy as np
 
 from .box import separation2
 from .particle_model import OVERLAP_ZERO, ContactBlocks, DofLayout, ParticleModel
-from .potentials import (contact_force_array, contact_stiffness_array, pair_energy, pair_force,
+from .potentials import (contact_force_array, contact_stiffness_array, pair_energy, pair_force, pair_force_scaled,
                          pair_stiffness)
 
 
@@ -55,35 +55,59 @@ def sphere_params(p) -> SphereParams:
     return SphereParams(p.radii, p.box.lengths, p.box.tilt, p.alpha, p.eps, _dreg(p))
 
 
+def pair_terms(p, pi, pj):
+    """What the force kernel reads per candidate pair, made once per list build: sigma_ij =
+    R_i + R_j and eps/sigma_ij (the same roundings as inside the loop), and the kernel's scratch.
+
+    Args: p, a Packing (radii, eps, dim); pi, pj (m,) candidate pairs.
+    Returns: (sigma (m,), eps_sigma (m,), work (d + 3, m)), the tail of :data:`SPHERES`'s kernel
+    arguments (:func:`flat_energy_forces`).
+    """
+    sig = p.radii[pi] + p.radii[pj]
+    return sig, p.eps / sig, np.empty((p.dim + 3, pi.shape[0]))
+
+
 @nb.njit(cache=True, error_model="numpy")
 def energy_forces(x, prm, pi, pj, f):
     """Total energy (eps); writes the forces F_i = -dE/dx_i (eps/d_small) into ``f`` (N, d).
 
     Args: x (N, d) positions, d_small; prm, :class:`SphereParams`; pi, pj (m,) candidate pairs
-    i < j; f (N, d) output.
+    i < j; f (N, d) output.  (The per-pair terms of :func:`pair_terms` are made here; FIRE's
+    :func:`flat_energy_forces` takes them from its arguments, made once per list build.)
+    """
+    sig = prm.R[pi] + prm.R[pj]
+    return pair_energy_forces(x, prm, pi, pj, sig, prm.eps / sig, np.empty((x.shape[1] + 3, pi.shape[0])), f)
 
-    The hot loop of every minimization: specialized by hand for d = 2 and 3, and for the exact law
-    (dreg = 0) at alpha = 2 and 5/2, passed as constants so that the pair law's branches fold away
-    (the same operations in the same order: the same bits, issue 28).
+
+@nb.njit(cache=True, error_model="numpy")
+def pair_energy_forces(x, prm, pi, pj, sig, esig, w, f):
+    """:func:`energy_forces` with the per-pair terms of :func:`pair_terms` given: the hot loop of
+    every minimization.
+
+    Args: x (N, d) positions; prm, :class:`SphereParams`; pi, pj (m,) candidate pairs; sig (m,)
+    sigma_ij; esig (m,) eps/sigma_ij; w (d + 3, m) scratch; f (N, d) output.  Returns E (eps).
+
+    Three passes over the pairs (issue 28): their minimum-image separations (rows 0..d-1 of w)
+    and squares (row d); the energy and |f|/r of every pair (rows d + 1, d + 2), 0 out of contact,
+    in a loop without a branch, so that its square roots and divisions run four to a vector
+    instruction; the energy and the forces summed in pair order over the pairs with f != 0.  The
+    same operations on the same operands in the same order as one loop over the contacts: the same
+    bits (tests/test_model.py).  Specialized by hand for d = 2 and 3 and for the exact law
+    (dreg = 0) at alpha = 2 and 5/2, passed as constants so that the pair law's branches fold away.
     """
     f[:] = 0.0
     alpha, eps, dreg = prm.alpha, prm.eps, prm.dreg
-    if x.shape[1] == 2:
-        g = prm.tilt[0]
-        if dreg == 0.0:
-            if alpha == 2.0:
-                return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, 2.0, eps, 0.0, f)
-            if alpha == 2.5:
-                return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, 2.5, eps, 0.0, f)
-            return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, alpha, eps, 0.0, f)
-        return _energy_forces_2d(x, prm.R, prm.L, g, pi, pj, alpha, eps, dreg, f)
-    if dreg == 0.0:
-        if alpha == 2.0:
-            return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, 2.0, eps, 0.0, f)
-        if alpha == 2.5:
-            return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, 2.5, eps, 0.0, f)
-        return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, eps, 0.0, f)
-    return _energy_forces_3d(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, eps, dreg, f)
+    d = x.shape[1]
+    if d == 2:
+        _separations_2d(x, prm.L, prm.tilt[0], pi, pj, w)
+    elif prm.tilt[1] != 0.0 or prm.tilt[2] != 0.0:
+        _separations_triclinic(x, prm.L, prm.tilt, pi, pj, w)
+    else:
+        _separations_3d(x, prm.L, prm.tilt[0], pi, pj, w)
+    _pair_law(sig, esig, alpha, eps, dreg, w)
+    if d == 2:
+        return _sum_2d(pi, pj, w, f)
+    return _sum_3d(pi, pj, w, f)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -91,12 +115,12 @@ def _fold(u, length, inv_length):
     return u - length * np.rint(u * inv_length)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, dreg, f):
+@nb.njit(cache=True, error_model="numpy")
+def _separations_2d(x, L, shear, pi, pj, w):
+    """Pass 1 in 2D (an xy-sheared cell): x_j - x_i into w[0], w[1], its square into w[2]."""
     Lx, Ly = L[0], L[1]
     iLx, iLy = 1.0 / Lx, 1.0 / Ly
     gL = shear * Ly
-    e = 0.0
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
@@ -104,29 +128,17 @@ def _energy_forces_2d(x, R, L, shear, pi, pj, alpha, eps, dreg, f):
         ny = np.rint(dy * iLy)
         dy -= Ly * ny
         dx = _fold(x[j, 0] - x[i, 0] - gL * ny, Lx, iLx)
-        r2 = dx * dx + dy * dy
-        sig = R[i] + R[j]
-        if r2 >= sig * sig:
-            continue
-        r = np.sqrt(r2)
-        delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps, dreg)
-        fm = pair_force(delta, sig, alpha, eps, dreg) / r
-        f[i, 0] -= fm * dx
-        f[i, 1] -= fm * dy
-        f[j, 0] += fm * dx
-        f[j, 1] += fm * dy
-    return e
+        w[0, k] = dx
+        w[1, k] = dy
+        w[2, k] = dx * dx + dy * dy
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _energy_forces_3d(x, R, L, tilt, pi, pj, alpha, eps, dreg, f):
+@nb.njit(cache=True, error_model="numpy")
+def _separations_3d(x, L, shear, pi, pj, w):
+    """Pass 1 in 3D (an orthorhombic or xy-sheared cell): x_j - x_i into w[0:3], its square into w[3]."""
     Lx, Ly, Lz = L[0], L[1], L[2]
     iLx, iLy, iLz = 1.0 / Lx, 1.0 / Ly, 1.0 / Lz
-    gL = tilt[0] * Ly
-    if tilt[1] != 0.0 or tilt[2] != 0.0:
-        return _energy_forces_3d_triclinic(x, R, L, tilt, pi, pj, alpha, eps, dreg, f)
-    e = 0.0
+    gL = shear * Ly
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
@@ -135,55 +147,122 @@ def _energy_forces_3d(x, R, L, tilt, pi, pj, alpha, eps, dreg, f):
         dy -= Ly * ny
         dx = _fold(x[j, 0] - x[i, 0] - gL * ny, Lx, iLx)
         dz = _fold(x[j, 2] - x[i, 2], Lz, iLz)
-        r2 = dx * dx + dy * dy + dz * dz
-        sig = R[i] + R[j]
-        if r2 >= sig * sig:
+        w[0, k] = dx
+        w[1, k] = dy
+        w[2, k] = dz
+        w[3, k] = dx * dx + dy * dy + dz * dz
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _separations_triclinic(x, L, tilt, pi, pj, w):
+    """Pass 1 in a 3D cell whose z vector is tilted (g_xz, g_yz != 0): z is folded first."""
+    dr = np.empty(3)
+    for k in range(pi.shape[0]):
+        w[3, k] = separation2(x, pi[k], pj[k], L, tilt, dr)
+        w[0, k], w[1, k], w[2, k] = dr[0], dr[1], dr[2]
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _pair_forces(sig, esig, alpha, eps, dreg, w):
+    """Pass 2: the energy (row d + 1 of w) and |f|/r (row d + 2) of every pair, 0 out of contact."""
+    d = w.shape[0] - 3
+    r2s, es, fms = w[d], w[d + 1], w[d + 2]
+    for k in range(sig.shape[0]):
+        s = sig[k]
+        inside = r2s[k] < s * s
+        r = np.sqrt(r2s[k])
+        delta = 1.0 - r / s
+        e = pair_energy(delta, alpha, eps, dreg)
+        fm = pair_force_scaled(delta, esig[k], alpha, dreg) / r
+        es[k] = e if inside else 0.0
+        fms[k] = fm if inside else 0.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _pair_law(sig, esig, alpha, eps, dreg, w):
+    """Pass 2 with the law's constants folded for the exact law at alpha = 2 and 5/2."""
+    if dreg == 0.0 and alpha == 2.0:
+        _pair_forces_harmonic(sig, esig, eps, w)
+    elif dreg == 0.0 and alpha == 2.5:
+        _pair_forces_hertzian(sig, esig, eps, w)
+    else:
+        _pair_forces_any(sig, esig, alpha, eps, dreg, w)
+
+
+# one compiled function per folded law (inlined into one dispatcher, the copies ran 1.1x slower)
+
+@nb.njit(cache=True, error_model="numpy")
+def _pair_forces_harmonic(sig, esig, eps, w):
+    _pair_forces(sig, esig, 2.0, eps, 0.0, w)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _pair_forces_hertzian(sig, esig, eps, w):
+    _pair_forces(sig, esig, 2.5, eps, 0.0, w)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _pair_forces_any(sig, esig, alpha, eps, dreg, w):
+    _pair_forces(sig, esig, alpha, eps, dreg, w)
+
+
+# Pass 3: a pair with f = 0 would add +0 to the energy and to every force component, which leaves
+# their bits as they are (a sum that starts at +0 never becomes -0), so skipping it changes nothing.
+
+@nb.njit(cache=True, error_model="numpy")
+def _sum_2d(pi, pj, w, f):
+    """Pass 3 in 2D: E and the forces summed in pair order over the pairs with f != 0."""
+    e = 0.0
+    for k in range(pi.shape[0]):
+        fm = w[4, k]
+        if fm == 0.0:
             continue
-        r = np.sqrt(r2)
-        delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps, dreg)
-        fm = pair_force(delta, sig, alpha, eps, dreg) / r
-        f[i, 0] -= fm * dx
-        f[i, 1] -= fm * dy
-        f[i, 2] -= fm * dz
-        f[j, 0] += fm * dx
-        f[j, 1] += fm * dy
-        f[j, 2] += fm * dz
+        i = pi[k]
+        j = pj[k]
+        e += w[3, k]
+        u = fm * w[0, k]
+        f[i, 0] -= u
+        f[j, 0] += u
+        u = fm * w[1, k]
+        f[i, 1] -= u
+        f[j, 1] += u
     return e
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _energy_forces_3d_triclinic(x, R, L, tilt, pi, pj, alpha, eps, dreg, f):
-    """The 3D kernel in a cell whose z vector is tilted (g_xz, g_yz != 0): z is folded first."""
-    dr = np.empty(3)
+def _sum_3d(pi, pj, w, f):
+    """Pass 3 in 3D (:func:`_sum_2d`)."""
     e = 0.0
     for k in range(pi.shape[0]):
+        fm = w[5, k]
+        if fm == 0.0:
+            continue
         i = pi[k]
         j = pj[k]
-        r2 = separation2(x, i, j, L, tilt, dr)
-        sig = R[i] + R[j]
-        if r2 >= sig * sig:
-            continue
-        r = np.sqrt(r2)
-        delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps, dreg)
-        fm = pair_force(delta, sig, alpha, eps, dreg) / r
-        for a in range(3):
-            f[i, a] -= fm * dr[a]
-            f[j, a] += fm * dr[a]
+        e += w[4, k]
+        u = fm * w[0, k]
+        f[i, 0] -= u
+        f[j, 0] += u
+        u = fm * w[1, k]
+        f[i, 1] -= u
+        f[j, 1] += u
+        u = fm * w[2, k]
+        f[i, 2] -= u
+        f[j, 2] += u
     return e
 
 
 @nb.njit(cache=True)
 def flat_energy_forces(q, args, g):
-    """:func:`energy_forces` on flat coordinate and force vectors (the FIRE interface).
+    """:func:`pair_energy_forces` on flat coordinate and force vectors (the FIRE interface).
 
-    Args: q (N d,) coordinates; args = (prm, pi, pj); g (N d,) output forces.  Returns: E (eps).
+    Args: q (N d,) coordinates; args = (prm, pi, pj, sig, esig, w), the pairs and their
+    :func:`pair_terms`; g (N d,) output forces.  Returns: E (eps).
     """
-    prm, pi, pj = args
+    prm, pi, pj, sig, esig, w = args
     d = prm.L.shape[0]
     n = q.shape[0] // d
-    return energy_forces(q.reshape((n, d)), prm, pi, pj, g.reshape((n, d)))
+    return pair_energy_forces(q.reshape((n, d)), prm, pi, pj, sig, esig, w, g.reshape((n, d)))
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -194,69 +273,36 @@ def energy_forces_virial(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s):
 
     Args: x (N, d) positions, d_small; R (N,) radii; L (d,) cell diagonal; tilt (3,) tilt
     strains; alpha, eps the pair law; pi, pj (m,) candidate pairs; f (N, d), s (d, d) outputs.
+    """
+    sig = R[pi] + R[pj]
+    return pair_energy_forces_virial(x, L, tilt, alpha, eps, dreg, pi, pj, sig, eps / sig,
+                                     np.empty((x.shape[1] + 3, pi.shape[0])), f, s)
 
-    Specialized by hand for d = 2 and 3 like :func:`energy_forces` (z folded first in 3D, which
-    moves x and y by the tilted z vector).
+
+@nb.njit(cache=True, error_model="numpy")
+def pair_energy_forces_virial(x, L, tilt, alpha, eps, dreg, pi, pj, sig, esig, w, f, s):
+    """:func:`energy_forces_virial` with the :func:`pair_terms` (sig, esig, w) given.
+
+    The three passes of :func:`pair_energy_forces`, the virial summed in pair order with the forces
+    (in 3D z folded first, which moves x and y by the tilted z vector, in every cell).
     """
     f[:] = 0.0
     s[:] = 0.0
     if x.shape[1] == 2:
-        if dreg == 0.0:           # the law's constants folded, as in energy_forces
-            if alpha == 2.0:
-                return _virial_2d(x, R, L, tilt[0], 2.0, eps, 0.0, pi, pj, f, s)
-            if alpha == 2.5:
-                return _virial_2d(x, R, L, tilt[0], 2.5, eps, 0.0, pi, pj, f, s)
-            return _virial_2d(x, R, L, tilt[0], alpha, eps, 0.0, pi, pj, f, s)
-        return _virial_2d(x, R, L, tilt[0], alpha, eps, dreg, pi, pj, f, s)
-    if dreg == 0.0:
-        if alpha == 2.0:
-            return _virial_3d(x, R, L, tilt, 2.0, eps, 0.0, pi, pj, f, s)
-        if alpha == 2.5:
-            return _virial_3d(x, R, L, tilt, 2.5, eps, 0.0, pi, pj, f, s)
-        return _virial_3d(x, R, L, tilt, alpha, eps, 0.0, pi, pj, f, s)
-    return _virial_3d(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s)
+        _separations_2d(x, L, tilt[0], pi, pj, w)
+        _pair_law(sig, esig, alpha, eps, dreg, w)
+        return _virial_sum_2d(pi, pj, w, f, s)
+    _separations_z_first(x, L, tilt, pi, pj, w)
+    _pair_law(sig, esig, alpha, eps, dreg, w)
+    return _virial_sum_3d(pi, pj, w, f, s)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _virial_2d(x, R, L, shear, alpha, eps, dreg, pi, pj, f, s):
-    Lx, Ly = L[0], L[1]
-    iLx, iLy = 1.0 / Lx, 1.0 / Ly
-    gL = shear * Ly
-    e = 0.0
-    sxx = sxy = syy = 0.0
-    for k in range(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        dy = x[j, 1] - x[i, 1]
-        ny = np.rint(dy * iLy)
-        dy -= Ly * ny
-        dx = _fold(x[j, 0] - x[i, 0] - gL * ny, Lx, iLx)
-        r2 = dx * dx + dy * dy
-        sig = R[i] + R[j]
-        if r2 >= sig * sig:
-            continue
-        r = np.sqrt(r2)
-        delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps, dreg)
-        fm = pair_force(delta, sig, alpha, eps, dreg) / r
-        f[i, 0] -= fm * dx
-        f[i, 1] -= fm * dy
-        f[j, 0] += fm * dx
-        f[j, 1] += fm * dy
-        sxx += fm * dx * dx
-        sxy += fm * dx * dy
-        syy += fm * dy * dy
-    s[0, 0], s[0, 1], s[1, 0], s[1, 1] = sxx, sxy, sxy, syy
-    return e
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _virial_3d(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s):
+@nb.njit(cache=True, error_model="numpy")
+def _separations_z_first(x, L, tilt, pi, pj, w):
+    """Pass 1 of the deformable cell in 3D: z folded first (:func:`_separations_3d`'s rows)."""
     Lx, Ly, Lz = L[0], L[1], L[2]
     iLx, iLy, iLz = 1.0 / Lx, 1.0 / Ly, 1.0 / Lz
     gxy, gxz, gyz = tilt[0] * Ly, tilt[1] * Lz, tilt[2] * Lz
-    e = 0.0
-    sxx = sxy = sxz = syy = syz = szz = 0.0
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
@@ -267,26 +313,63 @@ def _virial_3d(x, R, L, tilt, alpha, eps, dreg, pi, pj, f, s):
         ny = np.rint(dy * iLy)
         dy -= Ly * ny
         dx = _fold(x[j, 0] - x[i, 0] - gxz * nz - gxy * ny, Lx, iLx)
-        r2 = dx * dx + dy * dy + dz * dz
-        sig = R[i] + R[j]
-        if r2 >= sig * sig:
+        w[0, k] = dx
+        w[1, k] = dy
+        w[2, k] = dz
+        w[3, k] = dx * dx + dy * dy + dz * dz
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _virial_sum_2d(pi, pj, w, f, s):
+    """Pass 3 of :func:`pair_energy_forces_virial` in 2D (:func:`_sum_2d` and the virial)."""
+    e = 0.0
+    sxx = sxy = syy = 0.0
+    for k in range(pi.shape[0]):
+        fm = w[4, k]
+        if fm == 0.0:
             continue
-        r = np.sqrt(r2)
-        delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps, dreg)
-        fm = pair_force(delta, sig, alpha, eps, dreg) / r
-        f[i, 0] -= fm * dx
-        f[i, 1] -= fm * dy
-        f[i, 2] -= fm * dz
-        f[j, 0] += fm * dx
-        f[j, 1] += fm * dy
-        f[j, 2] += fm * dz
-        sxx += fm * dx * dx
-        sxy += fm * dx * dy
-        sxz += fm * dx * dz
-        syy += fm * dy * dy
-        syz += fm * dy * dz
-        szz += fm * dz * dz
+        i = pi[k]
+        j = pj[k]
+        e += w[3, k]
+        dx, dy = w[0, k], w[1, k]
+        ux, uy = fm * dx, fm * dy
+        f[i, 0] -= ux
+        f[i, 1] -= uy
+        f[j, 0] += ux
+        f[j, 1] += uy
+        sxx += ux * dx
+        sxy += ux * dy
+        syy += uy * dy
+    s[0, 0], s[0, 1], s[1, 0], s[1, 1] = sxx, sxy, sxy, syy
+    return e
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _virial_sum_3d(pi, pj, w, f, s):
+    """Pass 3 of :func:`pair_energy_forces_virial` in 3D."""
+    e = 0.0
+    sxx = sxy = sxz = syy = syz = szz = 0.0
+    for k in range(pi.shape[0]):
+        fm = w[5, k]
+        if fm == 0.0:
+            continue
+        i = pi[k]
+        j = pj[k]
+        e += w[4, k]
+        dx, dy, dz = w[0, k], w[1, k], w[2, k]
+        ux, uy, uz = fm * dx, fm * dy, fm * dz
+        f[i, 0] -= ux
+        f[i, 1] -= uy
+        f[i, 2] -= uz
+        f[j, 0] += ux
+        f[j, 1] += uy
+        f[j, 2] += uz
+        sxx += ux * dx
+        sxy += ux * dy
+        sxz += ux * dz
+        syy += uy * dy
+        syz += uy * dz
+        szz += uz * dz
     s[0, 0], s[0, 1], s[0, 2] = sxx, sxy, sxz
     s[1, 0], s[1, 1], s[1, 2] = sxy, syy, syz
     s[2, 0], s[2, 1], s[2, 2] = sxz, syz, szz
@@ -298,14 +381,14 @@ def flat_cell_energy_forces(q, L, tilt, args, g, s):
     """:func:`energy_forces_virial` on flat vectors, in the cell (L, tilt) rather than the one in
     ``args`` (the deformable-cell interface, ``ParticleModel.cell_kernel``).
 
-    Args: q (N d,) coordinates; L (d,), tilt (3,) the cell; args = (prm, pi, pj); g (N d,) output
-    forces; s (d, d) output virial sum.  Returns: E (eps).
+    Args: q (N d,) coordinates; L (d,), tilt (3,) the cell; args, the model's kernel arguments (prm,
+    pi, pj, *:func:`pair_terms`); g (N d,) output forces; s (d, d) output virial sum.  Returns: E (eps).
     """
-    prm, pi, pj = args
+    prm, pi, pj, sig, esig, w = args
     d = L.shape[0]
     n = q.shape[0] // d
-    return energy_forces_virial(q.reshape((n, d)), prm.R, L, tilt, prm.alpha, prm.eps, prm.dreg, pi, pj,
-                                g.reshape((n, d)), s)
+    return pair_energy_forces_virial(q.reshape((n, d)), L, tilt, prm.alpha, prm.eps, prm.dreg, pi, pj, sig, esig, w,
+                                     g.reshape((n, d)), s)
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -479,7 +562,7 @@ def typical_stiffness(p, c) -> float:
 SPHERES = ParticleModel(
     name="soft_spheres",
     force_kernel=flat_energy_forces,
-    kernel_args=lambda p, pi, pj: (sphere_params(p), pi, pj),
+    kernel_args=lambda p, pi, pj: (sphere_params(p), pi, pj, *pair_terms(p, pi, pj)),
     cell_kernel=flat_cell_energy_forces,
     layout=lambda p: DofLayout(p.n, p.dim),
     coordinates=_coordinates,
