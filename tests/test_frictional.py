@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numba as nb
 import numpy as np
 import pytest
 
 from jamrepro.geometry.neighbors import NeighborList, pair_keys
 from jamrepro.model.box import Box
-from jamrepro.model.frictional import (FRICTIONAL, FrictionalPacking, TangentialHistory, energy_forces,
-                                       friction_params, frictional_contacts, random_frictional)
+from jamrepro.model.frictional import (FRICTIONAL, ROWS, FrictionalPacking, TangentialHistory, _separation,
+                                       energy_forces, friction_params, frictional_contacts, random_frictional)
+from jamrepro.model.potentials import pair_energy, pair_force, pair_stiffness
 from jamrepro.model.packing import Packing
 from jamrepro.model.particle_model import assemble_hessian
 from jamrepro.geometry.contacts import find_contacts
@@ -38,7 +40,8 @@ class _Driver:
 
     def at(self, q):
         prm = friction_params(self.p)
-        e = energy_forces(np.asarray(q, float), (prm, self.pi, self.pj, self.h.xi, self.h.kt, self.h.anchor), self.g)
+        e = energy_forces(np.asarray(q, float), (prm, self.pi, self.pj, self.h.xi, self.h.kt, self.h.anchor,
+                                                    np.empty((ROWS, self.pi.size))), self.g)
         return e, self.g.copy()
 
 
@@ -368,3 +371,100 @@ def test_a_shadow_creep_cutoff_leaves_the_compression_as_it_was(monkeypatch):
     assert proto.charged(stopped) == 40_000 and proto.charged(res) == res.fire_steps
     # a shadow decision stops nothing, so it charges what the relaxation took
     assert CompressionProtocol(creep="shadow", max_steps=40_000).charged(stopped) == 20_000
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _one_loop(q, args, g):
+    """The frictional kernel as one loop over the pairs with the law at run time (the kernel before
+    issue 28): the reference the three-pass kernel must equal to the bit."""
+    prm, pi, pj, xi, kt, anchor = args
+    R = prm.R
+    n = R.shape[0]
+    Lx, Ly = prm.L[0], prm.L[1]
+    iLx, iLy = 1.0 / Lx, 1.0 / Ly
+    gL = prm.shear * Ly
+    alpha, eps, mu, kappa = prm.alpha, prm.eps, prm.mu, prm.kappa
+    g[:] = 0.0
+    x = q[0:2 * n:2]
+    y = q[1:2 * n:2]
+    x0 = anchor[0:2 * n:2]
+    y0 = anchor[1:2 * n:2]
+    e = 0.0
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        dx, dy = _separation(x, y, i, j, Lx, Ly, iLx, iLy, gL)
+        r2 = dx * dx + dy * dy
+        sig = R[i] + R[j]
+        if r2 >= sig * sig:
+            xi[k] = 0.0          # the contact opened (or never formed): its spring is gone
+            kt[k] = 0.0
+            continue
+        r = np.sqrt(r2)
+        delta = 1.0 - r / sig
+        e += pair_energy(delta, alpha, eps, 0.0)
+        fn = pair_force(delta, sig, alpha, eps, 0.0)
+        fm = fn / r
+        g[2 * i] -= fm * dx
+        g[2 * i + 1] -= fm * dy
+        g[2 * j] += fm * dx
+        g[2 * j + 1] += fm * dy
+        tx = -dy / r
+        ty = dx / r
+        k_new = kappa * pair_stiffness(delta, sig, alpha, eps, 0.0)
+        s = xi[k]
+        if kt[k] > 0.0:          # a lasting contact: advance by the slip since the anchor
+            if k_new > kt[k]:
+                s *= kt[k] / k_new           # loading: keep F_t, so E_t falls (module docstring)
+            ax, ay = _separation(x0, y0, i, j, Lx, Ly, iLx, iLy, gL)
+            # the slip along the mean of the old and new tangents (a midpoint rule: second order in
+            # the step, so a collision integrated with step dt creates no energy beyond O(dt^2))
+            ra = np.sqrt(ax * ax + ay * ay)
+            mx = tx - ay / ra
+            my = ty + ax / ra
+            mn = np.sqrt(mx * mx + my * my)
+            s += ((dx - ax) * mx + (dy - ay) * my) / mn \
+                - (R[i] * (q[2 * n + i] - anchor[2 * n + i]) + R[j] * (q[2 * n + j] - anchor[2 * n + j]))
+        else:
+            s = 0.0              # a new contact starts with a relaxed spring
+        cap = mu * fn
+        if k_new * abs(s) > cap:
+            s = cap / k_new if s > 0.0 else -cap / k_new     # slides at the Coulomb cap
+        xi[k] = s
+        kt[k] = k_new
+        ft = k_new * s           # F_t on j is -ft t, on i +ft t
+        e += 0.5 * ft * s
+        g[2 * i] += ft * tx
+        g[2 * i + 1] += ft * ty
+        g[2 * j] -= ft * tx
+        g[2 * j + 1] -= ft * ty
+        g[2 * n + i] += R[i] * ft
+        g[2 * n + j] += R[j] * ft
+    anchor[:] = q
+    return e
+
+
+@pytest.mark.parametrize("alpha", [2.0, 2.5, 1.5])
+@pytest.mark.parametrize("mu", [0.3, np.inf])
+def test_the_three_pass_kernel_gives_the_one_loops_bits(alpha, mu):
+    # along a path that forms, loads, slides and opens springs (random kicks of every coordinate),
+    # the three-pass kernel and one loop give the same energies, forces, torques and springs
+    rng = np.random.default_rng(4)
+    p = random_frictional(64, 0.9, mu, seed=5, alpha=alpha)
+    nl = NeighborList(1.4, 0.3, p.radii)
+    pi, pj = nl.build(p.positions, p.box.lengths, p.box.tilt)
+    args = FRICTIONAL.kernel_args(p, pi, pj)
+    prm = args[0]
+    ref = (prm, pi, pj, args[3].copy(), args[4].copy(), args[5].copy())      # the one loop's own springs
+    q = FRICTIONAL.coordinates(p)
+    g, h = np.empty_like(q), np.empty_like(q)
+    formed = 0
+    for step in range(40):
+        e = FRICTIONAL.force_kernel(q, args, g)
+        e0 = _one_loop(q, ref, h)
+        assert e == e0 and np.array_equal(g, h)
+        for a, b in zip(args[3:6], ref[3:6]):
+            assert np.array_equal(a, b)
+        formed += np.count_nonzero(args[4])
+        q = q + 2e-3 * rng.standard_normal(q.size)
+    assert formed > 100 and np.all(np.isfinite(g))

@@ -298,9 +298,10 @@ def _one_loop(x, R, L, tilt, pi, pj, alpha, eps, dreg, f, s):
 @pytest.mark.parametrize("alpha", [2.0, 2.5, 1.5, 3.0])
 @pytest.mark.parametrize("dreg", [0.0, 1e-3])
 def test_the_three_pass_kernel_gives_the_one_loops_bits(dim, cell, alpha, dreg):
-    # energy_forces sums in three passes (separations; energies and |f|/r of every pair, vectorized;
-    # the contacts' sums in pair order), with sigma and eps/sigma per pair and the law's constants
-    # folded for alpha = 2, 5/2 (issue 28): one loop with the law at run time must give the same bits
+    # energy_forces sums in three passes (separations; |f|/r of every pair, vectorized, and the
+    # energy there for the harmonic law; the contacts' sums in pair order), with sigma and eps/sigma
+    # per pair and the law's constants folded for alpha = 2, 5/2 (issue 28): one loop with the law
+    # at run time must give the same bits
     from jamrepro.model.spheres import SPHERES, energy_forces_virial, pair_terms, sphere_params
     p = random_packing(64, dim, 0.9 if dim == 2 else 0.7, seed=3, alpha=alpha)
     tilt = {"square": (0, 0, 0), "cube": (0, 0, 0), "sheared": (0.13, 0, 0), "triclinic": (0.1, -0.2, 0.15)}[cell]

@@ -155,58 +155,121 @@ def energy_forces(q, args, g):
 
     Advances every spring by the slip since ``anchor`` and re-anchors (module docstring).
 
-    Args: q (3N,) coordinates; args = (FrictionParams, pi, pj, xi, kt, anchor) with candidate pairs
-    (m,) i < j, their springs xi (m,) and stiffnesses kt (m,), updated in place, and anchor (3N,);
-    g (3N,) output.
+    Args: q (3N,) coordinates; args = (FrictionParams, pi, pj, xi, kt, anchor, w) with candidate
+    pairs (m,) i < j, their springs xi (m,) and stiffnesses kt (m,), updated in place, anchor (3N,),
+    and w (ROWS, m) the kernel's scratch (``FRICTIONAL.kernel_args``); g (3N,) output.
     """
-    prm, pi, pj, xi, kt, anchor = args
+    prm, pi, pj, xi, kt, anchor, w = args
+    return pair_energy_forces(q, prm, pi, pj, xi, kt, anchor, w, g)
+
+
+#: rows of the kernel's scratch: r (x, y), r^2, the anchored r (x, y); then per pair the overlap,
+#: |f_n|, |f_n|/r, the tangent (x, y), k_t of the new overlap, the slip along the mean tangent; sigma
+ROWS = 13
+
+
+@nb.njit(cache=True, error_model="numpy")
+def pair_energy_forces(q, prm, pi, pj, xi, kt, anchor, w, g):
+    """:func:`energy_forces` in three passes (issue 28): the separations now and at the anchor; every
+    function of the geometry alone (normal law, tangent, new k_t, slip) for every pair in a loop
+    without a branch, so that its square roots and divisions run four to a vector instruction; the
+    springs and the sums in pair order.  The same operations on the same operands as one loop: the
+    same bits (tests/test_frictional.py).  The law's constants are folded for alpha = 2 and 5/2.
+    """
     R = prm.R
     n = R.shape[0]
     Lx, Ly = prm.L[0], prm.L[1]
     iLx, iLy = 1.0 / Lx, 1.0 / Ly
     gL = prm.shear * Ly
-    alpha, eps, mu, kappa = prm.alpha, prm.eps, prm.mu, prm.kappa
-    g[:] = 0.0
     x = q[0:2 * n:2]
     y = q[1:2 * n:2]
     x0 = anchor[0:2 * n:2]
     y0 = anchor[1:2 * n:2]
-    e = 0.0
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
         dx, dy = _separation(x, y, i, j, Lx, Ly, iLx, iLy, gL)
-        r2 = dx * dx + dy * dy
-        sig = R[i] + R[j]
-        if r2 >= sig * sig:
+        ax, ay = _separation(x0, y0, i, j, Lx, Ly, iLx, iLy, gL)
+        w[0, k], w[1, k], w[2, k], w[3, k], w[4, k] = dx, dy, dx * dx + dy * dy, ax, ay
+        w[12, k] = R[i] + R[j]
+    if prm.alpha == 2.0:
+        _geometry_harmonic(R, pi, pj, prm.eps, prm.kappa, w)
+    elif prm.alpha == 2.5:
+        _geometry_hertzian(R, pi, pj, prm.eps, prm.kappa, w)
+    else:
+        _geometry_any(R, pi, pj, prm.alpha, prm.eps, prm.kappa, w)
+    return _springs_and_sums(q, R, pi, pj, xi, kt, anchor, prm.alpha, prm.eps, prm.mu, w, g)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _geometry(R, pi, pj, alpha, eps, kappa, w):
+    """Pass 2: rows 5-11 of w for every pair (meaningless out of contact, where pass 3 skips them).
+    No call that cannot be vectorized (delta**alpha): the energy is summed in pass 3."""
+    for k in range(pi.shape[0]):
+        dx, dy, r2, ax, ay, sig = w[0, k], w[1, k], w[2, k], w[3, k], w[4, k], w[12, k]
+        r = np.sqrt(r2)
+        delta = 1.0 - r / sig
+        fn = pair_force(delta, sig, alpha, eps, 0.0)
+        tx = -dy / r
+        ty = dx / r
+        ra = np.sqrt(ax * ax + ay * ay)
+        mx = tx - ay / ra
+        my = ty + ax / ra
+        mn = np.sqrt(mx * mx + my * my)
+        w[5, k] = delta
+        w[6, k] = fn
+        w[7, k] = fn / r
+        w[8, k] = tx
+        w[9, k] = ty
+        w[10, k] = kappa * pair_stiffness(delta, sig, alpha, eps, 0.0)
+        w[11, k] = ((dx - ax) * mx + (dy - ay) * my) / mn
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _geometry_harmonic(R, pi, pj, eps, kappa, w):
+    _geometry(R, pi, pj, 2.0, eps, kappa, w)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _geometry_hertzian(R, pi, pj, eps, kappa, w):
+    _geometry(R, pi, pj, 2.5, eps, kappa, w)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _geometry_any(R, pi, pj, alpha, eps, kappa, w):
+    _geometry(R, pi, pj, alpha, eps, kappa, w)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _springs_and_sums(q, R, pi, pj, xi, kt, anchor, alpha, eps, mu, w, g):
+    """Pass 3: every spring advanced, capped and summed with the normal forces, in pair order."""
+    n = R.shape[0]
+    g[:] = 0.0
+    e = 0.0
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        sig = w[12, k]
+        if w[2, k] >= sig * sig:
             xi[k] = 0.0          # the contact opened (or never formed): its spring is gone
             kt[k] = 0.0
             continue
-        r = np.sqrt(r2)
-        delta = 1.0 - r / sig
-        e += pair_energy(delta, alpha, eps, 0.0)
-        fn = pair_force(delta, sig, alpha, eps, 0.0)
-        fm = fn / r
+        dx, dy = w[0, k], w[1, k]
+        e += pair_energy(w[5, k], alpha, eps, 0.0)
+        fn = w[6, k]
+        fm = w[7, k]
         g[2 * i] -= fm * dx
         g[2 * i + 1] -= fm * dy
         g[2 * j] += fm * dx
         g[2 * j + 1] += fm * dy
-        tx = -dy / r
-        ty = dx / r
-        k_new = kappa * pair_stiffness(delta, sig, alpha, eps, 0.0)
+        tx, ty, k_new = w[8, k], w[9, k], w[10, k]
         s = xi[k]
         if kt[k] > 0.0:          # a lasting contact: advance by the slip since the anchor
             if k_new > kt[k]:
                 s *= kt[k] / k_new           # loading: keep F_t, so E_t falls (module docstring)
-            ax, ay = _separation(x0, y0, i, j, Lx, Ly, iLx, iLy, gL)
             # the slip along the mean of the old and new tangents (a midpoint rule: second order in
             # the step, so a collision integrated with step dt creates no energy beyond O(dt^2))
-            ra = np.sqrt(ax * ax + ay * ay)
-            mx = tx - ay / ra
-            my = ty + ax / ra
-            mn = np.sqrt(mx * mx + my * my)
-            s += ((dx - ax) * mx + (dy - ay) * my) / mn \
-                - (R[i] * (q[2 * n + i] - anchor[2 * n + i]) + R[j] * (q[2 * n + j] - anchor[2 * n + j]))
+            s += w[11, k] - (R[i] * (q[2 * n + i] - anchor[2 * n + i]) + R[j] * (q[2 * n + j] - anchor[2 * n + j]))
         else:
             s = 0.0              # a new contact starts with a relaxed spring
         cap = mu * fn
@@ -398,7 +461,7 @@ def _with_coordinates(p, q):
 
 def _kernel_args(p, pi, pj):
     h = p.history.for_pairs(pi, pj, p.n)
-    return (friction_params(p), pi, pj, h.xi, h.kt, h.anchor)
+    return (friction_params(p), pi, pj, h.xi, h.kt, h.anchor, np.empty((ROWS, pi.shape[0])))
 
 
 def _on_rebuild(p, q, old_keys, new_keys):

@@ -106,8 +106,8 @@ def pair_energy_forces(x, prm, pi, pj, sig, esig, w, f):
         _separations_3d(x, prm.L, prm.tilt[0], pi, pj, w)
     _pair_law(sig, esig, alpha, eps, dreg, w)
     if d == 2:
-        return _sum_2d(pi, pj, w, f)
-    return _sum_3d(pi, pj, w, f)
+        return _sum_2d(pi, pj, alpha, eps, dreg, w, f)
+    return _sum_3d(pi, pj, alpha, eps, dreg, w, f)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -164,7 +164,9 @@ def _separations_triclinic(x, L, tilt, pi, pj, w):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _pair_forces(sig, esig, alpha, eps, dreg, w):
-    """Pass 2: the energy (row d + 1 of w) and |f|/r (row d + 2) of every pair, 0 out of contact."""
+    """Pass 2: |f|/r of every pair (row d + 2 of w), 0 out of contact, and in row d + 1 its energy
+    where the law is harmonic, else its overlap: nothing that cannot be vectorized enters the loop
+    (delta**alpha, a call to pow, waits for pass 3, :func:`_energy`)."""
     d = w.shape[0] - 3
     r2s, es, fms = w[d], w[d + 1], w[d + 2]
     for k in range(sig.shape[0]):
@@ -172,10 +174,25 @@ def _pair_forces(sig, esig, alpha, eps, dreg, w):
         inside = r2s[k] < s * s
         r = np.sqrt(r2s[k])
         delta = 1.0 - r / s
-        e = pair_energy(delta, alpha, eps, dreg)
         fm = pair_force_scaled(delta, esig[k], alpha, dreg) / r
-        es[k] = e if inside else 0.0
+        if _harmonic(alpha, dreg):
+            e = pair_energy(delta, alpha, eps, dreg)
+            es[k] = e if inside else 0.0
+        else:
+            es[k] = delta
         fms[k] = fm if inside else 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def _harmonic(alpha, dreg):
+    """Whether pass 2 sums the energy (the exact harmonic law: no call to pow)."""
+    return alpha == 2.0 and dreg == 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _energy(u, alpha, eps, dreg):
+    """Pass 3's energy of a pair from row d + 1 of pass 2 (its energy or its overlap)."""
+    return u if _harmonic(alpha, dreg) else pair_energy(u, alpha, eps, dreg)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -210,7 +227,7 @@ def _pair_forces_any(sig, esig, alpha, eps, dreg, w):
 # their bits as they are (a sum that starts at +0 never becomes -0), so skipping it changes nothing.
 
 @nb.njit(cache=True, error_model="numpy")
-def _sum_2d(pi, pj, w, f):
+def _sum_2d(pi, pj, alpha, eps, dreg, w, f):
     """Pass 3 in 2D: E and the forces summed in pair order over the pairs with f != 0."""
     e = 0.0
     for k in range(pi.shape[0]):
@@ -219,7 +236,7 @@ def _sum_2d(pi, pj, w, f):
             continue
         i = pi[k]
         j = pj[k]
-        e += w[3, k]
+        e += _energy(w[3, k], alpha, eps, dreg)
         u = fm * w[0, k]
         f[i, 0] -= u
         f[j, 0] += u
@@ -230,7 +247,7 @@ def _sum_2d(pi, pj, w, f):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _sum_3d(pi, pj, w, f):
+def _sum_3d(pi, pj, alpha, eps, dreg, w, f):
     """Pass 3 in 3D (:func:`_sum_2d`)."""
     e = 0.0
     for k in range(pi.shape[0]):
@@ -239,7 +256,7 @@ def _sum_3d(pi, pj, w, f):
             continue
         i = pi[k]
         j = pj[k]
-        e += w[4, k]
+        e += _energy(w[4, k], alpha, eps, dreg)
         u = fm * w[0, k]
         f[i, 0] -= u
         f[j, 0] += u
@@ -291,10 +308,10 @@ def pair_energy_forces_virial(x, L, tilt, alpha, eps, dreg, pi, pj, sig, esig, w
     if x.shape[1] == 2:
         _separations_2d(x, L, tilt[0], pi, pj, w)
         _pair_law(sig, esig, alpha, eps, dreg, w)
-        return _virial_sum_2d(pi, pj, w, f, s)
+        return _virial_sum_2d(pi, pj, alpha, eps, dreg, w, f, s)
     _separations_z_first(x, L, tilt, pi, pj, w)
     _pair_law(sig, esig, alpha, eps, dreg, w)
-    return _virial_sum_3d(pi, pj, w, f, s)
+    return _virial_sum_3d(pi, pj, alpha, eps, dreg, w, f, s)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -320,7 +337,7 @@ def _separations_z_first(x, L, tilt, pi, pj, w):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _virial_sum_2d(pi, pj, w, f, s):
+def _virial_sum_2d(pi, pj, alpha, eps, dreg, w, f, s):
     """Pass 3 of :func:`pair_energy_forces_virial` in 2D (:func:`_sum_2d` and the virial)."""
     e = 0.0
     sxx = sxy = syy = 0.0
@@ -330,7 +347,7 @@ def _virial_sum_2d(pi, pj, w, f, s):
             continue
         i = pi[k]
         j = pj[k]
-        e += w[3, k]
+        e += _energy(w[3, k], alpha, eps, dreg)
         dx, dy = w[0, k], w[1, k]
         ux, uy = fm * dx, fm * dy
         f[i, 0] -= ux
@@ -345,7 +362,7 @@ def _virial_sum_2d(pi, pj, w, f, s):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _virial_sum_3d(pi, pj, w, f, s):
+def _virial_sum_3d(pi, pj, alpha, eps, dreg, w, f, s):
     """Pass 3 of :func:`pair_energy_forces_virial` in 3D."""
     e = 0.0
     sxx = sxy = sxz = syy = syz = szz = 0.0
@@ -355,7 +372,7 @@ def _virial_sum_3d(pi, pj, w, f, s):
             continue
         i = pi[k]
         j = pj[k]
-        e += w[4, k]
+        e += _energy(w[4, k], alpha, eps, dreg)
         dx, dy, dz = w[0, k], w[1, k], w[2, k]
         ux, uy, uz = fm * dx, fm * dy, fm * dz
         f[i, 0] -= ux
