@@ -221,6 +221,7 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
 fire_run = nb.njit(error_model="numpy")(_fire_run)
 _RESULT = types.Tuple((types.int64, types.float64, types.float64, types.int64))
 _COMPILED: dict = {}
+_LAST: dict = {}          # kernel -> its last compilation (:func:`run`)
 
 
 def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shell, shell_disp, fmax_tol, e_stop,
@@ -235,6 +236,15 @@ def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shel
     """
     argv = (args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shell, shell_disp, fmax_tol, e_stop,
             max_steps, p)
+    last = _LAST.get(force_fn)
+    if last is not None:
+        # the kernel's last compilation first: numba's dispatcher matches the types itself, in a
+        # quarter of the time nb.typeof takes per argument (339 against 94 us a call, 2026-12-25)
+        try:
+            return last(force_fn, *argv)
+        except TypeError as err:
+            if "No matching definition" not in str(err):
+                raise
     tys = tuple(nb.typeof(a) for a in argv)
     key = (force_fn, tys)
     fn = _COMPILED.get(key)
@@ -245,4 +255,6 @@ def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shel
         except Exception:           # numba's typing errors are of several classes
             fn = fire_run
         _COMPILED[key] = fn
+    if fn is not fire_run:
+        _LAST[force_fn] = fn
     return fn(force_fn, *argv)
