@@ -447,8 +447,8 @@ def _one_loop(q, args, g):
 @pytest.mark.parametrize("alpha", [2.0, 2.5, 1.5])
 @pytest.mark.parametrize("mu", [0.3, np.inf])
 def test_the_three_pass_kernel_gives_the_one_loops_bits(alpha, mu):
-    # along a path that forms, loads, slides and opens springs (random kicks of every coordinate),
-    # the three-pass kernel and one loop give the same energies, forces, torques and springs
+    # along a path that forms, loads, slides and opens springs (random kicks of every coordinate;
+    # counted), the three-pass kernel and one loop give the same energies, forces, torques, springs
     rng = np.random.default_rng(4)
     p = random_frictional(64, 0.9, mu, seed=5, alpha=alpha)
     nl = NeighborList(1.4, 0.3, p.radii)
@@ -458,13 +458,20 @@ def test_the_three_pass_kernel_gives_the_one_loops_bits(alpha, mu):
     ref = (prm, pi, pj, args[3].copy(), args[4].copy(), args[5].copy())      # the one loop's own springs
     q = FRICTIONAL.coordinates(p)
     g, h = np.empty_like(q), np.empty_like(q)
-    formed = 0
+    formed = loaded = opened = sliding = 0
     for step in range(40):
+        kt_before = args[4].copy()
         e = FRICTIONAL.force_kernel(q, args, g)
         e0 = _one_loop(q, ref, h)
         assert e == e0 and np.array_equal(g, h)
         for a, b in zip(args[3:6], ref[3:6]):
             assert np.array_equal(a, b)
-        formed += np.count_nonzero(args[4])
+        xi, kt, fn = args[3], args[4], args[6][6]
+        formed += np.count_nonzero(kt)
+        loaded += np.count_nonzero((kt_before > 0) & (kt > kt_before))
+        opened += np.count_nonzero((kt_before > 0) & (kt == 0))
+        sliding += np.count_nonzero((kt > 0) & np.isclose(kt * np.abs(xi), mu * fn, rtol=1e-12, atol=0))
         q = q + 2e-3 * rng.standard_normal(q.size)
-    assert formed > 100 and np.all(np.isfinite(g))
+    # a harmonic contact's k_t does not depend on its overlap: no loading to rescale
+    assert formed > 100 and opened > 10 and (loaded > 10 if alpha != 2.0 else loaded == 0) and np.all(np.isfinite(g))
+    assert (sliding > 10) if np.isfinite(mu) else (sliding == 0)

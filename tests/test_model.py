@@ -325,8 +325,31 @@ def test_the_three_pass_kernel_gives_the_one_loops_bits(dim, cell, alpha, dreg):
     q, h = x.ravel().copy(), np.empty(x.size)
     assert SPHERES.force_kernel(q, (prm, pi, pj, *pair_terms(p, pi, pj)), h) == e
     assert np.array_equal(h.reshape(x.shape), f)
+    # a NaN position: the one loop's test lets its pairs through, and so must the three passes
+    x5 = x[5, 0]
+    x[5, 0] = np.nan
+    e, e0 = energy_forces(x, prm, pi, pj, f), _one_loop(x, prm.R, prm.L, prm.tilt, pi, pj, alpha, prm.eps, dreg, g,
+                                                       np.empty((dim, dim)))
+    assert np.isnan(e) and np.isnan(e0) and np.array_equal(f, g, equal_nan=True) and np.isnan(f).any()
+    x[5, 0] = x5
+    e = energy_forces(x, prm, pi, pj, f)
     # the virial kernel of the deformable cell (z folded first in 3D): the same forces, energy and
     # virial (in the triclinic cell the two folds agree on these pairs)
     h, s = np.empty_like(x), np.empty((dim, dim))
     assert energy_forces_virial(x, prm.R, prm.L, prm.tilt, alpha, prm.eps, dreg, pi, pj, h, s) == e
     assert np.array_equal(h, f) and np.array_equal(np.triu(s), s0) and np.array_equal(s, s.T)
+
+
+def test_no_vector_math_library_that_rounds_differently():
+    # the kernels' vectorized passes may call pow for an alpha without a fast path; numba's LLVM
+    # vectorizes that call only with Intel's SVML (not correctly rounded), which would change bits
+    assert not nb.config.USING_SVML
+
+
+def test_a_regularized_law_above_alpha_three_is_refused():
+    # its force (3 - alpha) x + (alpha - 2) x^2 (x = delta/dreg) is attractive at small overlaps and
+    # vanishes inside contact, where the three-pass kernel's f != 0 test would differ from one loop
+    p = random_packing(16, 2, 0.5, seed=1)
+    with pytest.raises(ValueError, match="dreg"):
+        dataclasses.replace(p, alpha=3.5, dreg=1e-3)
+    assert dataclasses.replace(p, alpha=3.0, dreg=1e-3).dreg == 1e-3

@@ -174,8 +174,13 @@ def pair_energy_forces(q, prm, pi, pj, xi, kt, anchor, w, g):
     function of the geometry alone (normal law, tangent, new k_t, slip) for every pair in a loop
     without a branch, so that its square roots and divisions run four to a vector instruction; the
     springs and the sums in pair order.  The same operations on the same operands as one loop: the
-    same bits (tests/test_frictional.py).  The law's constants are folded for alpha = 2 and 5/2.
+    same bits (tests/test_frictional.py).  Pass 2's law constants are folded for alpha = 2 and 5/2
+    (every power there then has a fast path; another alpha may call pow, vectorized only with
+    Intel's SVML, which the suite does not install: tests/test_model.py).
     """
+    if w.shape[0] != ROWS or w.shape[1] != pi.shape[0] or pj.shape[0] != pi.shape[0] or xi.shape[0] != pi.shape[0] \
+            or kt.shape[0] != pi.shape[0]:
+        raise ValueError("frictional kernel: xi, kt and w (ROWS, m) must belong to these pairs")
     R = prm.R
     n = R.shape[0]
     Lx, Ly = prm.L[0], prm.L[1]

@@ -54,6 +54,9 @@ class Packing:
         object.__setattr__(self, "alpha", check_alpha(self.alpha))
         object.__setattr__(self, "eps", check_eps(self.eps))
         object.__setattr__(self, "dreg", check_dreg(self.dreg))
+        if self.dreg > 0.0 and self.alpha > 3.0:
+            # the regularized force (3 - alpha) x + (alpha - 2) x^2 turns attractive at small x
+            raise ValueError(f"dreg (regularization overlap) > 0 needs alpha <= 3, got alpha = {self.alpha}")
 
     @property
     def model(self):

@@ -56,8 +56,9 @@ def sphere_params(p) -> SphereParams:
 
 
 def pair_terms(p, pi, pj):
-    """What the force kernel reads per candidate pair, made once per list build: sigma_ij =
-    R_i + R_j and eps/sigma_ij (the same roundings as inside the loop), and the kernel's scratch.
+    """What the force kernel reads per candidate pair, made with its kernel arguments (once per
+    FIRE run over a list or a shell, not per step): sigma_ij = R_i + R_j and eps/sigma_ij (the
+    same roundings as inside the loop), and the kernel's scratch.
 
     Args: p, a Packing (radii, eps, dim); pi, pj (m,) candidate pairs.
     Returns: (sigma (m,), eps_sigma (m,), work (d + 3, m)), the tail of :data:`SPHERES`'s kernel
@@ -73,7 +74,7 @@ def energy_forces(x, prm, pi, pj, f):
 
     Args: x (N, d) positions, d_small; prm, :class:`SphereParams`; pi, pj (m,) candidate pairs
     i < j; f (N, d) output.  (The per-pair terms of :func:`pair_terms` are made here; FIRE's
-    :func:`flat_energy_forces` takes them from its arguments, made once per list build.)
+    :func:`flat_energy_forces` takes them from its arguments.)
     """
     sig = prm.R[pi] + prm.R[pj]
     return pair_energy_forces(x, prm, pi, pj, sig, prm.eps / sig, np.empty((x.shape[1] + 3, pi.shape[0])), f)
@@ -88,13 +89,17 @@ def pair_energy_forces(x, prm, pi, pj, sig, esig, w, f):
     sigma_ij; esig (m,) eps/sigma_ij; w (d + 3, m) scratch; f (N, d) output.  Returns E (eps).
 
     Three passes over the pairs (issue 28): their minimum-image separations (rows 0..d-1 of w)
-    and squares (row d); the energy and |f|/r of every pair (rows d + 1, d + 2), 0 out of contact,
-    in a loop without a branch, so that its square roots and divisions run four to a vector
-    instruction; the energy and the forces summed in pair order over the pairs with f != 0.  The
-    same operations on the same operands in the same order as one loop over the contacts: the same
-    bits (tests/test_model.py).  Specialized by hand for d = 2 and 3 and for the exact law
-    (dreg = 0) at alpha = 2 and 5/2, passed as constants so that the pair law's branches fold away.
+    and squares (row d); |f|/r of every pair and its overlap (its energy for the harmonic law)
+    (rows d + 2, d + 1) in a loop without a branch, so that its square roots and divisions run four
+    to a vector instruction, f set to 0 where the one loop's test skips the pair (r^2 >= sigma^2;
+    a NaN goes through); the energy and the forces summed in pair order over the pairs with f != 0.  The same operations on the
+    same operands in the same order as one loop over the pairs: the same bits (tests/test_model.py).
+    Specialized by hand for d = 2 and 3; pass 2 also for the exact law (dreg = 0) at alpha = 2 and
+    5/2, passed as constants so that the law's branches fold away.  (Pass 2 of any other alpha may
+    call pow, which numba's LLVM vectorizes only with Intel's SVML, not correctly rounded: the
+    suite installs none, tests/test_model.py checks.)
     """
+    _check_terms(x.shape[1], pi, pj, sig, esig, w)
     f[:] = 0.0
     alpha, eps, dreg = prm.alpha, prm.eps, prm.dreg
     d = x.shape[1]
@@ -108,6 +113,14 @@ def pair_energy_forces(x, prm, pi, pj, sig, esig, w, f):
     if d == 2:
         return _sum_2d(pi, pj, alpha, eps, dreg, w, f)
     return _sum_3d(pi, pj, alpha, eps, dreg, w, f)
+
+
+@nb.njit(cache=True)
+def _check_terms(d, pi, pj, sig, esig, w):
+    """The per-pair terms must be :func:`pair_terms` of these pairs (numba checks no bounds)."""
+    m = pi.shape[0]
+    if pj.shape[0] != m or sig.shape[0] != m or esig.shape[0] != m or w.shape[0] != d + 3 or w.shape[1] != m:
+        raise ValueError("sphere kernel: sig, esig and w must be pair_terms(p, pi, pj) of these pairs and dimension")
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -164,23 +177,19 @@ def _separations_triclinic(x, L, tilt, pi, pj, w):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _pair_forces(sig, esig, alpha, eps, dreg, w):
-    """Pass 2: |f|/r of every pair (row d + 2 of w), 0 out of contact, and in row d + 1 its energy
-    where the law is harmonic, else its overlap: nothing that cannot be vectorized enters the loop
-    (delta**alpha, a call to pow, waits for pass 3, :func:`_energy`)."""
+    """Pass 2: |f|/r of every pair (row d + 2 of w), 0 where the one loop's test (r^2 >= sigma^2)
+    skips it, and in row d + 1 its energy where the law is harmonic, else its overlap: the energy's
+    delta**alpha, a call to pow for alpha = 5/2, waits for pass 3 (:func:`_energy`)."""
     d = w.shape[0] - 3
     r2s, es, fms = w[d], w[d + 1], w[d + 2]
     for k in range(sig.shape[0]):
         s = sig[k]
-        inside = r2s[k] < s * s
+        skip = r2s[k] >= s * s          # False for a NaN, which the one loop let through
         r = np.sqrt(r2s[k])
         delta = 1.0 - r / s
         fm = pair_force_scaled(delta, esig[k], alpha, dreg) / r
-        if _harmonic(alpha, dreg):
-            e = pair_energy(delta, alpha, eps, dreg)
-            es[k] = e if inside else 0.0
-        else:
-            es[k] = delta
-        fms[k] = fm if inside else 0.0
+        es[k] = pair_energy(delta, alpha, eps, dreg) if _harmonic(alpha, dreg) else delta
+        fms[k] = 0.0 if skip else fm
 
 
 @nb.njit(cache=True, inline="always")
@@ -223,12 +232,13 @@ def _pair_forces_any(sig, esig, alpha, eps, dreg, w):
     _pair_forces(sig, esig, alpha, eps, dreg, w)
 
 
-# Pass 3: a pair with f = 0 would add +0 to the energy and to every force component, which leaves
-# their bits as they are (a sum that starts at +0 never becomes -0), so skipping it changes nothing.
+# Pass 3 sums over the pairs with f != 0: a contact with f = 0 (delta = 0; a zero of the
+# regularized force inside contact exists only for alpha > 3, which Packing refuses) adds +-0 to
+# sums that, starting at +0, are never -0, so skipping it changes no bit; a NaN passes.
 
 @nb.njit(cache=True, error_model="numpy")
 def _sum_2d(pi, pj, alpha, eps, dreg, w, f):
-    """Pass 3 in 2D: E and the forces summed in pair order over the pairs with f != 0."""
+    """Pass 3 in 2D: E and the forces summed in pair order over the contacts."""
     e = 0.0
     for k in range(pi.shape[0]):
         fm = w[4, k]
@@ -303,6 +313,7 @@ def pair_energy_forces_virial(x, L, tilt, alpha, eps, dreg, pi, pj, sig, esig, w
     The three passes of :func:`pair_energy_forces`, the virial summed in pair order with the forces
     (in 3D z folded first, which moves x and y by the tilted z vector, in every cell).
     """
+    _check_terms(x.shape[1], pi, pj, sig, esig, w)
     f[:] = 0.0
     s[:] = 0.0
     if x.shape[1] == 2:
@@ -605,7 +616,8 @@ SPHERES = ParticleModel(
 
 
 #: particles from which two force threads pay, by dimension, on the 2-core machine CI runs on
-#: (benchmarks/threads.py: 3D 1.3-1.5x from N = 4096; in 2D no size up to 65536 gained reliably)
+#: (benchmarks/threads.py: 3D 1.3-1.5x from N = 4096; in 2D no size up to 65536 gained reliably;
+#: measured against the one-loop kernel before issue 28's three passes, not since)
 THREADED_MIN_N = {3: 4096}
 
 
@@ -625,8 +637,9 @@ def blocked_spheres(blocks: int = 2) -> ParticleModel:
     if blocks < 1:
         raise ValueError(f"blocks must be >= 1, got {blocks}")
     # no shell list: the blocks split the pair array by index, so a shorter list regroups the sums
+    # no deformable cell: its kernel reads SPHERES's arguments (minimize_enthalpy refuses the model)
     return replace(SPHERES, name=f"soft_spheres_blocked{blocks}", force_kernel=flat_energy_forces_blocked,
-                   shell_list=False,
+                   shell_list=False, cell_kernel=None,
                    kernel_args=lambda p, pi, pj: (sphere_params(p), pi, pj, np.empty((blocks, p.n, p.dim))))
 
 

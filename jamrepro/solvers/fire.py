@@ -70,14 +70,16 @@ def new_state(params: FireParameters, n_dof: int):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _power_and_fmax(f, v, n_pos, d, w):
-    """P = F.v, the convergence measure and |F|^2 in one pass: the largest per-particle force norm
-    over positions, the largest |f_k| w_k over any other coordinates (w: one weight per entry
-    beyond n_pos), and sum_k f_k^2 (summed in the order k = 0, 1, ..., as the velocity update
-    used to)."""
+def _power_fmax_kick(f, v, n_pos, d, w, dt, inv_mass, vk):
+    """P = F.v, the convergence measure and |F|^2 in one pass, with the next step's kick: the
+    largest per-particle force norm over positions, the largest |f_k| w_k over any other
+    coordinates (w: one weight per entry beyond n_pos), sum_k f_k^2, and vk = v + dt F/m with
+    sum_k vk_k^2 (every sum in the order k = 0, 1, ...; the kick with the dt the step takes when
+    P > 0, so that it needs no pass of its own: four independent sums in one loop)."""
     P = 0.0
     m = 0.0
     fn = 0.0
+    vn = 0.0
     for i in range(n_pos // d):
         s = 0.0
         for a in range(d):
@@ -85,6 +87,9 @@ def _power_and_fmax(f, v, n_pos, d, w):
             s += f[k] * f[k]
             fn += f[k] * f[k]
             P += f[k] * v[k]
+            u = v[k] + dt * f[k] * inv_mass[k]
+            vk[k] = u
+            vn += u * u
         if s > m:
             m = s
     m = math.sqrt(m)
@@ -93,7 +98,10 @@ def _power_and_fmax(f, v, n_pos, d, w):
         fn += f[k] * f[k]
         if abs(f[k]) * w[k - n_pos] > m:
             m = abs(f[k]) * w[k - n_pos]
-    return P, m, fn
+        u = v[k] + dt * f[k] * inv_mass[k]
+        vk[k] = u
+        vn += u * u
+    return P, m, fn, vn
 
 
 def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shell, shell_disp,
@@ -135,8 +143,10 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
     dt, a, n_p, n_n, total, restarts = state[0], state[1], state[2], state[3], state[4], state[5]
     n_dof = q.shape[0]
     f = np.empty_like(q)
+    vk = np.empty_like(q)                    # v after the kick
     e = force_fn(q, args, f)
-    P, fm, fn = _power_and_fmax(f, v, n_pos, d, w)
+    dt_up = min(dt * f_inc, dt_max) if n_p + 1 > n_delay else dt      # the dt of a step with P > 0
+    P, fm, fn, vn = _power_fmax_kick(f, v, n_pos, d, w, dt_up, inv_mass, vk)
     disp2 = max_disp * max_disp
     shell2 = shell_disp * shell_disp
     has_shell = q_shell.shape[0] == n_pos
@@ -167,15 +177,15 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
                 if dt * f_dec >= dt_min:
                     dt *= f_dec
                 a = a_start
-            for k in range(n_dof):  # half step back, then stop
+            vn = 0.0
+            for k in range(n_dof):  # half step back, then stop, and kick from rest
                 q[k] -= 0.5 * dt * v[k]
                 v[k] = 0.0
+                u = v[k] + dt * f[k] * inv_mass[k]
+                vk[k] = u
+                vn += u * u
             restarts += 1
-        # semi-implicit Euler with FIRE mixing of v toward F
-        vn = 0.0
-        for k in range(n_dof):
-            v[k] += dt * f[k] * inv_mass[k]
-            vn += v[k] * v[k]
+        # semi-implicit Euler with FIRE mixing of v toward F (the kick vk made with P above)
         mix = a * math.sqrt(vn / fn) if fn > 0.0 else 0.0
         far = False
         out = False
@@ -184,7 +194,7 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
             t = 0.0
             for b in range(d):
                 k = i * d + b
-                v[k] = (1.0 - a) * v[k] + mix * f[k]
+                v[k] = (1.0 - a) * vk[k] + mix * f[k]
                 q[k] += dt * v[k]
                 u = q[k] - q_ref[k]
                 s += u * u
@@ -195,14 +205,15 @@ def _fire_run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, 
             out = out or t > shell2
         s = 0.0
         for k in range(n_pos, n_dof):
-            v[k] = (1.0 - a) * v[k] + mix * f[k]
+            v[k] = (1.0 - a) * vk[k] + mix * f[k]
             q[k] += dt * v[k]
             if q_ref.shape[0] == n_dof:
                 u = q[k] - q_ref[k]
                 s += u * u
         far = far or s > disp2
         e = force_fn(q, args, f)
-        P, fm, fn = _power_and_fmax(f, v, n_pos, d, w)
+        dt_up = min(dt * f_inc, dt_max) if n_p + 1 > n_delay else dt
+        P, fm, fn, vn = _power_fmax_kick(f, v, n_pos, d, w, dt_up, inv_mass, vk)
         steps += 1
         total += 1
         if far:  # neighbor list must be rebuilt before the next step
@@ -234,12 +245,14 @@ def run(force_fn, args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shel
     unusual return type) runs through the generic :func:`fire_run`.  Same arguments and results
     as :func:`fire_run`; the same bits (tests/test_minimize.py).
     """
-    argv = (args, q, v, state, inv_mass, n_pos, d, q_ref, max_disp, q_shell, shell_disp, fmax_tol, e_stop,
-            max_steps, p)
+    # the scalars as the compiled loop takes them: a last compilation would otherwise convert a
+    # float max_steps to an int silently, where a fresh typing would have compiled a float loop
+    argv = (args, q, v, state, inv_mass, int(n_pos), int(d), q_ref, float(max_disp), q_shell, float(shell_disp),
+            float(fmax_tol), float(e_stop), int(max_steps), p)
     last = _LAST.get(force_fn)
     if last is not None:
         # the kernel's last compilation first: numba's dispatcher matches the types itself, in a
-        # quarter of the time nb.typeof takes per argument (339 against 94 us a call, 2026-12-25)
+        # third of the time nb.typeof takes (115 against 339 us a call, 2026-12-25)
         try:
             return last(force_fn, *argv)
         except TypeError as err:
