@@ -92,8 +92,9 @@ def pair_energy_forces(x, prm, pi, pj, sig, esig, w, f):
     and squares (row d); |f|/r of every pair and its overlap (its energy for the harmonic law)
     (rows d + 2, d + 1) in a loop without a branch, so that its square roots and divisions run four
     to a vector instruction, f set to 0 where the one loop's test skips the pair (r^2 >= sigma^2;
-    a NaN goes through); the energy and the forces summed in pair order over the pairs with f != 0.  The same operations on the
-    same operands in the same order as one loop over the pairs: the same bits (tests/test_model.py).
+    a NaN goes through); the energy and the forces summed in pair order over the pairs with f != 0.
+    The same operations on the same operands in the same order as one loop over the pairs: the same
+    bits (tests/test_model.py).
     Specialized by hand for d = 2 and 3; pass 2 also for the exact law (dreg = 0) at alpha = 2 and
     5/2, passed as constants so that the law's branches fold away.  (Pass 2 of any other alpha may
     call pow, which numba's LLVM vectorizes only with Intel's SVML, not correctly rounded: the
@@ -194,7 +195,7 @@ def _pair_forces(sig, esig, alpha, eps, dreg, w):
 
 @nb.njit(cache=True, inline="always")
 def _harmonic(alpha, dreg):
-    """Whether pass 2 sums the energy (the exact harmonic law: no call to pow)."""
+    """Whether pass 2 computes the energy (the exact harmonic law: no call to pow)."""
     return alpha == 2.0 and dreg == 0.0
 
 
