@@ -7,10 +7,17 @@ exists and extrapolated where not.
 Run after ``snakemake --cores 2`` (quick) and after any paper-scale jobs you measured, e.g.
 ``snakemake --configfile config/paper.yaml --cores 2 results/paper/ensembles/phic/2d-bi_a2_N1024_s0-4.nc``.
 Extrapolation, per job without a record:
-* ensemble chunks: CPU per packing (per ladder point for Delta phi chunks) of the same kind,
-  dimension and alpha, measured at that N when any chunk was, else scaled from the nearest
-  measured N as N^x, x fitted (least squares in log) over every measured N (1.5 if only one);
-  records of both scales count, so a measured paper chunk sets its (kind, d, alpha) at its N;
+* ensemble chunks: a job's setup (imports, reading its input) plus its packings times the CPU per
+  packing (per ladder point for Delta phi and pressure chunks) of the same kind, dimension and
+  alpha (aspect excess, mu), measured at that N when any chunk was, else scaled from the nearest
+  measured N as N^x, x fitted (least squares in log) over every measured N, or, where one N is
+  measured, taken from the nearest alpha of the same kind and dimension that has several (1.5 if
+  none has).  Records of both scales count, so a measured paper chunk sets its key at its N.
+  The CPU is the chunk's own record (``cpu_seconds``, written by ``pipeline.common.Progress``: the
+  process's CPU clock per seed, which counts neither Snakemake's sampling gaps nor waiting on a
+  busy machine); a chunk's first seed is left out of the per-packing mean where the chunk has
+  more (it carries numba's compilation in a fresh clone, once per run, not per job).  A chunk
+  without that record counts its job's seconds (``plan.job_seconds``) per packing, as before;
 * figure data jobs: the quick record times (packings ratio) x (N ratio)^y, y = 3 for ``dos``
   (dense diagonalization) and 1 otherwise (sparse solves, pair counts), summed over ensembles;
 * merges: the quick record times the data volume ratio;
@@ -72,31 +79,59 @@ def ladder_len(cfg, kind, system, alpha, n, aspect_excess=None):
     return len(cfg["dz_sqrt"]["delta_phi"]) if kind.startswith("dphi-tol") else len(plan.ladder(cfg, system, alpha, n))
 
 
+def chunk_cpu(cfg, c):
+    """(setup, seeds) CPU s of a chunk from its own record (``cpu_seconds``), or None where the
+    chunk file is missing or was written without one."""
+    made = ROOT / c.path
+    if not made.exists():
+        return None
+    with xr.open_dataset(made) as ds:
+        rec = ds.attrs.get("cpu_seconds")
+    if rec is None:
+        return None
+    rec = json.loads(rec)
+    return float(rec["setup"]), [float(t) for t in rec["seeds"]]
+
+
+def points_per_packing(c) -> int:
+    """Ladder points per packing the chunk file was made with (1 for a phi_c walk)."""
+    if c.kind in WALKS:
+        return 1
+    with xr.open_dataset(ROOT / c.path) as ds:
+        return len(json.loads(ds.attrs["parameters"])["values"])
+
+
 def chunk_model(cfgs):
-    """Per (kind, d, alpha, aspect_excess): (log c, x, measured means) from every measured chunk record (each
-    scale's own records)."""
-    pts = defaultdict(list)
+    """Per (kind, d, alpha, aspect_excess or mu): (log c, x, {N: CPU s per packing and point}, setup
+    CPU s of a job) from every measured chunk (each scale's own records; module docstring)."""
+    pts, setups = defaultdict(list), defaultdict(list)
     for cfg, c in all_chunks(cfgs):
-        rec = record(cfg, c.rule, c.job)
-        if rec is None:
-            continue
-        per = rec[0] / c.packings
-        if c.kind not in WALKS:         # per packing and ladder point: the ladder the file was made with
-            made = ROOT / c.path
-            if not made.exists():
+        key = ("dphi" if c.kind.startswith("dphi") else c.kind, c.dim, c.alpha, _shape(c))
+        own = chunk_cpu(cfg, c)
+        if own is not None:
+            setup, seeds = own
+            setups[key].append(setup)
+            steady = seeds[1:] if len(seeds) > 1 else seeds     # the first seed compiles
+            per = float(np.mean(steady)) / points_per_packing(c)
+        else:
+            rec = record(cfg, c.rule, c.job)
+            if rec is None or not (ROOT / c.path).exists():
                 continue
-            with xr.open_dataset(made) as ds:
-                per /= len(json.loads(ds.attrs["parameters"])["values"])
-        pts[("dphi" if c.kind.startswith("dphi") else c.kind, c.dim, c.alpha, _shape(c))].append((c.n, per))
-    model = {}
+            per = rec[0] / c.packings / points_per_packing(c)
+        pts[key].append((c.n, per))
+    fitted = {}
     for key, v in pts.items():
         ns, per = np.array(sorted(set(v))).T
-        if len(set(ns)) > 1:
-            x, lc = np.polyfit(np.log(ns), np.log(per), 1)
-        else:
-            x, lc = 1.5, float(np.mean(np.log(per)) - 1.5 * np.log(ns[0]))
         at = {int(n): float(np.mean(per[ns == n])) for n in set(ns)}
-        model[key] = (lc, x, at)
+        fitted[key] = (np.polyfit(np.log(ns), np.log(per), 1)[0] if len(set(ns)) > 1 else None, at)
+    model = {}
+    for key, (x, at) in fitted.items():
+        if x is None:       # one N measured: the exponent of the nearest alpha with several N
+            near = [k for k, (y, _) in fitted.items() if y is not None and k[:2] == key[:2] and k[3] == key[3]]
+            x = fitted[min(near, key=lambda k: abs(k[2] - key[2]))][0] if near else 1.5
+        n0 = min(at)
+        model[key] = (float(np.log(at[n0]) - x * np.log(n0)), float(x), at,
+                      float(np.median(setups[key])) if setups[key] else 0.0)
     return model
 
 
@@ -107,7 +142,7 @@ def _shape(c):
 
 def per_packing(model_entry, n):
     """Measured mean at this N if there is one, else the power law through the nearest measured N."""
-    lc, x, at = model_entry
+    lc, x, at, _ = model_entry
     if n in at:
         return at[n]
     near = min(at, key=lambda m: abs(np.log(m / n)))
@@ -119,7 +154,8 @@ def estimate(cfg, model, rule, job, quick_rec, rss_max):
     extrapolation (ensemble chunks from the chunk model, data and merge jobs from the quick records)."""
     rec = record(cfg, rule, job)
     if rec is not None:
-        return rec[0], rec[1], True
+        own = chunk_cpu(cfg, chunks_by_job(cfg)[job]) if is_chunk(rule) else None
+        return (rec[0] if own is None else own[0] + sum(own[1])), rec[1], True
     if is_chunk(rule):
         return chunk_estimate(cfg, model, chunks_by_job(cfg)[job]), rss_max, False
     return quick_rec(rule, job)
@@ -138,7 +174,7 @@ def chunk_estimate(cfg, model, c) -> float:
                   key=lambda k: abs(k[2] - c.alpha) + abs((k[3] or 0) - (_shape(c) or 0)))
     per = per_packing(model[key], c.n) * (1 if base in WALKS else
                                           ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
-    return per * c.packings
+    return model[key][3] + per * c.packings
 
 
 def extrapolation_check(cfgs):
@@ -150,7 +186,9 @@ def extrapolation_check(cfgs):
         rec = record(cfgs["paper"], c.rule, c.job)
         base = "dphi" if c.kind.startswith("dphi") else c.kind
         if rec is not None and any(k[:2] == (base, c.dim) for k in quick_model):
-            rows.append((c.job, rec[0], chunk_estimate(cfgs["paper"], quick_model, c)))
+            own = chunk_cpu(cfgs["paper"], c)
+            meas = rec[0] if own is None else own[0] + sum(own[1])
+            rows.append((c.job, meas, chunk_estimate(cfgs["paper"], quick_model, c)))
     return rows
 
 
@@ -187,7 +225,7 @@ def main():
     recs = [record(cfg, c.rule, c.job) for cfg, c in all_chunks(cfgs)]
     rss_max = max(r[1] for r in recs if r)
     print("chunk cost model, CPU s per packing (and per ladder point) = c N^x:")
-    for (kind, d, a, e), (lc, x, at) in sorted(model.items(), key=lambda kv: (kv[0][:3], kv[0][3] or 0)):
+    for (kind, d, a, e), (lc, x, at, _) in sorted(model.items(), key=lambda kv: (kv[0][:3], kv[0][3] or 0)):
         shape = "" if e is None else f" eps={e:g}"
         print(f"  {kind:5s} {d}D alpha={a:g}{shape}: x = {x:.2f}; measured at N = {sorted(at)}")
     print()

@@ -167,3 +167,27 @@ def test_command_line_writes_every_format(tmp_path, capsys):
     with pytest.raises(SystemExit) as v:
         cli.main(["--version"])
     assert v.value.code == 0
+
+
+def test_a_chunk_keeps_its_cpu_per_seed_and_the_merge_drops_it(tmp_path):
+    """Progress counts the process's own CPU clock per seed (the cost model's record), the
+    seeds and setup add up to the process time at the last seed, and a merge of chunks does
+    not carry one chunk's record as if it were the merge's."""
+    import logging
+    import time
+
+    import xarray as xr
+
+    from jamrepro.pipeline.common import Progress
+    paths = []
+    for seeds in ([0, 1], [2]):
+        prog = Progress(logging.getLogger("test"), "chunk")
+        ds = make_ensemble(16, 2, seeds, "phi_c", (), progress=prog)
+        end = time.process_time()
+        paths.append(tmp_path / f"c{seeds[0]}.nc")
+        write_ensemble(prog.stamp(ds), paths[-1])
+        rec = json.loads(xr.open_dataset(paths[-1]).attrs["cpu_seconds"])
+        assert len(rec["seeds"]) == len(seeds) and min(rec["seeds"]) > 0
+        assert 0 < rec["setup"] + sum(rec["seeds"]) <= end
+    merge_chunks(paths, tmp_path / "m.nc")
+    assert "cpu_seconds" not in xr.open_dataset(tmp_path / "m.nc").attrs

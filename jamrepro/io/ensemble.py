@@ -455,8 +455,9 @@ def merge_chunks(paths, out) -> Path:
 
     Streams with netCDF4 onto an unlimited ``packing`` dimension, so memory stays at one chunk
     (paper-scale ensembles need not fit in memory); every variable keeps its attributes and
-    compression.  Seeds and failed seeds are concatenated into the attributes, ``packing`` is
-    renumbered, and the file is written atomically.
+    compression.  Seeds and failed seeds are concatenated into the attributes, the others are
+    the first chunk's but for its CPU record ``cpu_seconds``, ``packing`` is renumbered, and the
+    file is written atomically.
 
     Args:
         paths: the chunk files, in the order their packings are to appear (at least one).  They
@@ -487,7 +488,8 @@ def merge_chunks(paths, out) -> Path:
                 v.setncatts({k: var.getncattr(k) for k in var.ncattrs() if k != "_FillValue"})
                 if "packing" not in var.dimensions:
                     v[:] = var[:]
-            dst.setncatts({k: first.getncattr(k) for k in first.ncattrs()})
+            # a chunk's own CPU record (pipeline.common.Progress) describes that chunk, not the merge
+            dst.setncatts({k: first.getncattr(k) for k in first.ncattrs() if k != "cpu_seconds"})
             ref = {k: first.getncattr(k) for k in same if k in first.ncattrs()}
             ref_values = json.loads(first.getncattr("parameters")).get("values")
             offset, seeds, failed = 0, [], []

@@ -1,6 +1,7 @@
 """Logging, threads and cost bookkeeping shared by the Snakemake scripts."""
 from __future__ import annotations
 
+import json
 import logging
 import sys
 import time
@@ -41,18 +42,42 @@ def setup(snakemake) -> logging.Logger:
     return log
 
 
-def progress(log, label: str):
-    """A progress callback that logs packings done, elapsed and estimated remaining time.
+class Progress:
+    """The progress callback of a chunk: logs packings done, elapsed and estimated remaining time,
+    and keeps the process CPU seconds of every seed for the cost model (``benchmarks/cost_table.py``).
+
+    Snakemake's own ``cpu_time`` is sampled and its wall time ``s`` counts waiting on a busy
+    machine; the process's own CPU clock (``time.process_time``) counts neither.  ``setup`` is the
+    CPU spent before the first seed (imports, reading the input), ``seeds`` each seed's share after
+    it; a seed that is skipped is counted in the next one's.  The first seed of a fresh clone also
+    carries numba's compilation.
 
     Args:
         log: the logger.
         label: prefix of every line (e.g. the output file).
-    Returns: callable(done, total), done >= 1.
     """
-    t0 = time.perf_counter()
 
-    def report(done, total):
-        el = time.perf_counter() - t0
-        log.info("%s: %d/%d packings (%.0f%%), %.1f s elapsed, ~%.1f s left", label, done, total,
-                 100 * done / total, el, el / done * (total - done))
-    return report
+    def __init__(self, log, label: str):
+        self.log, self.label = log, label
+        self.t0 = time.perf_counter()
+        self.setup = time.process_time()
+        self.seeds: list[float] = []
+        self._last = self.setup
+
+    def __call__(self, done: int, total: int):
+        now = time.process_time()
+        self.seeds.append(now - self._last)
+        self._last = now
+        el = time.perf_counter() - self.t0
+        self.log.info("%s: %d/%d packings (%.0f%%), %.1f s elapsed, ~%.1f s left, %.1f CPU s", self.label, done,
+                      total, 100 * done / total, el, el / done * (total - done), now - self.setup)
+
+    def stamp(self, ds):
+        """``ds`` with its chunk's CPU record as the attribute ``cpu_seconds`` (JSON: setup, seeds; s)."""
+        ds.attrs["cpu_seconds"] = json.dumps({"setup": self.setup, "seeds": self.seeds})
+        return ds
+
+
+def progress(log, label: str) -> Progress:
+    """The :class:`Progress` callback of a chunk, callable(done, total) with done >= 1."""
+    return Progress(log, label)
