@@ -8,11 +8,14 @@ Run after ``snakemake --cores 2`` (quick) and after any paper-scale jobs you mea
 ``snakemake --configfile config/paper.yaml --cores 2 results/paper/ensembles/phic/2d-bi_a2_N1024_s0-4.nc``.
 Extrapolation, per job without a record:
 * ensemble chunks: a job's setup (imports, reading its input) plus its packings times the CPU per
-  packing (per ladder point for Delta phi and pressure chunks) of the same kind, dimension and
-  alpha (aspect excess, mu), measured at that N when any chunk was, else scaled from the nearest
-  measured N as N^x, x fitted (least squares in log) over every measured N, or, where one N is
-  measured, taken from the nearest alpha of the same kind and dimension that has several (1.5 if
-  none has).  Records of both scales count, so a measured paper chunk sets its key at its N.
+  packing (per ladder point for Delta phi and pressure chunks) of the same kind, dimension,
+  alpha (aspect excess, mu) and phi_c protocol (:func:`chunk_key`: the nearest where that one
+  is not measured), measured at that N when any chunk was, else scaled from the nearest
+  measured N as N^x, x fitted (least squares in log) over every measured N, or assumed 1.5 where
+  one N is measured (printed as assumed: the exponent differs by law, e.g. the 2D phi_c walk
+  measured 1.29 at alpha = 2 and 1.84 at alpha = 5/2 between N = 256 and 1024, 2026-12-25, so no
+  other law's stands in).  Records of both scales count, so a measured paper chunk sets its key
+  at its N.
   The CPU is the chunk's own record (``cpu_seconds``, written by ``pipeline.common.Progress``: the
   process's CPU clock per seed, which counts neither Snakemake's sampling gaps nor waiting on a
   busy machine); a chunk's first seed is left out of the per-packing mean where the chunk has
@@ -24,13 +27,16 @@ Extrapolation, per job without a record:
 * peak memory: the largest record; for ``dos`` plus 3 (d N)^2 doubles for the dense eigh.
 A figure's cost counts every job it depends on (shared ensembles count for each figure).
 Last, every paper chunk with a record is compared with its extrapolation from the quick records
-alone (:func:`extrapolation_check`): what the paper column is worth where nothing is measured.
+alone (:func:`extrapolation_check`), with the 95 % interval of the ratio from the seed-to-seed
+spread and the exponent's error: what the paper column is worth where nothing is measured.
 """
 from __future__ import annotations
 
 import json
+import os
 import sys
 from collections import defaultdict
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +55,25 @@ def record(cfg, rule, job):
         return None
     t = pd.read_csv(f, sep="\t")
     return plan.job_seconds(t), float(t["max_rss"].iloc[0])
+
+
+_MEMO: dict = {}
+
+
+def figure_jobs(cfg, fig):
+    """``plan.figure_jobs``, computed once per (config, figure)."""
+    key = ("jobs", id(cfg), fig)
+    if key not in _MEMO:
+        _MEMO[key] = plan.figure_jobs(cfg, fig)
+    return _MEMO[key]
+
+
+def groups(cfg):
+    """``plan.groups``, computed once per config."""
+    key = ("groups", id(cfg))
+    if key not in _MEMO:
+        _MEMO[key] = plan.groups(cfg)
+    return _MEMO[key]
 
 
 _CHUNKS = {}
@@ -79,60 +104,138 @@ def ladder_len(cfg, kind, system, alpha, n, aspect_excess=None):
     return len(cfg["dz_sqrt"]["delta_phi"]) if kind.startswith("dphi-tol") else len(plan.ladder(cfg, system, alpha, n))
 
 
-def chunk_cpu(cfg, c):
-    """(setup, seeds) CPU s of a chunk from its own record (``cpu_seconds``), or None where the
-    chunk file is missing or was written without one."""
+#: paper chunks measured on this machine (``--record``), which a fresh clone's cost model counts
+#: as measured where the chunk itself is not in results/paper
+PAPER_RECORDS = ROOT / "benchmarks" / "paper_chunks.json"
+_CPU: dict = {}           # chunk file -> its ChunkCPU (or None)
+_STORED: dict = {}        # "records" -> path -> the stored record
+
+
+@dataclass(frozen=True)
+class ChunkCPU:
+    """A chunk's own CPU record: setup and per-seed CPU s (``pipeline.common.Progress``) and the
+    ladder points per packing it was made with; source, "file" or the date of a stored record."""
+
+    setup: float
+    seeds: list
+    points: int
+    source: str
+
+    @property
+    def total(self) -> float:
+        return self.setup + sum(self.seeds)
+
+
+def chunk_cpu(cfg, c) -> ChunkCPU | None:
+    """The CPU record of chunk ``c``: from its file's ``cpu_seconds``, else (paper scale) from
+    :data:`PAPER_RECORDS`; None where neither has one."""
     made = ROOT / c.path
-    if not made.exists():
-        return None
-    with xr.open_dataset(made) as ds:
-        rec = ds.attrs.get("cpu_seconds")
-    if rec is None:
-        return None
-    rec = json.loads(rec)
-    return float(rec["setup"]), [float(t) for t in rec["seeds"]]
+    if made not in _CPU:
+        _CPU[made] = None
+        if made.exists():
+            with xr.open_dataset(made) as ds:
+                rec = ds.attrs.get("cpu_seconds")
+                points = 1 if c.kind in WALKS else len(json.loads(ds.attrs["parameters"])["values"])
+            if rec is not None:
+                rec = json.loads(rec)
+                _CPU[made] = ChunkCPU(float(rec["setup"]), [float(t) for t in rec["seeds"]], points, "file")
+        elif cfg.get("scale") == "paper":
+            stored = stored_records().get(c.path)
+            if stored is not None:
+                _CPU[made] = ChunkCPU(stored["setup"], stored["seeds"], stored["points"], stored["date"])
+    return _CPU[made]
 
 
-def points_per_packing(c) -> int:
-    """Ladder points per packing the chunk file was made with (1 for a phi_c walk)."""
-    if c.kind in WALKS:
-        return 1
-    with xr.open_dataset(ROOT / c.path) as ds:
-        return len(json.loads(ds.attrs["parameters"])["values"])
+def stored_records() -> dict:
+    """path -> the stored paper chunk record (:data:`PAPER_RECORDS`)."""
+    if "records" not in _STORED:
+        _STORED["records"] = ({r["path"]: r for r in json.loads(PAPER_RECORDS.read_text())}
+                              if PAPER_RECORDS.exists() else {})
+    return _STORED["records"]
+
+
+def save_records(cfgs):
+    """Store every paper chunk of results/paper with its own CPU record in :data:`PAPER_RECORDS`
+    (with date, commit and machine; records of other chunks kept)."""
+    import datetime
+    import platform
+    import subprocess
+    out = dict(stored_records())
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip()
+    for c in chunks_by_job(cfgs["paper"]).values():
+        own = chunk_cpu(cfgs["paper"], c)
+        if own is not None and own.source == "file":
+            made = datetime.datetime.fromtimestamp((ROOT / c.path).stat().st_mtime, datetime.timezone.utc)
+            out[c.path] = dict(path=c.path, n=c.n, setup=own.setup, seeds=own.seeds, points=own.points,
+                               date=made.date().isoformat(), commit=commit,
+                               machine=f"{platform.machine()}, {os.cpu_count()} cores")
+    PAPER_RECORDS.write_text(json.dumps(sorted(out.values(), key=lambda r: r["path"]), indent=1) + "\n")
+    print(f"{len(out)} paper chunk records in {PAPER_RECORDS.relative_to(ROOT)}")
+
+
+@dataclass(frozen=True)
+class CostLaw:
+    """CPU per packing (and per ladder point) of one chunk kind: c N^x through the measured means.
+
+    Args: x, the exponent; x_se, its standard error (NaN where fewer than three N are measured);
+    assumed, x is the default 1.5 (one N measured); at, N -> mean CPU s per packing and point;
+    seeds, N -> the steady seeds counted at that N; cv, the seed-to-seed coefficient of
+    variation (pooled over N; NaN without per-seed records); setup, a job's setup CPU s.
+    """
+
+    x: float
+    x_se: float
+    assumed: bool
+    at: dict
+    seeds: dict
+    cv: float
+    setup: float
 
 
 def chunk_model(cfgs):
-    """Per (kind, d, alpha, aspect_excess or mu): (log c, x, {N: CPU s per packing and point}, setup
-    CPU s of a job) from every measured chunk (each scale's own records; module docstring)."""
-    pts, setups = defaultdict(list), defaultdict(list)
+    """Per (kind, d, alpha, aspect_excess or mu): its :class:`CostLaw` from every measured chunk
+    (each scale's own records; module docstring)."""
+    pts, setups, devs = defaultdict(list), defaultdict(list), defaultdict(list)
     for cfg, c in all_chunks(cfgs):
-        key = ("dphi" if c.kind.startswith("dphi") else c.kind, c.dim, c.alpha, _shape(c))
+        key = _key(c)
         own = chunk_cpu(cfg, c)
         if own is not None:
-            setup, seeds = own
-            setups[key].append(setup)
-            steady = seeds[1:] if len(seeds) > 1 else seeds     # the first seed compiles
-            per = float(np.mean(steady)) / points_per_packing(c)
+            setups[key].append(own.setup)
+            steady = np.array(own.seeds[1:] if len(own.seeds) > 1 else own.seeds) / own.points  # the first compiles
+            pts[key].append((c.n, float(np.mean(steady)), len(steady)))
+            devs[(key, c.n)].extend(steady)
         else:
             rec = record(cfg, c.rule, c.job)
             if rec is None or not (ROOT / c.path).exists():
                 continue
-            per = rec[0] / c.packings / points_per_packing(c)
-        pts[key].append((c.n, per))
-    fitted = {}
-    for key, v in pts.items():
-        ns, per = np.array(sorted(set(v))).T
-        at = {int(n): float(np.mean(per[ns == n])) for n in set(ns)}
-        fitted[key] = (np.polyfit(np.log(ns), np.log(per), 1)[0] if len(set(ns)) > 1 else None, at)
+            with xr.open_dataset(ROOT / c.path) as ds:
+                points = 1 if c.kind in WALKS else len(json.loads(ds.attrs["parameters"])["values"])
+            pts[key].append((c.n, rec[0] / c.packings / points, c.packings))
     model = {}
-    for key, (x, at) in fitted.items():
-        if x is None:       # one N measured: the exponent of the nearest alpha with several N
-            near = [k for k, (y, _) in fitted.items() if y is not None and k[:2] == key[:2] and k[3] == key[3]]
-            x = fitted[min(near, key=lambda k: abs(k[2] - key[2]))][0] if near else 1.5
-        n0 = min(at)
-        model[key] = (float(np.log(at[n0]) - x * np.log(n0)), float(x), at,
-                      float(np.median(setups[key])) if setups[key] else 0.0)
+    for key, v in pts.items():
+        ns = np.array([n for n, _, _ in v], float)
+        per = np.array([m for _, m, _ in v])
+        wts = np.array([k for _, _, k in v], float)
+        at = {int(n): float(np.average(per[ns == n], weights=wts[ns == n])) for n in set(ns)}
+        seeds = {int(n): int(wts[ns == n].sum()) for n in set(ns)}
+        lns, lper = np.log(np.array(sorted(at), float)), np.log([at[n] for n in sorted(at)])
+        if len(at) > 1:
+            (x, _), cov = np.polyfit(lns, lper, 1, cov=True) if len(at) > 2 else (np.polyfit(lns, lper, 1), None)
+            x_se = float(np.sqrt(cov[0, 0])) if cov is not None else float("nan")
+        else:
+            x, x_se = 1.5, float("nan")
+        cvs = [np.std(devs[(key, n)], ddof=1) / np.mean(devs[(key, n)]) for n in at if len(devs[(key, n)]) > 2]
+        model[key] = CostLaw(float(x), x_se, len(at) == 1, at, seeds, float(np.mean(cvs)) if cvs else float("nan"),
+                             float(np.median(setups[key])) if setups[key] else 0.0)
     return model
+
+
+def _key(c):
+    """A cost law's key: (kind, d, alpha, aspect excess or mu, phi_c protocol); chunks of one key
+    do the same work per packing (a quench costs a tenth of O'Hern's walk, a Delta phi ladder at
+    tol 1e-4 less than at 1e-12: none stands in for another where the other is measured)."""
+    return (c.kind, c.dim, c.alpha, _shape(c), c.protocol)
 
 
 def _shape(c):
@@ -140,22 +243,28 @@ def _shape(c):
     return c.aspect_excess if c.aspect_excess is not None else c.mu
 
 
-def per_packing(model_entry, n):
+def per_packing(law: CostLaw, n):
     """Measured mean at this N if there is one, else the power law through the nearest measured N."""
-    lc, x, at, _ = model_entry
-    if n in at:
-        return at[n]
-    near = min(at, key=lambda m: abs(np.log(m / n)))
-    return at[near] * (n / near) ** x
+    if n in law.at:
+        return law.at[n]
+    near = nearest_n(law, n)
+    return law.at[near] * (n / near) ** law.x
+
+
+def nearest_n(law: CostLaw, n) -> int:
+    """The measured N nearest to ``n`` (in log N)."""
+    return min(law.at, key=lambda m: abs(np.log(m / n)))
 
 
 def estimate(cfg, model, rule, job, quick_rec, rss_max):
     """(cpu, rss, measured?) of one job at config ``cfg``: its own record at that scale, else an
     extrapolation (ensemble chunks from the chunk model, data and merge jobs from the quick records)."""
     rec = record(cfg, rule, job)
+    own = chunk_cpu(cfg, chunks_by_job(cfg)[job]) if is_chunk(rule) else None
+    if own is not None:
+        return own.total, (rec[1] if rec is not None else rss_max), True
     if rec is not None:
-        own = chunk_cpu(cfg, chunks_by_job(cfg)[job]) if is_chunk(rule) else None
-        return (rec[0] if own is None else own[0] + sum(own[1])), rec[1], True
+        return rec[0], rec[1], True
     if is_chunk(rule):
         return chunk_estimate(cfg, model, chunks_by_job(cfg)[job]), rss_max, False
     return quick_rec(rule, job)
@@ -167,28 +276,50 @@ def is_chunk(rule: str) -> bool:
 
 def chunk_estimate(cfg, model, c) -> float:
     """CPU s of one ensemble chunk extrapolated by the chunk model (module docstring)."""
-    base = "dphi" if c.kind.startswith("dphi") else c.kind
-    key = (base, c.dim, c.alpha, _shape(c))
-    if key not in model:        # the nearest measured alpha (spheres), aspect excess (ellipses) or mu
-        key = min((k for k in model if k[0] == base and k[1] == c.dim),
-                  key=lambda k: abs(k[2] - c.alpha) + abs((k[3] or 0) - (_shape(c) or 0)))
-    per = per_packing(model[key], c.n) * (1 if base in WALKS else
-                                          ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
-    return model[key][3] + per * c.packings
+    key = chunk_key(model, c)
+    per = per_packing(model[key], c.n) * (1 if c.kind in WALKS else
+                                            ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
+    return model[key].setup + per * c.packings
+
+
+def chunk_key(model, c):
+    """The chunk model's key for chunk ``c``: its own, else, of the same dimension and kind (a
+    Delta phi kind at another tolerance where none is measured), the nearest measured protocol,
+    alpha (spheres), aspect excess (ellipses) or mu."""
+    key = _key(c)
+    if key in model:
+        return key
+    base = lambda kind: "dphi" if kind.startswith("dphi") else kind
+    same = [k for k in model if k[0] == c.kind and k[1] == c.dim] or \
+        [k for k in model if base(k[0]) == base(c.kind) and k[1] == c.dim]
+    return min(same, key=lambda k: (k[4] != c.protocol, k[0] != c.kind,
+                                    abs(k[2] - c.alpha) + abs((k[3] or 0) - (_shape(c) or 0))))
 
 
 def extrapolation_check(cfgs):
     """Every paper chunk with a record of its own: measured CPU s against the extrapolation from
-    the quick records alone (what the paper column assumes where nothing is measured)."""
+    the quick records alone (what the paper column assumes where nothing is measured), with the
+    95 % interval of their ratio from what was measured: the seed-to-seed spread (the quick law's
+    coefficient of variation, over the paper chunk's seeds and the quick seeds at the nearest N)
+    and the exponent's standard error times ln(N / N_near).  Rows: (job, measured, extrapolated,
+    (low, high) of measured / extrapolated, the law's exponent was assumed)."""
     quick_model = chunk_model({"quick": cfgs["quick"]})
     rows = []
     for c in chunks_by_job(cfgs["paper"]).values():
         rec = record(cfgs["paper"], c.rule, c.job)
-        base = "dphi" if c.kind.startswith("dphi") else c.kind
-        if rec is not None and any(k[:2] == (base, c.dim) for k in quick_model):
-            own = chunk_cpu(cfgs["paper"], c)
-            meas = rec[0] if own is None else own[0] + sum(own[1])
-            rows.append((c.job, meas, chunk_estimate(cfgs["paper"], quick_model, c)))
+        own = chunk_cpu(cfgs["paper"], c)
+        if rec is None and own is None:
+            continue
+        meas = rec[0] if own is None else own.total
+        est = chunk_estimate(cfgs["paper"], quick_model, c)
+        law = quick_model[chunk_key(quick_model, c)]
+        near = nearest_n(law, c.n)
+        k = len(own.seeds) if own is not None else c.packings
+        var = law.cv ** 2 * (1.0 / k + 1.0 / law.seeds[near])
+        if c.n != near and np.isfinite(law.x_se):
+            var += (law.x_se * np.log(c.n / near)) ** 2
+        r, half = meas / est, 1.96 * np.sqrt(var)
+        rows.append((c.job, meas, est, (r * np.exp(-half), r * np.exp(half)), law.assumed and c.n != near))
     return rows
 
 
@@ -197,21 +328,21 @@ def figure_cost(cfg, model, fig, quick_cfg, rss_max, only=None):
     def quick_rec(rule, job):
         # scale the quick record of the corresponding job
         if rule in ("merge_ensemble", "merge_friction_ensemble"):
-            q = [record(quick_cfg, r, j) for r, j in plan.figure_jobs(quick_cfg, fig) if r == rule]
+            q = [record(quick_cfg, r, j) for r, j in figure_jobs(quick_cfg, fig) if r == rule]
             q = [x for x in q if x]
-            vol = lambda c: sum(r.n * r.packings for r in plan.groups(c)[fig].values())
-            return (np.mean([x[0] for x in q]) * vol(cfg) / vol(quick_cfg) / max(1, len(plan.groups(cfg)[fig])),
+            vol = lambda c: sum(r.n * r.packings for r in groups(c)[fig].values())
+            return (np.mean([x[0] for x in q]) * vol(cfg) / vol(quick_cfg) / max(1, len(groups(cfg)[fig])),
                     max(x[1] for x in q), False)
         q = record(quick_cfg, f"{fig}_data", f"{fig}_data")
-        size = lambda c: sum(r.packings * r.n ** (3 if fig == "dos" else 1) for r in plan.groups(c)[fig].values())
+        size = lambda c: sum(r.packings * r.n ** (3 if fig == "dos" else 1) for r in groups(c)[fig].values())
         ratio = size(cfg) / size(quick_cfg)
         rss = q[1]
         if fig == "dos":    # dense eigh: matrix, eigenvectors and workspace, ~3 (d N)^2 doubles
-            dof = lambda c: max(r.dim * r.n for r in plan.groups(c)[fig].values())
+            dof = lambda c: max(r.dim * r.n for r in groups(c)[fig].values())
             rss += 3 * 8 * (dof(cfg) ** 2 - dof(quick_cfg) ** 2) / 2 ** 20
         return q[0] * ratio, rss, False
     tot, meas, rss = 0.0, 0.0, 0.0
-    for rule, job in ([only] if only else plan.figure_jobs(cfg, fig)):
+    for rule, job in ([only] if only else figure_jobs(cfg, fig)):
         cpu, mem, measured = estimate(cfg, model, rule, job, quick_rec, rss_max)
         tot += cpu
         meas += cpu if measured else 0.0
@@ -219,15 +350,34 @@ def figure_cost(cfg, model, fig, quick_cfg, rss_max, only=None):
     return tot, meas, rss
 
 
+def workflow_cost(cfg, model, quick_cfg, rss_max) -> tuple[float, int]:
+    """(CPU s, jobs) of the whole workflow at config ``cfg``, each job counted once."""
+    jobs = sorted({rj for f in plan.FIGURES for rj in figure_jobs(cfg, f)})
+    tot = 0.0
+    for rule, job in jobs:
+        fig = rule.removesuffix("_data") if rule.endswith("_data") else next(
+            f for f in plan.FIGURES if (rule, job) in figure_jobs(cfg, f))
+        tot += figure_cost(cfg, model, fig, quick_cfg, rss_max, only=(rule, job))[0]
+    return tot, len(jobs)
+
+
+def assume(model, x: float):
+    """The chunk model with exponent ``x`` on every law whose exponent is assumed (one N)."""
+    return {k: replace(law, x=x) if law.assumed else law for k, law in model.items()}
+
+
 def main():
     cfgs = {s: yaml.safe_load((ROOT / "config" / f"{s}.yaml").read_text()) for s in ("quick", "paper")}
+    if "--record" in sys.argv[1:]:
+        save_records(cfgs)
     model = chunk_model(cfgs)
     recs = [record(cfg, c.rule, c.job) for cfg, c in all_chunks(cfgs)]
     rss_max = max(r[1] for r in recs if r)
     print("chunk cost model, CPU s per packing (and per ladder point) = c N^x:")
-    for (kind, d, a, e), (lc, x, at, _) in sorted(model.items(), key=lambda kv: (kv[0][:3], kv[0][3] or 0)):
-        shape = "" if e is None else f" eps={e:g}"
-        print(f"  {kind:5s} {d}D alpha={a:g}{shape}: x = {x:.2f}; measured at N = {sorted(at)}")
+    for (kind, d, a, e, proto), law in sorted(model.items(), key=lambda kv: (kv[0][:3], kv[0][3] or 0, kv[0][4])):
+        shape = ("" if e is None else f" eps={e:g}") + f" {proto}"
+        x = "1.5 (assumed: one N)" if law.assumed else (f"{law.x:.2f}" + (f" +- {law.x_se:.2f}" if np.isfinite(law.x_se) else ""))
+        print(f"  {kind:5s} {d}D alpha={a:g}{shape}: x = {x}; cv {law.cv:.2f}; measured at N = {sorted(law.at)}")
     print()
     print("| figure | quick CPU s | quick peak MB | paper CPU s | of which measured | paper peak MB |")
     print("|---|---|---|---|---|---|")
@@ -236,20 +386,22 @@ def main():
         p, pm, pr = figure_cost(cfgs["paper"], model, fig, cfgs["quick"], rss_max)
         print(f"| `{fig}` | {q:.0f} | {qr:.0f} | {p:.3g} | {pm:.3g} | {pr:.0f} |")
     for scale in ("quick", "paper"):
-        cfg = cfgs[scale]
-        jobs = sorted({rj for f in plan.FIGURES for rj in plan.figure_jobs(cfg, f)})
-        tot = 0.0
-        for rule, job in jobs:
-            fig = rule.removesuffix("_data") if rule.endswith("_data") else next(
-                f for f in plan.FIGURES if (rule, job) in plan.figure_jobs(cfg, f))
-            tot += figure_cost(cfg, model, fig, cfgs["quick"], rss_max, only=(rule, job))[0]
-        print(f"whole workflow, {scale} scale (each job once): {tot:.3g} CPU s over {len(jobs)} jobs")
+        tot, jobs = workflow_cost(cfgs[scale], model, cfgs["quick"], rss_max)
+        line = f"whole workflow, {scale} scale (each job once): {tot:.3g} CPU s over {jobs} jobs"
+        if scale == "paper" and any(law.assumed for law in model.values()):
+            lo, hi = (workflow_cost(cfgs[scale], assume(model, x), cfgs["quick"], rss_max)[0] for x in (1.0, 2.0))
+            line += f" ({lo:.3g} to {hi:.3g} with the assumed exponents at 1 and 2)"
+        print(line)
     rows = extrapolation_check(cfgs)
     if rows:
         print()
         print("paper chunks measured: CPU s against the extrapolation from the quick records alone")
-        for job, meas, est in sorted(rows):
-            print(f"  {job}: measured {meas:.0f}, extrapolated {est:.0f} (measured / extrapolated {meas / est:.2f})")
+        print("(95 % interval of the ratio from the seed-to-seed spread and the exponent's error; "
+              "'assumed' where the exponent is the default 1.5 of a law measured at one N)")
+        for job, meas, est, (lo, hi), assumed in sorted(rows):
+            verdict = "consistent" if lo <= 1.0 <= hi else "off"
+            print(f"  {job}: measured {meas:.0f}, extrapolated {est:.0f}, measured / extrapolated {meas / est:.2f} "
+                  f"[{lo:.2f}, {hi:.2f}] {verdict}{', assumed' if assumed else ''}")
 
 
 if __name__ == "__main__":
