@@ -212,7 +212,8 @@ def test_a_minimization_that_stops_moving_ends_flagged(monkeypatch):
     """FIRE converged by its own measure while the residual stays above target and nothing else moves
     the state (here: the target made unreachable): the run must end, flagged not converged, not loop."""
     import jamrepro.solvers.minimize as mz
-    monkeypatch.setattr(mz, "_done", lambda *a, **k: False)
+    from jamrepro.solvers.convergence import Convergence
+    monkeypatch.setattr(Convergence, "done", lambda *a, **k: False)
     p = random_ellipses(16, 0.9, 0.2, seed=2)
     r = mz.minimize(p, tol=1e-12, newton=False, raise_on_fail=False)
     assert not r.converged and "stopped moving" in r.message

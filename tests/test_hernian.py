@@ -136,7 +136,8 @@ def test_exact_law_alone_does_not_relax_the_same_start(hernian_256):
     jam, res = hernian_256
     from jamrepro.solvers.minimize import _minimize
     start = jam.result.packing.scaled_to(jam.phi_c + 1e-4)
-    kw = dict(tol=1e-12, criterion="relative", floor_factor=10.0, max_steps=200_000, newton=True, newton_switch=1e-4,
+    from jamrepro.solvers.convergence import Convergence
+    kw = dict(convergence=Convergence(1e-12, "relative", 10.0), max_steps=200_000, newton=True, newton_switch=1e-4,
               skin=0.3, energy_zero=None, params=None, raise_on_fail=False, precondition=None, model=start.model)
     plain = _minimize(start, **kw)
     assert not plain.converged and plain.residual > 100 * res.target

@@ -22,6 +22,7 @@ from jamrepro.observables.contacts import contact_network
 from jamrepro.observables.hessian import dynamical_matrix
 from jamrepro.protocols.jamming import compress_to
 from jamrepro.solvers import stability
+from jamrepro.solvers.convergence import Convergence
 from jamrepro.solvers.minimize import _relax, minimize, stability_of
 
 
@@ -33,7 +34,7 @@ def square_lattice(m: int, a: float) -> Packing:
 
 def _old_acceptance(p):
     """What minimize accepted before the stability test: the relaxation to a stationary point."""
-    kw = dict(tol=1e-12, criterion="relative", floor_factor=10.0, max_steps=100_000, newton=True,
+    kw = dict(convergence=Convergence(1e-12, "relative", 10.0), max_steps=100_000, newton=True,
               newton_switch=1e-4, skin=0.3, energy_zero=None, params=None, raise_on_fail=False,
               precondition=None, model=p.model)
     return _relax(p, kw)

@@ -46,6 +46,7 @@ from ..geometry.neighbors import pair_list
 from ..model.box import Box
 from ..model.particle_model import ParticleModel, central_affine_field
 from . import fire
+from .convergence import Convergence
 from .minimize import (CHUNK, MinimizeResult, NotConvergedError, Measures, _inverse_masses, _scaled_dt,
                        kick_size, measures)
 from .stability import backbone_stability
@@ -228,11 +229,7 @@ def minimize_enthalpy(packing, pressure: float, tol: float = 1e-12, stress_tol: 
     """
     if not (np.isfinite(pressure) and pressure > 0):
         raise ValueError(f"pressure must be > 0 (eps/d_small^d), got {pressure!r}")
-    for name, val in (("tol", tol), ("stress_tol", stress_tol)):
-        if not (np.isfinite(val) and val > 0):
-            raise ValueError(f"{name} must be > 0, got {val!r}")
-    if not floor_factor >= 1:
-        raise ValueError(f"floor_factor must be >= 1, got {floor_factor!r}")
+    conv = Convergence(tol, "relative", floor_factor, stress_tol)
     if int(max_steps) < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
     model = model or packing.model
@@ -285,9 +282,7 @@ def minimize_enthalpy(packing, pressure: float, tol: float = 1e-12, stress_tol: 
     kicks = 0
 
     def targets(c: _CellState):
-        floor = c.m.floor
-        return ((max(tol, floor_factor * floor), max(stress_tol, floor_factor * floor)) if np.isfinite(floor)
-                else (tol, stress_tol))
+        return conv.target(c.m.floor), conv.stress_target(c.m.floor)
 
     while True:
         st, q, m = cs.state, cs.q, cs.m
@@ -385,8 +380,7 @@ def minimize_enthalpy(packing, pressure: float, tol: float = 1e-12, stress_tol: 
             break
         switch = max(switch * 1e-2, 1e-300)
     st, m = cs.state, cs.m
-    target = max(tol, floor_factor * m.floor) if np.isfinite(m.floor) else tol
-    s_target = max(stress_tol, floor_factor * m.floor) if np.isfinite(m.floor) else stress_tol
+    target, s_target = conv.target(m.floor), conv.stress_target(m.floor)
     U = float(m.energy)
     out = EnthalpyResult(st, U, m.res, m.fmax, m.floor, target, converged, bool(m.contacts.size > 0),
                          fire_steps, newton_steps, builds, time.perf_counter() - t0, cs.stress, msg,

@@ -13,7 +13,8 @@ the rounding of the overlaps: with coordinates of size L each overlap carries an
     floor = eps_mach * L / <sigma_ij delta_ij>
 
 (relative; sigma delta is the model's overlap length).  The minimizer converges to
-``max(tol, floor_factor*floor)`` and records both; it never loops on an unreachable target.
+``max(tol, floor_factor*floor)`` (``solvers.convergence``, one rule with ``minimize_enthalpy``) and records
+both; it never loops on an unreachable target.
 The driver knows no pair law: forces, contacts, stiffnesses and Hessian blocks come from the
 model, degrees of freedom from its :class:`~jamrepro.model.particle_model.DofLayout`.  A law
 whose stiffness diverges at contact (alpha < 2, ``ParticleModel.singular_stiffness``) is relaxed
@@ -41,12 +42,12 @@ from ..geometry.contacts import Contacts, check_no_coincident, find_contacts, ra
 from ..geometry.neighbors import NeighborList, max_displacement2, pair_list
 from ..model.particle_model import OVERLAP_ZERO, DofLayout, ParticleModel
 from . import fire
+from .convergence import Convergence
 from .descent import descend
 from .newton import ForceState, force_state, newton_step
 from .stability import Stability, backbone_stability
 
 EPS_MACH = np.finfo(np.float64).eps
-CRITERIA = ("relative", "absolute")
 log = logging.getLogger(__name__)
 # Levenberg-Marquardt dampings tried per step (units of the mean contact stiffness); linear
 # (harmonic) contacts use the plain step only: there the damped retry rarely helps and each one
@@ -265,16 +266,11 @@ def minimize(packing, tol: float = 1e-12, criterion: str = "relative",
         creep: a :class:`CreepCutoff` (None: run to ``max_steps``); a relaxation it stops is not
             converged, with ``creep_step`` set and the reason in its message.
     """
-    if criterion not in CRITERIA:
-        raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
-    if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be > 0, got {tol!r}")
-    if not floor_factor >= 1:
-        raise ValueError(f"floor_factor must be >= 1, got {floor_factor!r}")
+    convergence = Convergence(tol, criterion, floor_factor)
     if int(max_steps) < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
     model = model or packing.model
-    kw = dict(tol=tol, criterion=criterion, floor_factor=floor_factor, max_steps=max_steps, newton=newton,
+    kw = dict(convergence=convergence, max_steps=max_steps, newton=newton,
               newton_switch=newton_switch, skin=skin, energy_zero=energy_zero, params=params,
               raise_on_fail=False, precondition=precondition, model=model, descent_first=descent_first,
               creep=creep)
@@ -354,7 +350,7 @@ def _stable_minimum(res: MinimizeResult, kw: dict) -> MinimizeResult:
         restarts += 1
         p = res.packing
         steps = [steps[0] + res.fire_steps, steps[1] + res.newton_steps, steps[2] + res.list_builds]
-        force_target = res.target * mean_force if kw["criterion"] == "relative" else res.target
+        force_target = res.target * mean_force if kw["convergence"].criterion == "relative" else res.target
         size = kick_size(st, mean_overlap, force_target, restarts)
         q = model.coordinates(p) + size * st.mode
         log.info("unstable stationary point (%d negative, %d extra zero modes, lowest %.3g, threshold %.3g): "
@@ -431,9 +427,10 @@ def _unjammed(m, e_stop: float) -> bool:
                 (m.contacts.size and np.mean(m.contacts.delta) < OVERLAP_ZERO))
 
 
-def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_switch, skin, energy_zero,
+def _minimize(packing, convergence: Convergence, max_steps, newton, newton_switch, skin, energy_zero,
               params, raise_on_fail, precondition, model, descent_first=False, creep=None) -> MinimizeResult:
     """:func:`minimize` at a fixed pair law (arguments checked there)."""
+    conv = convergence
     params = params or fire.FireParameters()
     nonlinear = model.nonlinear(packing)
     if precondition is None:
@@ -516,12 +513,7 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
     creep_steps, creep_res, creep_step = [], [], None
     # convergence target depends on the configuration (floor), re-evaluated at each stop
     while True:
-        if criterion == "relative":
-            target = max(tol, floor_factor * m.floor) if np.isfinite(m.floor) else tol
-            fire_tol = max(switch, target) * m.fbar if newton else target * m.fbar
-        else:
-            target = tol
-            fire_tol = max(tol, switch * m.fbar) if newton else tol
+        fire_tol = conv.fire_tol(m, switch, newton)
         # FIRE judges translations and each torque / l apart; the residual combines them per
         # particle, |F_i| = sqrt(|f_i|^2 + (tau_i / l)^2) <= sqrt 2 max(|f_i|, |tau_i| / l)
         fire_tol = max(fire_tol / (ORIENTED_BOUND if layout.n_orientation else 1.0), 1e-300)
@@ -555,9 +547,8 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
             break
         if creep is not None and creep_step is None:
             creep_steps.append(fire_steps)
-            creep_res.append(m.res if criterion == "relative" else m.fmax)
-            now = max(tol, floor_factor * m.floor) if (criterion == "relative" and np.isfinite(m.floor)) else tol
-            if creep.creeping(creep_steps, creep_res, now, max_steps - fire_steps):
+            creep_res.append(getattr(m, conv.measure))
+            if creep.creeping(creep_steps, creep_res, conv.target(m.floor), max_steps - fire_steps):
                 creep_step = fire_steps
                 if not creep.shadow:
                     status_msg = f"creep cutoff at {fire_steps} FIRE steps: projected beyond max_steps={max_steps}"
@@ -569,11 +560,11 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
             if steps == 0:    # stalled again at once: FIRE restarts from rest with a fresh step
                 v[:] = 0.0
                 state[:] = fire.new_state(_scaled_dt(params, model, p, m), q.size)[1]
-        if newton and not _done(m, criterion, tol, 1.0):
-            q_new, m_new, k = polish(model, p, layout, q, pi, pj, m, criterion, tol, nl, nonlinear)
+        if newton and not conv.done(m, floor_factor=1.0):
+            q_new, m_new, k = polish(model, p, layout, q, pi, pj, m, conv, nl, nonlinear)
             newton_steps += k
             log.debug("Newton: %d steps, residual %.3e -> %.3e (target %.3e)", k, m.res, m_new.res,
-                      max(tol, floor_factor * m_new.floor))
+                      conv.target(m_new.floor))
             if k:
                 idle = 0      # Newton moved the state: FIRE gets another go
                 q[:] = q_new
@@ -584,10 +575,10 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
                 if _unjammed(m, e_stop):   # a Newton step can land where every overlap is gone
                     converged, jammed = True, False
                     break
-        if _done(m, criterion, tol, floor_factor):
+        if conv.done(m):
             converged, jammed = True, True
             break
-        if _at_floor(m, criterion, tol, floor_factor):
+        if conv.at_floor(m):
             converged, jammed = True, True
             status_msg = "stopped at the float64 floor"
             break
@@ -595,7 +586,7 @@ def _minimize(packing, tol, criterion, floor_factor, max_steps, newton, newton_s
     wall = time.perf_counter() - t0
     res_p = model.with_coordinates(p, q)
     floor = m.floor
-    target = max(tol, floor_factor * floor) if (criterion == "relative" and np.isfinite(floor)) else tol
+    target = conv.target(floor)
     stress = model.stress_sum(p, m.contacts) / p.box.volume
     out = MinimizeResult(res_p, float(m.energy), m.res, m.fmax, floor, target, converged, jammed,
                          fire_steps, newton_steps, nl.builds, wall, stress, status_msg,
@@ -646,24 +637,12 @@ def _orientation_scale(layout: DofLayout) -> np.ndarray:
     return scale
 
 
-def _done(m: Measures, criterion, tol, floor_factor) -> bool:
-    if criterion == "relative":
-        return m.res <= max(tol, floor_factor * m.floor)
-    return m.fmax <= tol
-
-
-def _at_floor(m: Measures, criterion, tol, floor_factor) -> bool:
-    """Absolute criterion below what float64 allows: accept the floor, flagged in the message."""
-    return criterion == "absolute" and m.fbar > 0 and m.fmax <= floor_factor * m.floor * m.fbar \
-        and m.res <= floor_factor * m.floor
-
-
-def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, criterion, tol, nl,
+def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, conv: Convergence, nl,
            damped_retry: bool, max_steps: int = 20):
     """Newton iterations from q toward ``tol``; returns (q, measures, accepted steps).
 
     Args: model; p, the state; layout, its DofLayout; q (n_dof,) start; pi, pj candidate pairs;
-    m, the Measures of q; criterion, tol: as :func:`minimize`; nl, the NeighborList (its skin
+    m, the Measures of q; conv, the run's Convergence (Newton aims at its tol itself); nl, the NeighborList (its skin
     caps a step at a quarter skin, a turn counting as l dtheta); damped_retry: try
     Levenberg-Marquardt dampings.
 
@@ -675,14 +654,14 @@ def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, c
     (round-off floor).
     """
     q = q.copy()
-    key = "res" if criterion == "relative" else "fmax"
+    key = conv.measure
     best = (getattr(m, key), q, m)   # near the floor, round-off makes steps noisy: keep the best iterate
     k = 0
     stall = 0
     for _ in range(max_steps):
         # polish toward tol itself (not the floor-relaxed target): extra steps are cheap and
         # stop by themselves at the round-off floor
-        if _done(m, criterion, tol, 1.0) or m.fs.rattler.all():
+        if conv.done(m, floor_factor=1.0) or m.fs.rattler.all():
             break
         merit = np.linalg.norm(m.fnorm)
         accepted = False
