@@ -238,3 +238,58 @@ def test_warm_started_lambda_gives_the_cold_start_forces(dense):
     np.testing.assert_allclose(g, g_cold, rtol=0, atol=1e-13 * np.abs(g_cold).max())
     touched = (lam_before > 0) & (lam_before < 1)
     assert touched.sum() > 10 and np.any(args[3][touched] != lam_before[touched])
+
+
+def test_shape_matrices_once_per_particle_give_the_pair_loops_bits(dense):
+    """The force kernel makes each particle's shape matrix once per call, not twice per pair: the
+    energy, forces, torques and warm-started lam* equal, to the last bit, those of the pair loop
+    that made them per pair (``pair_energy_gradient``), cold and warm, sheared box, alpha = 2 and
+    5/2, along random moves that make and break contacts."""
+    import numba as nb
+
+    from jamrepro.model.ellipse_pair import pair_energy_gradient
+    from jamrepro.model.ellipses import _pair_vector
+
+    @nb.njit
+    def per_pair(q, prm, pi, pj, lam, g):
+        n = prm.A.shape[0]
+        g[:] = 0.0
+        x, y, th = q[0:2 * n:2], q[1:2 * n:2], q[2 * n:]
+        e = 0.0
+        for k in range(pi.shape[0]):
+            i, j = pi[k], pj[k]
+            rx, ry, near = _pair_vector(x, y, i, j, prm)
+            if not near:
+                continue
+            v, dx, dy, d1, d2, lam[k] = pair_energy_gradient(rx, ry, prm.A[i], prm.B[i], th[i], prm.A[j],
+                                                              prm.B[j], th[j], prm.alpha, prm.eps, lam[k])
+            if v == 0.0:
+                continue
+            e += v
+            g[2 * i] += dx
+            g[2 * i + 1] += dy
+            g[2 * j] -= dx
+            g[2 * j + 1] -= dy
+            g[2 * n + i] -= d1
+            g[2 * n + j] -= d2
+        return e
+
+    rng = np.random.default_rng(11)
+    for alpha in (2.0, 2.5):
+        p = replace(dense, alpha=alpha)
+        q = ELLIPSES.coordinates(p)
+        pi, pj = _pairs(p)
+        args = ELLIPSES.kernel_args(p, pi, pj)
+        lam_ref = args[3].copy()
+        g, g_ref = np.zeros_like(q), np.zeros_like(q)
+        seen = []
+        for step in range(30):
+            e = ELLIPSES.force_kernel(q, args, g)
+            e_ref = per_pair(q, args[0], pi, pj, lam_ref, g_ref)
+            assert e == e_ref and np.array_equal(g, g_ref) and np.array_equal(args[3], lam_ref), (alpha, step)
+            ci, cj = contacts(q, args[0], pi, pj)[:2]
+            seen.append(set(zip(ci.tolist(), cj.tolist())))
+            q = q + rng.normal(0.0, 1e-2, q.size)
+        formed = sum(len(b - a) for a, b in zip(seen, seen[1:]))
+        broken = sum(len(a - b) for a, b in zip(seen, seen[1:]))
+        assert e > 0 and formed > 0 and broken > 0, (formed, broken)

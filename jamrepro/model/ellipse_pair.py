@@ -137,6 +137,12 @@ def _contact_at(lam, rx, ry, a1, b1, t1, a2, b2, t2):
     """F and its gradient (dF/drx, dF/dry, dF/dtheta_1, dF/dtheta_2) at a given lam (real or complex)."""
     p11, p12, p22 = shape_matrix(a1, b1, t1)
     q11, q12, q22 = shape_matrix(a2, b2, t2)
+    return _contact_of(lam, rx, ry, p11, p12, p22, q11, q12, q22)
+
+
+@nb.njit(inline="always", cache=True)
+def _contact_of(lam, rx, ry, p11, p12, p22, q11, q12, q22):
+    """:func:`_contact_at` from the shape matrices Q_1 = (p11, p12, p22), Q_2 = (q11, q12, q22)."""
     f, _, _, sx, sy = _f_derivatives(lam, rx, ry, p11, p12, p22, q11, q12, q22)
     m = 1.0 - lam
     # s.J Q s with J Q s = (-(Q s)_y, (Q s)_x)
@@ -159,12 +165,19 @@ def pw_contact(rx, ry, a1, b1, t1, a2, b2, t2, lam0):
     """
     p11, p12, p22 = shape_matrix(a1, b1, t1)
     q11, q12, q22 = shape_matrix(a2, b2, t2)
+    return pw_contact_of(rx, ry, p11, p12, p22, q11, q12, q22, lam0)
+
+
+@nb.njit(cache=True)
+def pw_contact_of(rx, ry, p11, p12, p22, q11, q12, q22, lam0):
+    """:func:`pw_contact` from the shape matrices (:func:`shape_matrix`) Q_1 = (p11, p12, p22) and
+    Q_2 = (q11, q12, q22), d_small^2: a kernel computes them once per particle, not per pair."""
     if rx == 0.0 and ry == 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.5
     if not (0.0 < lam0 < 1.0):
         lam0 = disc_lambda(rx, ry, p11, p12, p22, q11, q12, q22)
     lam, _ = pw_lambda(rx, ry, p11, p12, p22, q11, q12, q22, lam0)
-    F, gx, gy, g1, g2 = _contact_at(lam, rx, ry, a1, b1, t1, a2, b2, t2)
+    F, gx, gy, g1, g2 = _contact_of(lam, rx, ry, p11, p12, p22, q11, q12, q22)
     return F, gx, gy, g1, g2, lam
 
 
@@ -194,6 +207,14 @@ def pair_energy_gradient(rx, ry, a1, b1, t1, a2, b2, t2, alpha, eps, lam0):
     force on ellipse 2 is -dV/dr, on ellipse 1 +dV/dr; the torques are -dV/dtheta_k.
     """
     F, gx, gy, g1, g2, lam = pw_contact(rx, ry, a1, b1, t1, a2, b2, t2, lam0)
+    v, dx, dy, d1, d2 = _law(F, gx, gy, g1, g2, alpha, eps)
+    return v, dx, dy, d1, d2, lam
+
+
+@nb.njit(cache=True)
+def pair_energy_gradient_of(rx, ry, p11, p12, p22, q11, q12, q22, alpha, eps, lam0):
+    """:func:`pair_energy_gradient` from the shape matrices (as :func:`pw_contact_of`)."""
+    F, gx, gy, g1, g2, lam = pw_contact_of(rx, ry, p11, p12, p22, q11, q12, q22, lam0)
     v, dx, dy, d1, d2 = _law(F, gx, gy, g1, g2, alpha, eps)
     return v, dx, dy, d1, d2, lam
 

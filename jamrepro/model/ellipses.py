@@ -27,7 +27,7 @@ import numba as nb
 import numpy as np
 
 from .box import Box
-from .ellipse_pair import check_axes, pair_energy_gradient, pair_hessian, pw_contact
+from .ellipse_pair import check_axes, pair_energy_gradient_of, pair_hessian, pw_contact, shape_matrix
 from .particle_model import OVERLAP_ZERO, ContactBlocks, DofLayout, ParticleModel
 from .potentials import check_alpha, check_eps, pair_stiffness
 
@@ -75,7 +75,8 @@ def energy_forces(q, args, g):
     Args: q (3N,) coordinates; args = (EllipseParams, pi, pj, lam) with candidate pairs (m,) and
     lam (m,) the last maximizer lam* of each pair (its warm start; outside (0, 1): a cold start
     from the disc estimate), updated in place; g (3N,) output.  Pairs farther apart than a_i + a_j
-    (bounding circles) are skipped.
+    (bounding circles) are skipped.  Each particle's shape matrix Q_i is made once per call (the
+    same bits as two per pair: ``ellipse_pair.shape_matrix`` either way).
     """
     prm, pi, pj, lam = args
     n = prm.A.shape[0]
@@ -85,6 +86,9 @@ def energy_forces(q, args, g):
     x = xy[0::2]
     y = xy[1::2]
     A, B = prm.A, prm.B
+    s11, s12, s22 = np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        s11[i], s12[i], s22[i] = shape_matrix(A[i], B[i], th[i])
     e = 0.0
     for k in range(pi.shape[0]):
         i = pi[k]
@@ -92,8 +96,8 @@ def energy_forces(q, args, g):
         rx, ry, near = _pair_vector(x, y, i, j, prm)
         if not near:
             continue
-        v, dx, dy, d1, d2, lam[k] = pair_energy_gradient(rx, ry, A[i], B[i], th[i], A[j], B[j], th[j],
-                                                          prm.alpha, prm.eps, lam[k])
+        v, dx, dy, d1, d2, lam[k] = pair_energy_gradient_of(rx, ry, s11[i], s12[i], s22[i], s11[j], s12[j], s22[j],
+                                                             prm.alpha, prm.eps, lam[k])
         if v == 0.0:
             continue
         e += v
