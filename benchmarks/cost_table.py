@@ -141,7 +141,11 @@ def chunk_cpu(cfg, c) -> ChunkCPU | None:
                 _CPU[made] = ChunkCPU(float(rec["setup"]), [float(t) for t in rec["seeds"]], points, "file")
         elif cfg.get("scale") == "paper":
             stored = stored_records().get(c.path)
-            if stored is not None:
+            points = 1 if c.kind in WALKS else ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess)
+            # a record of another N or ladder (or more seeds) than the config's chunk of that name is not its
+            # record (fewer seeds: some failed and were skipped)
+            if stored is not None and (stored["n"], stored["points"]) == (c.n, points) \
+                    and len(stored["seeds"]) <= c.packings:
                 _CPU[made] = ChunkCPU(stored["setup"], stored["seeds"], stored["points"], stored["date"])
     return _CPU[made]
 
@@ -156,20 +160,17 @@ def stored_records() -> dict:
 
 def save_records(cfgs):
     """Store every paper chunk of results/paper with its own CPU record in :data:`PAPER_RECORDS`
-    (with date, commit and machine; records of other chunks kept)."""
-    import datetime
+    (with the date and commit the chunk itself records, and the machine; records of other chunks
+    kept).  A stored record describes the code of its commit: re-measure after a speed-up."""
     import platform
-    import subprocess
     out = dict(stored_records())
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip()
     for c in chunks_by_job(cfgs["paper"]).values():
         own = chunk_cpu(cfgs["paper"], c)
         if own is not None and own.source == "file":
-            made = datetime.datetime.fromtimestamp((ROOT / c.path).stat().st_mtime, datetime.timezone.utc)
+            with xr.open_dataset(ROOT / c.path) as ds:
+                made, commit = str(ds.attrs["creation_time"])[:10], str(ds.attrs["git_hash"])[:12]
             out[c.path] = dict(path=c.path, n=c.n, setup=own.setup, seeds=own.seeds, points=own.points,
-                               date=made.date().isoformat(), commit=commit,
-                               machine=f"{platform.machine()}, {os.cpu_count()} cores")
+                               date=made, commit=commit, machine=f"{platform.machine()}, {os.cpu_count()} cores")
     PAPER_RECORDS.write_text(json.dumps(sorted(out.values(), key=lambda r: r["path"]), indent=1) + "\n")
     print(f"{len(out)} paper chunk records in {PAPER_RECORDS.relative_to(ROOT)}")
 
@@ -178,10 +179,11 @@ def save_records(cfgs):
 class CostLaw:
     """CPU per packing (and per ladder point) of one chunk kind: c N^x through the measured means.
 
-    Args: x, the exponent; x_se, its standard error (NaN where fewer than three N are measured);
-    assumed, x is the default 1.5 (one N measured); at, N -> mean CPU s per packing and point;
-    seeds, N -> the steady seeds counted at that N; cv, the seed-to-seed coefficient of
-    variation (pooled over N; NaN without per-seed records); setup, a job's setup CPU s.
+    Args: x, the exponent; x_se, its standard error (the fit's with three N or more, from the
+    seed spread with two, 0.5 / 1.96 where assumed); assumed, x is the default 1.5 (one N
+    measured); at, N -> mean CPU s per packing and point; seeds, N -> the steady seeds counted
+    at that N; cv, the seed-to-seed coefficient of variation (the mean of each N's; NaN without
+    per-seed records); setup, a job's setup CPU s (median over its chunks).
     """
 
     x: float
@@ -194,15 +196,15 @@ class CostLaw:
 
 
 def chunk_model(cfgs):
-    """Per (kind, d, alpha, aspect_excess or mu): its :class:`CostLaw` from every measured chunk
-    (each scale's own records; module docstring)."""
+    """Per :func:`_key` (kind, d, alpha, aspect excess or mu, protocol): its :class:`CostLaw`
+    from every measured chunk (each scale's own records; module docstring)."""
     pts, setups, devs = defaultdict(list), defaultdict(list), defaultdict(list)
     for cfg, c in all_chunks(cfgs):
         key = _key(c)
         own = chunk_cpu(cfg, c)
         if own is not None:
             setups[key].append(own.setup)
-            steady = np.array(own.seeds[1:] if len(own.seeds) > 1 else own.seeds) / own.points  # the first compiles
+            steady = np.array(steady_seeds(own)) / own.points
             pts[key].append((c.n, float(np.mean(steady)), len(steady)))
             devs[(key, c.n)].extend(steady)
         else:
@@ -219,14 +221,19 @@ def chunk_model(cfgs):
         wts = np.array([k for _, _, k in v], float)
         at = {int(n): float(np.average(per[ns == n], weights=wts[ns == n])) for n in set(ns)}
         seeds = {int(n): int(wts[ns == n].sum()) for n in set(ns)}
-        lns, lper = np.log(np.array(sorted(at), float)), np.log([at[n] for n in sorted(at)])
-        if len(at) > 1:
-            (x, _), cov = np.polyfit(lns, lper, 1, cov=True) if len(at) > 2 else (np.polyfit(lns, lper, 1), None)
-            x_se = float(np.sqrt(cov[0, 0])) if cov is not None else float("nan")
-        else:
-            x, x_se = 1.5, float("nan")
         cvs = [np.std(devs[(key, n)], ddof=1) / np.mean(devs[(key, n)]) for n in at if len(devs[(key, n)]) > 2]
-        model[key] = CostLaw(float(x), x_se, len(at) == 1, at, seeds, float(np.mean(cvs)) if cvs else float("nan"),
+        cv = float(np.mean(cvs)) if cvs else float("nan")
+        ns_sorted = sorted(at)
+        lns, lper = np.log(np.array(ns_sorted, float)), np.log([at[n] for n in ns_sorted])
+        if len(at) > 2:
+            (x, _), cov = np.polyfit(lns, lper, 1, cov=True)
+            x_se = float(np.sqrt(cov[0, 0]))
+        elif len(at) == 2:     # the two log means carry cv / sqrt(seeds) each
+            x = float(np.polyfit(lns, lper, 1)[0])
+            x_se = cv * np.sqrt(sum(1.0 / seeds[n] for n in ns_sorted)) / abs(lns[1] - lns[0])
+        else:                  # assumed: x in [1, 2] taken as its 95 % range
+            x, x_se = 1.5, 0.5 / 1.96
+        model[key] = CostLaw(float(x), float(x_se), len(at) == 1, at, seeds, cv,
                              float(np.median(setups[key])) if setups[key] else 0.0)
     return model
 
@@ -277,6 +284,9 @@ def is_chunk(rule: str) -> bool:
 def chunk_estimate(cfg, model, c) -> float:
     """CPU s of one ensemble chunk extrapolated by the chunk model (module docstring)."""
     key = chunk_key(model, c)
+    if key is None:
+        raise ValueError(f"no {c.kind} chunk in {c.dim}D is measured: run the quick workflow first "
+                         f"(snakemake --cores 2), then this table")
     per = per_packing(model[key], c.n) * (1 if c.kind in WALKS else
                                             ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
     return model[key].setup + per * c.packings
@@ -285,41 +295,59 @@ def chunk_estimate(cfg, model, c) -> float:
 def chunk_key(model, c):
     """The chunk model's key for chunk ``c``: its own, else, of the same dimension and kind (a
     Delta phi kind at another tolerance where none is measured), the nearest measured protocol,
-    alpha (spheres), aspect excess (ellipses) or mu."""
+    alpha (spheres), aspect excess (ellipses) or mu; None where nothing of that kind and
+    dimension is measured."""
     key = _key(c)
     if key in model:
         return key
     base = lambda kind: "dphi" if kind.startswith("dphi") else kind
     same = [k for k in model if k[0] == c.kind and k[1] == c.dim] or \
         [k for k in model if base(k[0]) == base(c.kind) and k[1] == c.dim]
+    if not same:
+        return None
     return min(same, key=lambda k: (k[4] != c.protocol, k[0] != c.kind,
                                     abs(k[2] - c.alpha) + abs((k[3] or 0) - (_shape(c) or 0))))
 
 
+def steady_seeds(own: ChunkCPU) -> list:
+    """A chunk's seeds but its first (which carries numba's compilation in a fresh clone), or
+    its one seed."""
+    return own.seeds[1:] if len(own.seeds) > 1 else own.seeds
+
+
 def extrapolation_check(cfgs):
-    """Every paper chunk with a record of its own: measured CPU s against the extrapolation from
-    the quick records alone (what the paper column assumes where nothing is measured), with the
-    95 % interval of their ratio from what was measured: the seed-to-seed spread (the quick law's
-    coefficient of variation, over the paper chunk's seeds and the quick seeds at the nearest N)
-    and the exponent's standard error times ln(N / N_near).  Rows: (job, measured, extrapolated,
-    (low, high) of measured / extrapolated, the law's exponent was assumed)."""
+    """Every paper chunk with a record of its own against its extrapolation from the quick
+    records alone (what the paper column assumes where nothing is measured): CPU s per seed
+    beyond the setup, the first seed left out on both sides (:func:`steady_seeds`), with the
+    95 % interval of their ratio from what was measured: the seed-to-seed spread (the quick
+    law's coefficient of variation over the paper chunk's seeds and the quick seeds at the
+    nearest N) and the exponent's standard error times ln(N / N_near).  A chunk without its own
+    CPU record counts its job's seconds per packing (setup and compilation included).
+    Rows: (job, measured per seed, extrapolated per seed, (low, high) of their ratio or None
+    where the spread is unknown, notes: "assumed" exponent, "borrowed" law of another key)."""
     quick_model = chunk_model({"quick": cfgs["quick"]})
     rows = []
     for c in chunks_by_job(cfgs["paper"]).values():
         rec = record(cfgs["paper"], c.rule, c.job)
         own = chunk_cpu(cfgs["paper"], c)
-        if rec is None and own is None:
+        key = chunk_key(quick_model, c)
+        if (rec is None and own is None) or key is None:
             continue
-        meas = rec[0] if own is None else own.total
-        est = chunk_estimate(cfgs["paper"], quick_model, c)
-        law = quick_model[chunk_key(quick_model, c)]
+        law = quick_model[key]
+        points = 1 if c.kind in WALKS else ladder_len(cfgs["paper"], c.kind, c.system, c.alpha, c.n, c.aspect_excess)
+        est = per_packing(law, c.n) * points
+        if own is not None:
+            steady = steady_seeds(own)
+            meas, k = float(np.mean(steady)), len(steady)
+        else:
+            meas, k = rec[0] / c.packings, c.packings
         near = nearest_n(law, c.n)
-        k = len(own.seeds) if own is not None else c.packings
         var = law.cv ** 2 * (1.0 / k + 1.0 / law.seeds[near])
-        if c.n != near and np.isfinite(law.x_se):
+        if c.n != near:
             var += (law.x_se * np.log(c.n / near)) ** 2
         r, half = meas / est, 1.96 * np.sqrt(var)
-        rows.append((c.job, meas, est, (r * np.exp(-half), r * np.exp(half)), law.assumed and c.n != near))
+        notes = [w for w, on in (("assumed", law.assumed and c.n != near), ("borrowed", key != _key(c))) if on]
+        rows.append((c.job, meas, est, (r * np.exp(-half), r * np.exp(half)) if np.isfinite(half) else None, notes))
     return rows
 
 
@@ -327,7 +355,7 @@ def figure_cost(cfg, model, fig, quick_cfg, rss_max, only=None):
     """(CPU s, of which measured, peak MB) of a figure at config ``cfg`` (or of the one job ``only``)."""
     def quick_rec(rule, job):
         # scale the quick record of the corresponding job
-        if rule in ("merge_ensemble", "merge_friction_ensemble"):
+        if rule in ("merge_ensemble", "merge_friction_ensemble", "merge_ellipse_ensemble"):
             q = [record(quick_cfg, r, j) for r, j in figure_jobs(quick_cfg, fig) if r == rule]
             q = [x for x in q if x]
             vol = lambda c: sum(r.n * r.packings for r in groups(c)[fig].values())
@@ -376,7 +404,7 @@ def main():
     print("chunk cost model, CPU s per packing (and per ladder point) = c N^x:")
     for (kind, d, a, e, proto), law in sorted(model.items(), key=lambda kv: (kv[0][:3], kv[0][3] or 0, kv[0][4])):
         shape = ("" if e is None else f" eps={e:g}") + f" {proto}"
-        x = "1.5 (assumed: one N)" if law.assumed else (f"{law.x:.2f}" + (f" +- {law.x_se:.2f}" if np.isfinite(law.x_se) else ""))
+        x = "1.5 (assumed: one N)" if law.assumed else f"{law.x:.2f} +- {law.x_se:.2f}"
         print(f"  {kind:5s} {d}D alpha={a:g}{shape}: x = {x}; cv {law.cv:.2f}; measured at N = {sorted(law.at)}")
     print()
     print("| figure | quick CPU s | quick peak MB | paper CPU s | of which measured | paper peak MB |")
@@ -395,13 +423,14 @@ def main():
     rows = extrapolation_check(cfgs)
     if rows:
         print()
-        print("paper chunks measured: CPU s against the extrapolation from the quick records alone")
-        print("(95 % interval of the ratio from the seed-to-seed spread and the exponent's error; "
-              "'assumed' where the exponent is the default 1.5 of a law measured at one N)")
-        for job, meas, est, (lo, hi), assumed in sorted(rows):
-            verdict = "consistent" if lo <= 1.0 <= hi else "off"
-            print(f"  {job}: measured {meas:.0f}, extrapolated {est:.0f}, measured / extrapolated {meas / est:.2f} "
-                  f"[{lo:.2f}, {hi:.2f}] {verdict}{', assumed' if assumed else ''}")
+        print("paper chunks measured: CPU s per seed (the first left out) against the extrapolation from the")
+        print("quick records alone, with the 95 % interval of the ratio from the seed-to-seed spread and the")
+        print("exponent's error ('assumed': the default 1.5 of a law measured at one N; 'borrowed': another key's law)")
+        for job, meas, est, ci, notes in sorted(rows):
+            verdict = "no interval" if ci is None else ("consistent" if ci[0] <= 1.0 <= ci[1] else "off")
+            interval = "" if ci is None else f" [{ci[0]:.2f}, {ci[1]:.2f}]"
+            print(f"  {job}: measured {meas:.1f}, extrapolated {est:.1f}, ratio {meas / est:.2f}{interval} "
+                  f"{verdict}{''.join(', ' + w for w in notes)}")
 
 
 if __name__ == "__main__":

@@ -40,6 +40,9 @@ def test_done_and_newtons_own_aim():
     assert not c.done(_m(res=2e-11, fmax=0.0, fbar=1.0, floor=1e-12))
     ab = Convergence(1e-9, "absolute", 10.0)
     assert ab.done(_m(res=1.0, fmax=1e-9, fbar=1.0, floor=1.0)) and not ab.done(_m(0.0, 2e-9, 1.0, 0.0))
+    assert c.done(_m(res=0.0, fmax=0.0, fbar=0.0, floor=np.inf))              # no contacts: balanced
+    assert c.done(_m(res=1e-12, fmax=0.0, fbar=1.0, floor=np.nan))             # NaN floor: tol alone
+    assert not c.done(_m(res=2e-12, fmax=0.0, fbar=1.0, floor=np.nan))
 
 
 def test_the_absolute_criterion_accepts_the_float64_floor_only_below_it_in_both_measures():
@@ -52,6 +55,7 @@ def test_the_absolute_criterion_accepts_the_float64_floor_only_below_it_in_both_
 
 
 @pytest.mark.parametrize("kw, name", [(dict(tol=0.0), "tol"), (dict(tol=np.nan), "tol"),
+                                      (dict(tol=None), "tol"), (dict(tol="1e-12"), "tol"),
                                       (dict(tol=1e-12, criterion="rms"), "criterion"),
                                       (dict(tol=1e-12, floor_factor=0.5), "floor_factor"),
                                       (dict(tol=1e-12, stress_tol=-1.0), "stress_tol")])

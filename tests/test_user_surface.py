@@ -183,11 +183,11 @@ def test_a_chunk_keeps_its_cpu_per_seed_and_the_merge_drops_it(tmp_path):
     for seeds in ([0, 1], [2]):
         prog = Progress(logging.getLogger("test"), "chunk")
         ds = make_ensemble(16, 2, seeds, "phi_c", (), progress=prog)
-        end = time.process_time()
+        spent = time.process_time() - prog.setup         # the chunk's work: its seeds and the assembly
         paths.append(tmp_path / f"c{seeds[0]}.nc")
         write_ensemble(prog.stamp(ds), paths[-1])
         rec = json.loads(xr.open_dataset(paths[-1]).attrs["cpu_seconds"])
         assert len(rec["seeds"]) == len(seeds) and min(rec["seeds"]) > 0
-        assert 0 < rec["setup"] + sum(rec["seeds"]) <= end
+        assert rec["setup"] == prog.setup and 0.5 * spent < sum(rec["seeds"]) <= spent
     merge_chunks(paths, tmp_path / "m.nc")
     assert "cpu_seconds" not in xr.open_dataset(tmp_path / "m.nc").attrs

@@ -286,5 +286,5 @@ def check_axes(a, b) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
-__all__ = ["shape_matrix", "pw_lambda", "disc_lambda", "pw_contact", "pair_energy_gradient",
-           "pair_hessian", "contact_point", "check_axes", "check_alpha", "check_eps"]
+__all__ = ["shape_matrix", "pw_lambda", "disc_lambda", "pw_contact", "pw_contact_of", "pair_energy_gradient",
+           "pair_energy_gradient_of", "pair_hessian", "contact_point", "check_axes", "check_alpha", "check_eps"]

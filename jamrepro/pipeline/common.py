@@ -48,9 +48,10 @@ class Progress:
 
     Snakemake's own ``cpu_time`` is sampled and its wall time ``s`` counts waiting on a busy
     machine; the process's own CPU clock (``time.process_time``) counts neither.  ``setup`` is the
-    CPU spent before the first seed (imports, reading the input), ``seeds`` each seed's share after
-    it; a seed that is skipped is counted in the next one's.  The first seed of a fresh clone also
-    carries numba's compilation.
+    CPU the process spent before this callback was made (imports, numba's cache), ``seeds`` each
+    seed's share after it (reading the input falls in the first; a seed that is skipped is counted
+    in the next one's; the dataset's assembly and write after the last seed are not counted).
+    The first seed of a fresh clone also carries numba's compilation.
 
     Args:
         log: the logger.

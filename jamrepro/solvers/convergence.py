@@ -41,7 +41,9 @@ class Convergence:
         if self.criterion not in CRITERIA:
             raise ValueError(f"criterion must be one of {CRITERIA}, got {self.criterion!r}")
         for name, val in (("tol", self.tol), ("stress_tol", self.stress_tol)):
-            if val is not None and not (np.isfinite(val) and val > 0):
+            if name == "stress_tol" and val is None:
+                continue
+            if not (isinstance(val, (int, float, np.floating, np.integer)) and np.isfinite(val) and val > 0):
                 raise ValueError(f"{name} must be > 0, got {val!r}")
         if not self.floor_factor >= 1:
             raise ValueError(f"floor_factor must be >= 1, got {self.floor_factor!r}")
@@ -65,11 +67,12 @@ class Convergence:
         return max(self.tol, switch * m.fbar) if newton else self.tol
 
     def done(self, m, floor_factor: float | None = None) -> bool:
-        """The measures ``m`` meet the target (with ``floor_factor`` in place of the rule's: 1 for
-        Newton, which polishes toward the floor itself)."""
+        """The measures ``m`` meet the target, with ``floor_factor`` in place of the rule's where
+        given (1 for Newton, which aims at max(tol, floor)).  An infinite floor (no contacts, so
+        res = 0) is met, a NaN floor counts as none (``max`` keeps tol)."""
         if self.criterion == "relative":
             ff = self.floor_factor if floor_factor is None else floor_factor
-            return m.res <= (max(self.tol, ff * m.floor) if np.isfinite(m.floor) else self.tol)
+            return m.res <= max(self.tol, ff * m.floor)
         return m.fmax <= self.tol
 
     def at_floor(self, m) -> bool:

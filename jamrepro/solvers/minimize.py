@@ -430,7 +430,6 @@ def _unjammed(m, e_stop: float) -> bool:
 def _minimize(packing, convergence: Convergence, max_steps, newton, newton_switch, skin, energy_zero,
               params, raise_on_fail, precondition, model, descent_first=False, creep=None) -> MinimizeResult:
     """:func:`minimize` at a fixed pair law (arguments checked there)."""
-    conv = convergence
     params = params or fire.FireParameters()
     nonlinear = model.nonlinear(packing)
     if precondition is None:
@@ -513,7 +512,7 @@ def _minimize(packing, convergence: Convergence, max_steps, newton, newton_switc
     creep_steps, creep_res, creep_step = [], [], None
     # convergence target depends on the configuration (floor), re-evaluated at each stop
     while True:
-        fire_tol = conv.fire_tol(m, switch, newton)
+        fire_tol = convergence.fire_tol(m, switch, newton)
         # FIRE judges translations and each torque / l apart; the residual combines them per
         # particle, |F_i| = sqrt(|f_i|^2 + (tau_i / l)^2) <= sqrt 2 max(|f_i|, |tau_i| / l)
         fire_tol = max(fire_tol / (ORIENTED_BOUND if layout.n_orientation else 1.0), 1e-300)
@@ -547,8 +546,8 @@ def _minimize(packing, convergence: Convergence, max_steps, newton, newton_switc
             break
         if creep is not None and creep_step is None:
             creep_steps.append(fire_steps)
-            creep_res.append(getattr(m, conv.measure))
-            if creep.creeping(creep_steps, creep_res, conv.target(m.floor), max_steps - fire_steps):
+            creep_res.append(getattr(m, convergence.measure))
+            if creep.creeping(creep_steps, creep_res, convergence.target(m.floor), max_steps - fire_steps):
                 creep_step = fire_steps
                 if not creep.shadow:
                     status_msg = f"creep cutoff at {fire_steps} FIRE steps: projected beyond max_steps={max_steps}"
@@ -560,11 +559,11 @@ def _minimize(packing, convergence: Convergence, max_steps, newton, newton_switc
             if steps == 0:    # stalled again at once: FIRE restarts from rest with a fresh step
                 v[:] = 0.0
                 state[:] = fire.new_state(_scaled_dt(params, model, p, m), q.size)[1]
-        if newton and not conv.done(m, floor_factor=1.0):
-            q_new, m_new, k = polish(model, p, layout, q, pi, pj, m, conv, nl, nonlinear)
+        if newton and not convergence.done(m, floor_factor=1.0):
+            q_new, m_new, k = polish(model, p, layout, q, pi, pj, m, convergence, nl, nonlinear)
             newton_steps += k
             log.debug("Newton: %d steps, residual %.3e -> %.3e (target %.3e)", k, m.res, m_new.res,
-                      conv.target(m_new.floor))
+                      convergence.target(m_new.floor))
             if k:
                 idle = 0      # Newton moved the state: FIRE gets another go
                 q[:] = q_new
@@ -575,10 +574,10 @@ def _minimize(packing, convergence: Convergence, max_steps, newton, newton_switc
                 if _unjammed(m, e_stop):   # a Newton step can land where every overlap is gone
                     converged, jammed = True, False
                     break
-        if conv.done(m):
+        if convergence.done(m):
             converged, jammed = True, True
             break
-        if conv.at_floor(m):
+        if convergence.at_floor(m):
             converged, jammed = True, True
             status_msg = "stopped at the float64 floor"
             break
@@ -586,7 +585,7 @@ def _minimize(packing, convergence: Convergence, max_steps, newton, newton_switc
     wall = time.perf_counter() - t0
     res_p = model.with_coordinates(p, q)
     floor = m.floor
-    target = conv.target(floor)
+    target = convergence.target(floor)
     stress = model.stress_sum(p, m.contacts) / p.box.volume
     out = MinimizeResult(res_p, float(m.energy), m.res, m.fmax, floor, target, converged, jammed,
                          fire_steps, newton_steps, nl.builds, wall, stress, status_msg,
@@ -642,9 +641,9 @@ def polish(model: ParticleModel, p, layout: DofLayout, q, pi, pj, m: Measures, c
     """Newton iterations from q toward ``tol``; returns (q, measures, accepted steps).
 
     Args: model; p, the state; layout, its DofLayout; q (n_dof,) start; pi, pj candidate pairs;
-    m, the Measures of q; conv, the run's Convergence (Newton aims at its tol itself); nl, the NeighborList (its skin
-    caps a step at a quarter skin, a turn counting as l dtheta); damped_retry: try
-    Levenberg-Marquardt dampings.
+    m, the Measures of q; conv, the run's Convergence (Newton aims at max(tol, floor)); nl, the
+    NeighborList (its skin caps a step at a quarter skin, a turn counting as l dtheta);
+    damped_retry: try Levenberg-Marquardt dampings.
 
     Plain Newton steps near the minimum; where a step fails to lower the force norm (H
     indefinite or the contact network still changing) it is first shortened (backtracking, which
