@@ -104,6 +104,16 @@ def ladder_len(cfg, kind, system, alpha, n, aspect_excess=None):
     return len(cfg["dz_sqrt"]["delta_phi"]) if kind.startswith("dphi-tol") else len(plan.ladder(cfg, system, alpha, n))
 
 
+def config_points(cfg, c) -> int:
+    """Ladder points per packing of chunk ``c`` as config ``cfg`` asks (1 for a phi_c walk)."""
+    return 1 if c.kind in WALKS else ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess)
+
+
+def file_points(ds, c) -> int:
+    """Ladder points per packing the chunk file ``ds`` of ``c`` was made with (1 for a phi_c walk)."""
+    return 1 if c.kind in WALKS else len(json.loads(ds.attrs["parameters"])["values"])
+
+
 #: paper chunks measured on this machine (``--record``), which a fresh clone's cost model counts
 #: as measured where the chunk itself is not in results/paper
 PAPER_RECORDS = ROOT / "benchmarks" / "paper_chunks.json"
@@ -135,13 +145,13 @@ def chunk_cpu(cfg, c) -> ChunkCPU | None:
         if made.exists():
             with xr.open_dataset(made) as ds:
                 rec = ds.attrs.get("cpu_seconds")
-                points = 1 if c.kind in WALKS else len(json.loads(ds.attrs["parameters"])["values"])
+                points = file_points(ds, c)
             if rec is not None:
                 rec = json.loads(rec)
                 _CPU[made] = ChunkCPU(float(rec["setup"]), [float(t) for t in rec["seeds"]], points, "file")
         elif cfg.get("scale") == "paper":
             stored = stored_records().get(c.path)
-            points = 1 if c.kind in WALKS else ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess)
+            points = config_points(cfg, c)
             # a record of another N or ladder (or more seeds) than the config's chunk of that name is not its
             # record (fewer seeds: some failed and were skipped)
             if stored is not None and (stored["n"], stored["points"]) == (c.n, points) \
@@ -212,7 +222,7 @@ def chunk_model(cfgs):
             if rec is None or not (ROOT / c.path).exists():
                 continue
             with xr.open_dataset(ROOT / c.path) as ds:
-                points = 1 if c.kind in WALKS else len(json.loads(ds.attrs["parameters"])["values"])
+                points = file_points(ds, c)
             pts[key].append((c.n, rec[0] / c.packings / points, c.packings))
     model = {}
     for key, v in pts.items():
@@ -287,8 +297,7 @@ def chunk_estimate(cfg, model, c) -> float:
     if key is None:
         raise ValueError(f"no {c.kind} chunk in {c.dim}D is measured: run the quick workflow first "
                          f"(snakemake --cores 2), then this table")
-    per = per_packing(model[key], c.n) * (1 if c.kind in WALKS else
-                                            ladder_len(cfg, c.kind, c.system, c.alpha, c.n, c.aspect_excess))
+    per = per_packing(model[key], c.n) * config_points(cfg, c)
     return model[key].setup + per * c.packings
 
 
@@ -334,8 +343,7 @@ def extrapolation_check(cfgs):
         if (rec is None and own is None) or key is None:
             continue
         law = quick_model[key]
-        points = 1 if c.kind in WALKS else ladder_len(cfgs["paper"], c.kind, c.system, c.alpha, c.n, c.aspect_excess)
-        est = per_packing(law, c.n) * points
+        est = per_packing(law, c.n) * config_points(cfgs["paper"], c)
         if own is not None:
             steady = steady_seeds(own)
             meas, k = float(np.mean(steady)), len(steady)
